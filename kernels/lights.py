@@ -1,0 +1,175 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The light model shared by every method: which vector each light gives, and its falloff.
+
+The paper needs only the cosine between the normal and the light vector; a baker for
+artists needs power, colour, falloff and more than one light.  The constants below make
+the ``REFERENCE`` method equal to Cycles' DIFFUSE bake with the DIRECT pass (the
+diffuse BSDF's ``1 / pi`` included), in Blender's units:
+
+- SUN: ``strength * cos / pi``; the light vector is the light's +Z axis (it shines along -Z).
+- POINT: ``power * cos / (4 pi^2 d^2)``, a point of radius 0.
+- SPOT: a point times Cycles' cone mask: ``smoothstep((cos_cone - cos(size / 2)) /
+  ((1 - cos(size / 2)) * blend))``, the cone taken in the light's scaled local frame as
+  Cycles does, so a non-uniformly scaled spot gives an elliptical cone.
+- AREA: approximated by a point at its centre that emits only along its -Z, with
+  Lambert's law at the emitter: ``power * cos_emitter * cos / (pi^2 d^2)``.  This is the
+  far-field limit of a small area light; near a large light it overestimates, and the
+  shape, size and spread are ignored.
+
+Contributions never go negative (a back-facing normal gets 0) and add over lights.
+A light closer than ``MIN_DISTANCE`` is taken at that distance, so that a light sitting
+on a vertex gives 0 there (its direction is undefined) and never NaN or infinity.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+SUN, POINT, SPOT, AREA = 'SUN', 'POINT', 'SPOT', 'AREA'
+LIGHT_KINDS = (SUN, POINT, SPOT, AREA)
+
+SUN_SCALE = 1.0 / math.pi
+POINT_SCALE = 1.0 / (4.0 * math.pi ** 2)
+AREA_SCALE = 1.0 / math.pi ** 2
+MIN_DISTANCE = 1e-6
+_MAX_SPOT_SMOOTH = 1e30
+
+
+@dataclass(frozen=True)
+class Light:
+    """One light in world space, in Blender's units.
+
+    ``rgb`` is colour times power (watts; W/m^2 for a sun) with Blender's exposure,
+    temperature and normalization already applied.  ``axes`` holds the light object's
+    world X, Y and Z axes (scale included) as its three columns.
+    """
+    name: str
+    kind: str
+    rgb: tuple
+    position: tuple = (0.0, 0.0, 0.0)
+    axes: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    spot_size: float = math.pi / 4
+    spot_blend: float = 0.15
+
+    def __post_init__(self):
+        if self.kind not in LIGHT_KINDS:
+            raise ValueError(f"Light {self.name!r}: unknown type {self.kind!r}")
+        fields = {'colour and power': self.rgb, 'location': self.position,
+                  'rotation and scale': self.axes, 'spot size': self.spot_size,
+                  'spot blend': self.spot_blend}
+        for label, value in fields.items():
+            if not np.all(np.isfinite(np.asarray(value, dtype=np.float64))):
+                raise ValueError(f"Light {self.name!r}: its {label} is not finite")
+        if np.shape(self.rgb) != (3,) or np.shape(self.position) != (3,) or np.shape(self.axes) != (3, 3):
+            raise ValueError(f"Light {self.name!r}: rgb and position need 3 values, axes 3 x 3")
+
+    @property
+    def positional(self):
+        return self.kind != SUN
+
+    def prepare(self, dtype, intensity=1.0):
+        return PreparedLight(self, dtype, intensity)
+
+
+def _unit(vector):
+    length = math.sqrt(float(np.dot(vector, vector)))
+    return vector / length if length > 0.0 else vector
+
+
+def smoothstep(t, out):
+    """Cycles' ``smoothstepf``: 0 below 0, 1 above 1, ``3 t^2 - 2 t^3`` between."""
+    np.clip(t, 0.0, 1.0, out=out)
+    np.multiply(out, -2.0, out=t)
+    t += 3.0
+    out *= out
+    out *= t
+    return out
+
+
+class PreparedLight:
+    """A light's constants in the kernel's dtype, columns shaped (3, 1) to broadcast.
+
+    ``scale`` is the light's rgb times its radiometric constant and the bake's intensity.
+    """
+
+    def __init__(self, light, dtype, intensity=1.0):
+        self.light = light
+        self.positional = light.positional
+        self.kind = light.kind
+        axes = np.asarray(light.axes, dtype=np.float64)
+        scale = {SUN: SUN_SCALE, POINT: POINT_SCALE, SPOT: POINT_SCALE, AREA: AREA_SCALE}[light.kind]
+        rgb = np.asarray(light.rgb, dtype=np.float64) * (scale * float(intensity))
+        self.scale = rgb.astype(dtype).reshape(3, 1)
+        self.position = np.asarray(light.position, dtype=np.float64).astype(dtype).reshape(3, 1)
+        if light.kind == SUN:
+            self.vector = _unit(axes[:, 2]).astype(dtype).reshape(3, 1)
+            self.vector_squared = np.sum(self.vector * self.vector, axis=0)
+        self.emission_axis = _unit(-axes[:, 2]).astype(dtype).reshape(3, 1)
+        if light.kind == SPOT:
+            self._prepare_cone(axes, dtype)
+        self.min_distance_squared = np.dtype(dtype).type(MIN_DISTANCE ** 2)
+        self.tiny = np.finfo(dtype).tiny
+
+    def _prepare_cone(self, axes, dtype):
+        # Cycles' spot frame: each axis divided by its squared length, Z flipped to the beam.
+        squared = np.maximum(np.sum(axes * axes, axis=0), np.finfo(np.float64).tiny)
+        frame = (axes / squared).T
+        frame[2] *= -1.0
+        self.cone_frame = frame.astype(dtype)
+        cos_half = math.cos(self.light.spot_size / 2.0)
+        width = (1.0 - cos_half) * self.light.spot_blend
+        smooth = min(1.0 / width, _MAX_SPOT_SMOOTH) if width > 0.0 else _MAX_SPOT_SMOOTH
+        self.cos_half = np.dtype(dtype).type(cos_half)
+        self.smooth = np.dtype(dtype).type(smooth)
+
+    def light_vector(self, positions, lw):
+        """The vector from each point towards the light, and its squared length."""
+        if not self.positional:
+            return self.vector, self.vector_squared
+        r = np.subtract(self.position, positions, out=lw.r)
+        return r, dot3(r, r, lw.rr, lw.tmp)
+
+    def attenuate(self, value, r, rr, lw):
+        """Multiply ``value`` in place by the falloff (and cone or emitter cosine) of a positional light."""
+        att = np.maximum(rr, self.min_distance_squared, out=lw.att)
+        np.divide(1.0, att, out=att)
+        if self.kind == SPOT:
+            att *= self._cone_mask(r, lw)
+        elif self.kind == AREA:
+            att *= self._emitter_cosine(r, rr, lw)
+        value *= att
+        return value
+
+    def _cone_mask(self, r, lw):
+        local = lw.cone
+        f = self.cone_frame
+        for row in range(3):
+            dot3(f[row].reshape(3, 1), r, local[row], lw.tmp)
+        # r points at the light, the beam away from it: the cone cosine takes -r.
+        length = dot3(local, local, lw.cone_len, lw.tmp)
+        np.sqrt(length, out=length)
+        np.maximum(length, self.tiny, out=length)
+        cos_cone = np.divide(local[2], length, out=length)
+        np.negative(cos_cone, out=cos_cone)
+        cos_cone -= self.cos_half
+        cos_cone *= self.smooth
+        return smoothstep(cos_cone, lw.mask)
+
+    def _emitter_cosine(self, r, rr, lw):
+        cos_emitter = dot3(self.emission_axis, r, lw.mask, lw.tmp)
+        length = np.sqrt(rr, out=lw.cone_len)
+        np.maximum(length, self.tiny, out=length)
+        np.divide(cos_emitter, length, out=cos_emitter)
+        np.negative(cos_emitter, out=cos_emitter)
+        return np.maximum(cos_emitter, 0.0, out=cos_emitter)
+
+
+def dot3(a, b, out, tmp):
+    """``out = a . b`` for (3, n) arrays, either of which may be a (3, 1) column."""
+    np.multiply(a[0], b[0], out=out)
+    np.multiply(a[1], b[1], out=tmp)
+    out += tmp
+    np.multiply(a[2], b[2], out=tmp)
+    out += tmp
+    return out

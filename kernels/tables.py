@@ -1,0 +1,72 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Tables of precomputed square roots and their hash function (paper, section II.A).
+
+The paper stores square roots in a table and finds a radicand's root with the hash
+function ``f(h) = int(h * m)`` (eqs. 2-3), ``m`` a power of ten that sets the
+precision.  A table here covers the keys ``[key_min, key_min + 2]`` with entries
+``1 / m`` apart, so ``m = 10, 100, 1000`` gives the paper's 21, 201 and 2001 entries
+and any size from 2 to 1,000,001 is allowed.
+"""
+
+import numpy as np
+
+TABLE_SIZE_MIN = 2
+TABLE_SIZE_MAX = 1_000_001
+PAPER_TABLE_SIZES = (21, 201, 2001)
+KEY_SPAN = 2.0
+
+ROUNDING_MODES = {
+    'TRUNCATE': "Truncate the scaled key, the paper's f(h) = int(h * m)",
+    'NEAREST': "Round the scaled key to the nearest entry: half the error for the same size",
+}
+
+
+def validate_table_size(size):
+    """Raise ValueError unless ``size`` is an integer table size the methods accept."""
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)):
+        raise ValueError(f"Table size must be an integer, not {size!r}")
+    if not TABLE_SIZE_MIN <= size <= TABLE_SIZE_MAX:
+        raise ValueError(
+            f"Table size {size} is out of range: it must be from {TABLE_SIZE_MIN:,} to {TABLE_SIZE_MAX:,}")
+
+
+def validate_rounding(rounding):
+    if rounding not in ROUNDING_MODES:
+        raise ValueError(f"Rounding must be one of {', '.join(ROUNDING_MODES)}, not {rounding!r}")
+
+
+class SqrtTable:
+    """Square roots of the keys ``key_min + i / m`` for ``i = 0 .. size - 1`` (the paper's Table I).
+
+    ``index = int(key * m - offset)`` is the hash of eq. 3 shifted so that index 0 is
+    ``key_min``; round-to-nearest is the same expression with half an entry folded
+    into ``offset``.  Indices are clipped to the table so that a degenerate key (a
+    zero vector, NaN) reads a valid entry instead of memory outside it.
+    """
+
+    def __init__(self, size, key_min, rounding='TRUNCATE', dtype=np.float32):
+        validate_table_size(size)
+        validate_rounding(rounding)
+        self.size = int(size)
+        self.key_min = float(key_min)
+        self.rounding = rounding
+        self.m = (self.size - 1) / KEY_SPAN
+        self.offset = self.key_min * self.m - (0.5 if rounding == 'NEAREST' else 0.0)
+        self.keys = self.key_min + np.arange(self.size, dtype=np.float64) / self.m
+        scalar = np.dtype(dtype).type
+        self.roots = np.sqrt(self.keys).astype(scalar)
+        self._m = scalar(self.m)
+        self._offset = scalar(self.offset)
+
+    def lookup(self, key, out, index):
+        """``out = roots[f(key)]``; ``out`` and ``index`` (intp) are buffers shaped like ``key``."""
+        np.multiply(key, self._m, out=out)
+        np.subtract(out, self._offset, out=out)
+        # A C cast truncates toward zero: this is the paper's int().
+        np.copyto(index, out, casting='unsafe')
+        np.clip(index, 0, self.size - 1, out=index)
+        np.take(self.roots, index, out=out)
+        return out
+
+    def spacing(self):
+        return 1.0 / self.m

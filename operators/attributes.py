@@ -1,0 +1,50 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Arrays to attributes: the color attribute a bake writes, checked before anything is written."""
+
+import numpy as np
+
+from .errors import BakeError
+
+COLOR_TYPES = ('FLOAT_COLOR', 'BYTE_COLOR')
+
+
+def check_target(mesh, name, domain, color_type, replace):
+    """Raise BakeError unless ``name`` can take this bake; True when an attribute must be replaced.
+
+    An attribute of that name that is a color attribute of the same domain and type is
+    reused.  Any other is an error unless ``replace`` is set; required and internal
+    attributes (positions, topology) are never replaced.
+    """
+    if not name:
+        raise BakeError("The attribute name is empty")
+    if name.startswith('.'):
+        raise BakeError(f"Attribute name '{name}' starts with '.', which Blender keeps for internal data")
+    existing = mesh.attributes.get(name)
+    if existing is None:
+        return False
+    if existing.data_type == color_type and existing.domain == domain:
+        return False
+    if not replace or existing.is_required or existing.is_internal:
+        kind = "a color attribute" if existing.data_type in COLOR_TYPES else "an attribute"
+        raise BakeError(
+            f"Mesh '{mesh.name}' already has {kind} '{name}' ({existing.data_type} on {existing.domain}), "
+            f"not {color_type} on {domain}: choose another name"
+            + ("" if existing.is_required or existing.is_internal else ", or enable Replace"))
+    return True
+
+
+def write_colors(mesh, name, domain, color_type, rgba, replace):
+    """Store RGBA rows (float32, linear) and make the attribute the active and render color.
+
+    BYTE_COLOR takes the same linear values: Blender clamps them and encodes them as sRGB.
+    """
+    if replace:
+        mesh.attributes.remove(mesh.attributes[name])
+    attribute = mesh.color_attributes.get(name)
+    if attribute is None:
+        attribute = mesh.color_attributes.new(name, color_type, domain)
+    attribute.data.foreach_set('color', np.ascontiguousarray(rgba, dtype=np.float32).reshape(-1))
+    colors = mesh.color_attributes
+    colors.active_color_name = name
+    colors.default_color_name = name
+    mesh.update()

@@ -1,0 +1,5 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+
+
+class BakeError(Exception):
+    """Bad input, reported to the user as it is; raised before anything is changed."""
