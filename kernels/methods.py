@@ -9,7 +9,10 @@ and the light vector ``r``, for one chunk of vertices; the light model
 A kernel has two steps: ``prepare`` does the per-vertex work that does not depend on
 the light, once per chunk; ``cosine`` does the rest, once per light.  Quantities that
 depend only on the light live in the light's buffers, which are one element long for
-a sun, so a directional light costs a dot product per vertex and nothing more.
+a sun, so a directional light costs a dot product per vertex and little more.
+
+The table methods multiply by reciprocal roots read from the table rather than
+divide by roots: the same entries and hash, one rounding apart, and no division.
 """
 
 from dataclasses import dataclass
@@ -51,7 +54,7 @@ class SqrtTableKernel:
     ``alpha = (n . r) / (T[f(n . n)] * T[f(r . r)])`` after ``n`` and ``r`` are
     normalized with a real square root (eq. 4), which is what bounds the table's keys.
     The table covers keys [0, 2] (``f(h) = int(h * m)``, index 0 at key 0), so the keys
-    of unit vectors fall in its middle; ``T[0] = 0`` only ever meets a zero vector.
+    of unit vectors, 1 give or take rounding, fall in its middle.
     """
 
     KEY_MIN = 0.0
@@ -64,21 +67,22 @@ class SqrtTableKernel:
     def prepare(self, n, vw):
         length = dot3(n, n, vw.len_n, vw.tmp)
         np.sqrt(length, out=length)
+        # Dividing by at least the smallest float keeps a zero vector at zero.
         np.maximum(length, self.tiny, out=length)
         n_unit = np.divide(n, length, out=vw.n_unit)
         key = dot3(n_unit, n_unit, vw.key_n, vw.tmp)
-        self.table.lookup(key, vw.root_n, vw.index)
+        self.table.inverse_root(key, vw.root_n, vw.index)
 
     def cosine(self, n, r, rr, vw, lw, out):
         length = np.sqrt(rr, out=lw.root)
         np.maximum(length, self.tiny, out=length)
         r_unit = np.divide(r, length, out=lw.r_scaled)
         key = dot3(r_unit, r_unit, lw.key, lw.tmp)
-        root_r = self.table.lookup(key, lw.root, lw.index)
+        inverse_root_r = self.table.inverse_root(key, lw.root, lw.index)
         dot3(vw.n_unit, r_unit, out, vw.tmp)
-        denominator = np.multiply(vw.root_n, root_r, out=vw.tmp)
-        np.maximum(denominator, self.tiny, out=denominator)
-        return np.divide(out, denominator, out=out)
+        out *= vw.root_n
+        out *= inverse_root_r
+        return out
 
 
 class IntegratedKernel:
@@ -109,9 +113,10 @@ class IntegratedKernel:
         np.maximum(largest, self.tiny, out=largest)
         r_scaled = np.divide(r, largest, out=lw.r_scaled)
         key = dot3(r_scaled, r_scaled, lw.key, lw.tmp)
-        root = self.table.lookup(key, lw.root, lw.index)
+        inverse_root = self.table.inverse_root(key, lw.root, lw.index)
         dot3(n, r_scaled, out, vw.tmp)
-        return np.divide(out, root, out=out)
+        out *= inverse_root
+        return out
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,11 @@ class SqrtTable:
     ``key_min``; round-to-nearest is the same expression with half an entry folded
     into ``offset``.  Indices are clipped to the table so that a degenerate key (a
     zero vector, NaN) reads a valid entry instead of memory outside it.
+
+    The kernels read ``inverse_roots``, the reciprocals of the same entries, so that
+    the paper's division by a root becomes a multiplication; the root 0 (key 0, met
+    only by a zero vector) gets the reciprocal 0, which makes its cosine 0 instead
+    of a division by zero.
     """
 
     def __init__(self, size, key_min, rounding='TRUNCATE', dtype=np.float32):
@@ -54,18 +59,20 @@ class SqrtTable:
         self.offset = self.key_min * self.m - (0.5 if rounding == 'NEAREST' else 0.0)
         self.keys = self.key_min + np.arange(self.size, dtype=np.float64) / self.m
         scalar = np.dtype(dtype).type
-        self.roots = np.sqrt(self.keys).astype(scalar)
+        roots = np.sqrt(self.keys)
+        self.roots = roots.astype(scalar)
+        self.inverse_roots = np.divide(1.0, roots, out=np.zeros_like(roots), where=roots > 0.0).astype(scalar)
         self._m = scalar(self.m)
         self._offset = scalar(self.offset)
 
-    def lookup(self, key, out, index):
-        """``out = roots[f(key)]``; ``out`` and ``index`` (intp) are buffers shaped like ``key``."""
+    def inverse_root(self, key, out, index):
+        """``out = 1 / roots[f(key)]``; ``out`` and ``index`` (intp) are buffers shaped like ``key``."""
         np.multiply(key, self._m, out=out)
         np.subtract(out, self._offset, out=out)
         # A C cast truncates toward zero: this is the paper's int().
         np.copyto(index, out, casting='unsafe')
         np.clip(index, 0, self.size - 1, out=index)
-        np.take(self.roots, index, out=out)
+        np.take(self.inverse_roots, index, out=out)
         return out
 
     def spacing(self):

@@ -1,0 +1,94 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Scene builders and readers shared by the bpy tests."""
+
+import bmesh
+import lzma
+import math
+import shutil
+
+import bpy
+import numpy as np
+from mathutils import Vector
+
+
+def add_sphere(name="Sphere", location=(0.0, 0.0, 0.0), segments=32, rings=16, radius=1.0):
+    mesh = bpy.data.meshes.new(name)
+    obj = bpy.data.objects.new(name, mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    bm = bmesh.new()
+    bmesh.ops.create_uvsphere(bm, u_segments=segments, v_segments=rings, radius=radius)
+    bm.to_mesh(mesh)
+    bm.free()
+    mesh.shade_smooth()
+    obj.location = location
+    return obj
+
+
+def add_light(kind, name=None, location=(0.0, 0.0, 0.0), target=None, **properties):
+    """A light object; ``target`` aims its -Z axis at a point."""
+    data = bpy.data.lights.new(name or kind.title(), kind)
+    if hasattr(data, 'shadow_soft_size'):
+        data.shadow_soft_size = 0.0
+    for key, value in properties.items():
+        setattr(data, key, value)
+    obj = bpy.data.objects.new(data.name, data)
+    bpy.context.scene.collection.objects.link(obj)
+    obj.location = location
+    if target is not None:
+        obj.rotation_euler = (Vector(target) - Vector(location)).to_track_quat('-Z', 'Y').to_euler()
+    bpy.context.view_layer.update()
+    return obj
+
+
+def select_only(*objects):
+    for obj in bpy.context.view_layer.objects:
+        obj.select_set(obj in objects)
+    if objects:
+        bpy.context.view_layer.objects.active = objects[0]
+
+
+def read_colors(mesh, name):
+    attribute = mesh.color_attributes[name]
+    values = np.empty(len(attribute.data) * 4, np.float32)
+    attribute.data.foreach_get('color', values)
+    return values.reshape(-1, 4)
+
+
+def world_vertices(obj, domain='POINT'):
+    """World positions and unit normals of the evaluated mesh, (N, 3) float64, from mathutils."""
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    evaluated = obj.evaluated_get(depsgraph)
+    mesh = evaluated.data
+    matrix = evaluated.matrix_world
+    normal_matrix = matrix.to_3x3().inverted_safe().transposed()
+    if domain == 'POINT':
+        pairs = [(v.co, v.normal) for v in mesh.vertices]
+    else:
+        pairs = [(mesh.vertices[loop.vertex_index].co, mesh.corner_normals[loop.index].vector)
+                 for loop in mesh.loops]
+    positions = np.array([tuple(matrix @ co) for co, _ in pairs])
+    normals = np.array([tuple((normal_matrix @ n).normalized()) for _, n in pairs])
+    return positions, normals
+
+
+def analytic_point(positions, normals, location, power, color=(1.0, 1.0, 1.0)):
+    """power * cos / (4 pi^2 d^2): a point light of radius 0 in Cycles' units."""
+    r = np.asarray(location, dtype=np.float64) - positions
+    d2 = np.sum(r * r, axis=1)
+    cos = np.maximum(np.sum(normals * r, axis=1) / np.sqrt(d2), 0.0)
+    return (power * cos / (4.0 * math.pi ** 2 * d2))[:, None] * np.asarray(color)
+
+
+def analytic_sun(normals, direction_to_light, strength, color=(1.0, 1.0, 1.0)):
+    d = np.asarray(direction_to_light, dtype=np.float64)
+    d = d / np.linalg.norm(d)
+    return (strength * np.maximum(normals @ d, 0.0) / math.pi)[:, None] * np.asarray(color)
+
+
+def import_obj_xz(path, tmp_path):
+    obj_path = tmp_path / path.name.removesuffix('.xz')
+    with lzma.open(path) as source, open(obj_path, 'wb') as target:
+        shutil.copyfileobj(source, target)
+    before = set(bpy.data.objects)
+    bpy.ops.wm.obj_import(filepath=str(obj_path))
+    return [obj for obj in bpy.data.objects if obj not in before]

@@ -1,0 +1,302 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The kernels alone (numpy, no Blender data): methods against float64 ground truth."""
+
+import math
+import subprocess
+import sys
+import tracemalloc
+
+import numpy as np
+import pytest
+
+from conftest import REPO
+from lambert_bake.kernels import lights as light_model
+from lambert_bake.kernels import shading
+from lambert_bake.kernels.lights import Light
+from lambert_bake.kernels.methods import METHODS, build_kernel, ground_truth_kernel
+from lambert_bake.kernels.tables import SqrtTable
+
+F32_SLACK = 2e-6  # absolute: a few float32 roundings of a cosine, which is at most 1
+
+
+def random_unit(rng, count):
+    v = rng.normal(size=(3, count))
+    return v / np.linalg.norm(v, axis=0)
+
+
+def independent_cosine(normals, r):
+    """Eq. 1 in float64, written without the package."""
+    n = normals.astype(np.float64)
+    r = r.astype(np.float64)
+    return np.einsum('ij,ij->j', n, r) / (np.linalg.norm(n, axis=0) * np.linalg.norm(r, axis=0))
+
+
+def kernel_cosines(kernel, normals, r):
+    """A kernel's alpha for per-vertex light vectors ``r`` (3, N), through its own interface."""
+    count = normals.shape[1]
+    workspace = shading.Workspace(count, kernel.dtype)
+    vw, lw = workspace.vertex.head(count), workspace.positional.head(count)
+    normals = normals.astype(kernel.dtype)
+    r = r.astype(kernel.dtype)
+    rr = light_model.dot3(r, r, lw.rr, lw.tmp)
+    kernel.prepare(normals, vw)
+    return kernel.cosine(normals, r, rr, vw, lw, vw.cos).astype(np.float64)
+
+
+@pytest.fixture
+def vectors():
+    rng = np.random.default_rng(20260101)
+    normals = random_unit(rng, 200_000).astype(np.float32)
+    positions = rng.uniform(-1.0, 1.0, size=(3, 200_000))
+    lights = rng.uniform(-20.0, 20.0, size=(3, 200_000))
+    return normals, (lights - positions).astype(np.float32)
+
+
+def table_bound(method, size, rounding):
+    """Largest relative error of alpha that the table's spacing h allows.
+
+    INTEGRATED: one root of a key k in [1, 3], read at an entry k_i; alpha scales by
+    sqrt(k / k_i).  SQRT_TABLE: two roots of keys within delta of 1 (unit vectors after
+    float32 rounding), alpha scales by the product of the two ratios.
+    """
+    h = 2.0 / (size - 1)
+    if method == 'INTEGRATED':
+        if rounding == 'TRUNCATE':
+            return math.sqrt(1.0 + h) - 1.0           # k_i <= k < k_i + h, k_i >= 1
+        return 1.0 - math.sqrt(1.0 - h / 2.0)         # |k - k_i| <= h / 2, k_i >= 1
+    k = 1.0 - 1e-6
+    if rounding == 'TRUNCATE':
+        return k / (k - h) - 1.0                       # k - h < k_i <= k, twice
+    return max(k / (k - h / 2.0) - 1.0, 1.0 - k / (k + h / 2.0))
+
+
+def test_ground_truth_is_eq1(vectors):
+    normals, r = vectors
+    truth = kernel_cosines(ground_truth_kernel(), normals, r)
+    np.testing.assert_allclose(truth, independent_cosine(normals, r), rtol=0, atol=1e-12)
+
+
+def test_reference_float32_matches_ground_truth(vectors):
+    normals, r = vectors
+    got = kernel_cosines(build_kernel('REFERENCE'), normals, r)
+    assert np.max(np.abs(got - independent_cosine(normals, r))) < F32_SLACK
+
+
+@pytest.mark.parametrize('method', ['SQRT_TABLE', 'INTEGRATED'])
+@pytest.mark.parametrize('rounding', ['TRUNCATE', 'NEAREST'])
+def test_table_error_under_analytic_bound(vectors, method, rounding):
+    normals, r = vectors
+    truth = independent_cosine(normals, r)
+    errors = []
+    for size in (21, 201, 2001, 4, 1000, 1_000_001):
+        got = kernel_cosines(build_kernel(method, size, rounding), normals, r)
+        error = np.abs(got - truth)
+        bound = np.abs(truth) * table_bound(method, size, rounding) + F32_SLACK
+        assert np.all(error <= bound), (size, float(np.max(error - bound)))
+        errors.append(float(error.max()))
+    if method == 'INTEGRATED' or rounding == 'TRUNCATE':
+        assert errors[0] > errors[1] > errors[2], errors
+
+
+def test_nearest_sqrt_table_is_exact_when_one_is_an_entry(vectors):
+    """Unit vectors have key 1, an entry of every odd-sized table: rounding finds it."""
+    normals, r = vectors
+    got = kernel_cosines(build_kernel('SQRT_TABLE', 21, 'NEAREST'), normals, r)
+    assert np.max(np.abs(got - independent_cosine(normals, r))) < F32_SLACK
+
+
+def test_table_one_matches_paper_table_one():
+    """Paper Table I: 1.0, 1.2, 1.4, 1.5, 1.7, i.e. roots of 1, 1.5, 2, 2.5, 3 truncated."""
+    table = SqrtTable(5, 1.0)
+    np.testing.assert_allclose(table.keys, [1.0, 1.5, 2.0, 2.5, 3.0])
+    np.testing.assert_array_equal(np.floor(table.roots * 10) / 10, np.float32([1.0, 1.2, 1.4, 1.5, 1.7]))
+
+
+@pytest.mark.parametrize('m', [10, 100, 1000])
+def test_paper_hash_function(m):
+    """f(h) = int(h * m), minus m for the integrated table: 2m + 1 entries over [1, 3]."""
+    table = SqrtTable(2 * m + 1, 1.0)
+    keys = np.linspace(1.0, 3.0, 10_007).astype(np.float32)
+    out, index = np.empty_like(keys), np.empty(keys.shape, np.intp)
+    got = table.inverse_root(keys, out, index)
+    expected_index = (keys.astype(np.float64) * m).astype(np.int64) - m
+    # float32 rounding of key * m may move a key that sits on an entry by one
+    assert np.mean(index == expected_index) > 0.999
+    np.testing.assert_allclose(got, 1.0 / np.sqrt(table.keys[index]), rtol=1e-6)
+
+
+@pytest.mark.parametrize('size', [1, 0, -5, 1_000_002, 2.5, True, '21'])
+def test_table_size_out_of_range(size):
+    with pytest.raises(ValueError, match="[Tt]able size"):
+        build_kernel('INTEGRATED', size)
+
+
+@pytest.mark.parametrize('size', [2, 3, 1_000_001])
+def test_table_size_limits_are_accepted(size, vectors):
+    normals, r = vectors
+    for method in ('SQRT_TABLE', 'INTEGRATED'):
+        assert np.all(np.isfinite(kernel_cosines(build_kernel(method, size), normals[:, :1000], r[:, :1000])))
+
+
+def test_registry_describes_every_method():
+    assert list(METHODS) == ['REFERENCE', 'SQRT_TABLE', 'INTEGRATED']
+    for method in METHODS.values():
+        assert method.label and method.description and method.equation
+        assert method.uses_table == (method.identifier != 'REFERENCE')
+        assert 'eq' in method.kernel.__doc__
+
+
+# --- the light model ---------------------------------------------------------------
+
+def shade_points(lights, positions, normals, method='REFERENCE', **options):
+    kernel = build_kernel(method) if method != 'TRUTH' else ground_truth_kernel()
+    return shading.shade(np.ascontiguousarray(positions.T, np.float32),
+                         np.ascontiguousarray(normals.T, np.float32), lights, kernel, **options)
+
+
+@pytest.fixture
+def sphere_points():
+    rng = np.random.default_rng(7)
+    normals = random_unit(rng, 5000).T
+    return normals * 1.0, normals
+
+
+def test_sun(sphere_points):
+    positions, normals = sphere_points
+    sun = Light('Sun', 'SUN', (2.0, 1.0, 0.5), axes=np.diag([1.0, 1.0, 1.0]).tolist())
+    rgb = shade_points([sun], positions, normals, 'TRUTH')
+    cos = np.maximum(normals[:, 2], 0.0)
+    np.testing.assert_allclose(rgb[:, :3], cos[:, None] * np.array([2.0, 1.0, 0.5]) / math.pi, atol=1e-12)
+    np.testing.assert_array_equal(rgb[:, 3], 1.0)
+
+
+def test_point_falloff(sphere_points):
+    positions, normals = sphere_points
+    location = np.array([3.0, -2.0, 4.0])
+    light = Light('Point', 'POINT', (100.0, 100.0, 100.0), tuple(location))
+    r = location - positions
+    d2 = np.sum(r * r, axis=1)
+    expected = 100.0 * np.maximum(np.sum(normals * r, axis=1), 0) / np.sqrt(d2) / (4 * math.pi ** 2 * d2)
+    rgb = shade_points([light], positions, normals, 'TRUTH')
+    np.testing.assert_allclose(rgb[:, 0], expected, rtol=1e-6, atol=1e-6)
+
+
+def test_spot_cone_is_cycles_smoothstep():
+    """Points on a plane below a spot: the mask of Cycles' spot_light_attenuation."""
+    x = np.linspace(-3.0, 3.0, 601)
+    positions = np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])
+    normals = np.tile([0.0, 0.0, 1.0], (len(x), 1))
+    size, blend = 1.0, 0.4
+    spot = Light('Spot', 'SPOT', (50.0, 50.0, 50.0), (0.0, 0.0, 4.0), spot_size=size, spot_blend=blend)
+    rgb = shade_points([spot], positions, normals, 'TRUTH')
+    r = np.array([0.0, 0.0, 4.0]) - positions
+    d = np.linalg.norm(r, axis=1)
+    cos_cone = 4.0 / d
+    cos_half = math.cos(size / 2)
+    t = np.clip((cos_cone - cos_half) / ((1 - cos_half) * blend), 0, 1)
+    expected = 50.0 * (4.0 / d) / (4 * math.pi ** 2 * d * d) * t * t * (3 - 2 * t)
+    # float32 positions move the steep cone edge a little: compare to the peak
+    np.testing.assert_allclose(rgb[:, 0], expected, rtol=0, atol=1e-6 * expected.max())
+    assert rgb[0, 0] == 0.0 and rgb[300, 0] > 0.0
+
+
+def test_spot_non_uniform_scale_stretches_the_cone():
+    positions = np.array([[2.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    normals = np.tile([0.0, 0.0, 1.0], (2, 1))
+    axes = np.diag([1.0, 2.0, 1.0])
+    spot = Light('Spot', 'SPOT', (50.0,) * 3, (0.0, 0.0, 4.0), axes=axes.tolist(), spot_size=0.8, spot_blend=0.0)
+    rgb = shade_points([spot], positions, normals, 'TRUTH')
+    assert rgb[0, 0] == 0.0 and rgb[1, 0] > 0.0
+
+
+def test_area_is_one_sided_point_with_emitter_cosine():
+    positions = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 0.0, 4.0]])
+    normals = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
+    area = Light('Area', 'AREA', (10.0,) * 3, (0.0, 0.0, 2.0))   # faces -Z, down
+    rgb = shade_points([area], positions, normals, 'TRUTH')
+    assert rgb[0, 0] == pytest.approx(10.0 / (math.pi ** 2 * 4.0))
+    d2 = 8.0
+    cos = 2.0 / math.sqrt(d2)
+    assert rgb[1, 0] == pytest.approx(10.0 * cos * cos / (math.pi ** 2 * d2))
+    assert rgb[2, 0] == 0.0   # above the light, behind its emitting side
+
+
+def test_lights_add_with_intensity_and_ambient(sphere_points):
+    positions, normals = sphere_points
+    a = Light('A', 'POINT', (80.0, 40.0, 20.0), (3.0, 0.0, 0.0))
+    b = Light('B', 'SUN', (1.0, 2.0, 3.0), axes=np.eye(3).tolist())
+    both = shade_points([a, b], positions, normals, 'TRUTH', intensity=2.5, ambient=(0.1, 0.2, 0.3))
+    each = shade_points([a], positions, normals, 'TRUTH')[:, :3] + shade_points([b], positions, normals, 'TRUTH')[:, :3]
+    np.testing.assert_allclose(both[:, :3], 2.5 * each + [0.1, 0.2, 0.3], rtol=1e-12)
+
+
+@pytest.mark.parametrize('method', list(METHODS))
+def test_backfacing_gives_zero_not_negative(method, sphere_points):
+    positions, normals = sphere_points
+    light = Light('Point', 'POINT', (100.0,) * 3, (0.0, 0.0, 5.0))
+    rgb = shade_points([light], positions, normals, method)
+    assert rgb[:, :3].min() == 0.0
+    assert np.all(rgb[normals[:, 2] < -0.3, :3] == 0.0)
+
+
+@pytest.mark.parametrize('method', list(METHODS))
+def test_light_on_a_vertex_and_zero_normals_give_zero(method):
+    positions = np.array([[1.0, 2.0, 3.0], [0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
+    normals = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    lights = [Light(kind, kind, (100.0,) * 3, (1.0, 2.0, 3.0), spot_size=2.0) for kind in ('POINT', 'SPOT', 'AREA')]
+    lights.append(Light('Sun', 'SUN', (5.0,) * 3, axes=np.diag([1.0, -1.0, -1.0]).tolist()))
+    rgb = shade_points(lights, positions, normals, method)
+    assert np.all(np.isfinite(rgb))
+    assert np.all(rgb[:2, :3] == 0.0)    # the lights sit on vertex 0 (the sun is behind it); vertex 1 has no normal
+    assert np.all(rgb[2, :3] > 0.0)
+
+
+def test_non_finite_light_is_refused():
+    with pytest.raises(ValueError, match="Light 'Bad': its colour and power is not finite"):
+        Light('Bad', 'POINT', (float('nan'), 1.0, 1.0))
+    with pytest.raises(ValueError, match="location is not finite"):
+        Light('Bad', 'POINT', (1.0, 1.0, 1.0), (float('inf'), 0.0, 0.0))
+    with pytest.raises(ValueError, match="spot size is not finite"):
+        Light('Bad', 'SPOT', (1.0, 1.0, 1.0), spot_size=float('nan'))
+
+
+# --- chunking and memory -----------------------------------------------------------
+
+@pytest.mark.parametrize('method', list(METHODS))
+def test_chunk_size_does_not_change_results(method, sphere_points):
+    positions, normals = sphere_points
+    lights = [Light('P', 'POINT', (90.0,) * 3, (2.0, 1.0, 3.0)), Light('S', 'SUN', (3.0,) * 3),
+              Light('Spot', 'SPOT', (50.0,) * 3, (0.0, 0.0, 3.0), spot_size=1.5)]
+    reference = shade_points(lights, positions, normals, method)
+    for chunk_size in (1, 7, 1000, 4999, 100_000):
+        again = shade_points(lights, positions, normals, method, chunk_size=chunk_size)
+        np.testing.assert_array_equal(again, reference)
+
+
+def test_temporary_memory_is_bounded_by_the_chunk():
+    """Peak allocation beyond the output stays the same for 100k and 2M vertices."""
+    peaks = []
+    for count in (100_000, 2_000_000):
+        positions = np.zeros((3, count), np.float32)
+        normals = np.zeros((3, count), np.float32)
+        normals[2] = 1.0
+        out = np.empty((count, 4), np.float32)
+        lights = [Light('P', 'POINT', (1.0,) * 3, (0.0, 0.0, 1.0)), Light('S', 'SUN', (1.0,) * 3)]
+        kernel = build_kernel('SQRT_TABLE', 2001)
+        tracemalloc.start()
+        shading.shade(positions, normals, lights, kernel, out=out)
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    workspace = shading.Workspace(shading.DEFAULT_CHUNK_SIZE, np.float32)
+    buffers = sum(array.nbytes for group in (workspace.vertex, workspace.positional)
+                  for array in group.arrays.values())
+    assert peaks[1] < buffers + 2**20, (peaks, buffers)
+    assert peaks[1] < peaks[0] + 2**16, peaks
+
+
+def test_kernels_never_import_blender():
+    code = ("import sys; sys.modules['bpy'] = None; sys.modules['mathutils'] = None; "
+            f"sys.path.insert(0, {str(REPO)!r}); import kernels; print(sorted(kernels.METHODS))")
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert 'REFERENCE' in done.stdout
