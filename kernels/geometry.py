@@ -19,35 +19,47 @@ def normal_matrix(matrix):
     object's normals pointing outwards.
     """
     linear = np.asarray(matrix, dtype=np.float64)[:3, :3]
-    x, y, z = linear[:, 0], linear[:, 1], linear[:, 2]
-    cofactor = np.column_stack((np.cross(y, z), np.cross(z, x), np.cross(x, y)))
-    return cofactor * (-1.0 if np.linalg.det(linear) < 0.0 else 1.0)
+    x, y, z = linear.T.tolist()
+    # Scalar crosses: np.cross costs tens of microseconds a call, per object.
+    columns = (_cross(y, z), _cross(z, x), _cross(x, y))
+    sign = -1.0 if sum(a * b for a, b in zip(x, columns[0])) < 0.0 else 1.0
+    return np.array(columns).T * sign
 
 
-def to_world(positions, normals, matrix, chunk_size=DEFAULT_CHUNK_SIZE):
-    """World positions and unit world normals, each (3, N) float32, from (N, 3) rows.
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
-    ``positions`` and ``normals`` may have different lengths (corner normals against
-    vertex positions are gathered before this is called).  A zero normal stays zero.
-    """
+
+def transform_positions(local, matrix, out, chunk_size=DEFAULT_CHUNK_SIZE):
+    """``out`` (3, N) = the (N, 3) rows ``local`` moved to world space by a 4 x 4 matrix."""
     matrix = np.asarray(matrix, dtype=np.float64)
     linear = matrix[:3, :3].astype(np.float32)
     translation = matrix[:3, 3].astype(np.float32).reshape(3, 1)
-    world_positions = np.empty((3, len(positions)), np.float32)
-    for start in range(0, len(positions), chunk_size):
-        block = world_positions[:, start:start + chunk_size]
-        np.matmul(linear, positions[start:start + chunk_size].T, out=block)
+    for start in range(0, len(local), chunk_size):
+        block = out[:, start:start + chunk_size]
+        # A matrix product with the transposed rows de-interleaves them for free.
+        np.matmul(linear, local[start:start + chunk_size].T, out=block)
         block += translation
-    world_normals = np.empty((3, len(normals)), np.float32)
+    return out
+
+
+def transform_normals(local, matrix, out, chunk_size=DEFAULT_CHUNK_SIZE):
+    """``out`` (3, N) = unit world normals of the (N, 3) rows ``local``; zero stays zero."""
     transform = normal_matrix(matrix).astype(np.float32)
-    length = np.empty(min(chunk_size, len(normals)), np.float32)
-    for start in range(0, len(normals), chunk_size):
-        block = world_normals[:, start:start + chunk_size]
-        np.matmul(transform, normals[start:start + chunk_size].T, out=block)
+    length = np.empty(min(chunk_size, len(local)), np.float32)
+    for start in range(0, len(local), chunk_size):
+        block = out[:, start:start + chunk_size]
+        np.matmul(transform, local[start:start + chunk_size].T, out=block)
         size = length[:block.shape[1]]
         np.einsum('ij,ij->j', block, block, out=size)
         np.sqrt(size, out=size)
         # Dividing by at least the smallest normal float keeps zero normals at zero.
         np.maximum(size, np.finfo(np.float32).tiny, out=size)
         block /= size
-    return world_positions, world_normals
+    return out
+
+
+def to_world(positions, normals, matrix):
+    """World positions and unit world normals, each (3, N) float32, from (N, 3) rows."""
+    return (transform_positions(positions, matrix, np.empty((3, len(positions)), np.float32)),
+            transform_normals(normals, matrix, np.empty((3, len(normals)), np.float32)))

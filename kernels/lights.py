@@ -33,6 +33,8 @@ SUN_SCALE = 1.0 / math.pi
 POINT_SCALE = 1.0 / (4.0 * math.pi ** 2)
 AREA_SCALE = 1.0 / math.pi ** 2
 MIN_DISTANCE = 1e-6
+# Beyond this, float32 products of light parameters overflow to infinity.
+MAX_MAGNITUDE = 1e30
 _MAX_SPOT_SMOOTH = 1e30
 
 
@@ -59,8 +61,11 @@ class Light:
                   'rotation and scale': self.axes, 'spot size': self.spot_size,
                   'spot blend': self.spot_blend}
         for label, value in fields.items():
-            if not np.all(np.isfinite(np.asarray(value, dtype=np.float64))):
+            values = np.asarray(value, dtype=np.float64)
+            if not np.all(np.isfinite(values)):
                 raise ValueError(f"Light {self.name!r}: its {label} is not finite")
+            if np.any(np.abs(values) > MAX_MAGNITUDE):
+                raise ValueError(f"Light {self.name!r}: its {label} is beyond {MAX_MAGNITUDE:g}")
         if np.shape(self.rgb) != (3,) or np.shape(self.position) != (3,) or np.shape(self.axes) != (3, 3):
             raise ValueError(f"Light {self.name!r}: rgb and position need 3 values, axes 3 x 3")
 

@@ -49,28 +49,52 @@ def _check_inputs(positions, normals):
         raise ValueError(f"positions and normals must both be (3, N), not {positions.shape} and {normals.shape}")
 
 
+class Shader:
+    """One method and a set of lights, ready to shade any number of meshes.
+
+    The lights' constants are prepared once, and one workspace of at most a chunk is
+    reused from mesh to mesh.
+    """
+
+    def __init__(self, kernel, lights, intensity=1.0, ambient=(0.0, 0.0, 0.0),
+                 chunk_size=DEFAULT_CHUNK_SIZE):
+        self.kernel = kernel
+        self.dtype = kernel.dtype
+        self.lights = [light.prepare(self.dtype, intensity) for light in lights]
+        self.ambient = np.asarray(ambient, self.dtype)
+        self.chunk_size = chunk_size
+        self._workspace = None
+
+    def _workspace_for(self, count):
+        size = min(self.chunk_size, count)
+        if self._workspace is None or self._workspace.chunk_size < size:
+            self._workspace = Workspace(size, self.dtype)
+        return self._workspace
+
+    def shade(self, positions, normals, out=None):
+        """Lambert lighting of N points: RGBA rows (N, 4) in the kernel's dtype.
+
+        ``rgb = intensity * sum over lights of (light rgb * falloff * max(alpha, 0)) + ambient``,
+        alpha from the kernel (one of the registry's methods); alpha is 1.
+        """
+        _check_inputs(positions, normals)
+        count = positions.shape[1]
+        if out is None:
+            out = np.empty((count, 4), self.dtype)
+        if count == 0:
+            return out
+        workspace = self._workspace_for(count)
+        for start in range(0, count, self.chunk_size):
+            stop = min(start + self.chunk_size, count)
+            _shade_chunk(positions[:, start:stop], normals[:, start:stop], self.lights, self.kernel,
+                         workspace, self.ambient, out[start:stop])
+        return out
+
+
 def shade(positions, normals, lights, kernel, intensity=1.0, ambient=(0.0, 0.0, 0.0),
           out=None, chunk_size=DEFAULT_CHUNK_SIZE):
-    """Lambert lighting of N points: returns RGBA rows (N, 4) in the kernel's dtype.
-
-    ``rgb = intensity * sum over lights of (light rgb * falloff * max(alpha, 0)) + ambient``,
-    alpha from ``kernel`` (one of the registry's methods); alpha is 1.
-    """
-    _check_inputs(positions, normals)
-    count = positions.shape[1]
-    dtype = kernel.dtype
-    if out is None:
-        out = np.empty((count, 4), dtype)
-    if count == 0:
-        return out
-    prepared = [light.prepare(dtype, intensity) for light in lights]
-    workspace = Workspace(min(chunk_size, count), dtype)
-    ambient = np.asarray(ambient, dtype)
-    for start in range(0, count, chunk_size):
-        stop = min(start + chunk_size, count)
-        _shade_chunk(positions[:, start:stop], normals[:, start:stop], prepared, kernel,
-                     workspace, ambient, out[start:stop])
-    return out
+    """Shade one set of points; see ``Shader.shade``."""
+    return Shader(kernel, lights, intensity, ambient, chunk_size).shade(positions, normals, out)
 
 
 def _shade_chunk(positions, normals, lights, kernel, workspace, ambient, out):

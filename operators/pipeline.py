@@ -9,11 +9,16 @@ the command line, call it.
 from dataclasses import dataclass, field
 import time
 
+import numpy as np
+
 from ..kernels.methods import build_kernel
-from ..kernels.shading import shade
+from ..kernels.shading import Shader
 from .attributes import check_target, write_colors
 from .errors import BakeError
 from .scene_data import domain_size, evaluated_mesh, read_geometry, scene_lights
+
+# Meshes are shaded together up to this many elements, then written, then the next group.
+BATCH_ELEMENTS = 1 << 20
 
 
 @dataclass
@@ -44,8 +49,9 @@ class _Target:
 def bake(context, settings, objects=None, progress=None):
     """Bake ``objects`` (default: the selected objects) and return a BakeResult.
 
-    ``progress(done, total)`` is called after each object.  Raises BakeError, having
-    changed nothing, when the input is bad.
+    ``progress(done, total)`` is called after each object is read and after each is
+    written (``total`` is twice the objects).  Raises BakeError, having changed nothing,
+    when the input is bad.
     """
     start = time.perf_counter()
     try:
@@ -59,20 +65,55 @@ def bake(context, settings, objects=None, progress=None):
     if not lights:
         raise BakeError("No lights: add a light that is visible in the view layer and enabled for render")
     targets = [_check(obj, depsgraph, settings) for obj in meshes]
+    shader = Shader(kernel, lights, settings.intensity, settings.ambient)
     result.lights = len(lights)
-    for done, target in enumerate(targets, 1):
-        count = domain_size(target.mesh, settings.domain)
-        if count:
-            positions, normals = read_geometry(target.evaluated, target.mesh, settings.domain)
-            rgba = shade(positions, normals, lights, kernel, settings.intensity, settings.ambient)
-            write_colors(target.obj.data, settings.attribute_name, settings.domain, settings.color_type,
-                         rgba, target.replace)
-            result.objects.append(target.obj.name)
-            result.elements += count
-        if progress:
-            progress(done, len(targets))
+    steps = _Progress(progress, 2 * len(targets))
+    for batch in _batches([t for t in targets if domain_size(t.mesh, settings.domain)], settings.domain):
+        _bake_batch(batch, settings, shader, steps)
+        result.objects += [target.obj.name for target in batch]
+        result.elements += sum(domain_size(target.mesh, settings.domain) for target in batch)
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
+
+
+def _batches(targets, domain):
+    """Consecutive groups of about BATCH_ELEMENTS: one kernel pass for many small meshes,
+    and memory bounded by the largest mesh for big ones."""
+    batch, size = [], 0
+    for target in targets:
+        batch.append(target)
+        size += domain_size(target.mesh, domain)
+        if size >= BATCH_ELEMENTS:
+            yield batch
+            batch, size = [], 0
+    if batch:
+        yield batch
+
+
+def _bake_batch(batch, settings, shader, steps):
+    counts = [domain_size(target.mesh, settings.domain) for target in batch]
+    offsets = np.concatenate(([0], np.cumsum(counts)))
+    positions = np.empty((3, offsets[-1]), np.float32)
+    normals = np.empty((3, offsets[-1]), np.float32)
+    for target, start, stop in zip(batch, offsets, offsets[1:]):
+        read_geometry(target.evaluated, target.mesh, settings.domain, positions[:, start:stop],
+                      normals[:, start:stop])
+        steps.advance()
+    rgba = shader.shade(positions, normals)
+    for target, start, stop in zip(batch, offsets, offsets[1:]):
+        write_colors(target.obj.data, settings.attribute_name, settings.domain, settings.color_type,
+                     rgba[start:stop], target.replace)
+        steps.advance()
+
+
+class _Progress:
+    def __init__(self, callback, total):
+        self.callback, self.total, self.done = callback, total, 0
+
+    def advance(self):
+        self.done += 1
+        if self.callback:
+            self.callback(self.done, self.total)
 
 
 def _mesh_objects(context, objects, warnings):

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from ..kernels.geometry import to_world
+from ..kernels.geometry import transform_normals, transform_positions
 from ..kernels.lights import LIGHT_KINDS, Light
 from .errors import BakeError
 
@@ -71,8 +71,8 @@ def domain_size(mesh, domain):
     return len(mesh.vertices) if domain == 'POINT' else len(mesh.loops)
 
 
-def read_geometry(evaluated, mesh, domain):
-    """World positions and unit world normals, (3, N) float32, for the POINT or CORNER domain.
+def read_geometry(evaluated, mesh, domain, positions_out, normals_out):
+    """Fill world positions and unit world normals, (3, N) float32, for the POINT or CORNER domain.
 
     Each array is read once: reading normals makes Blender compute them when they are
     not cached, and writing a color attribute later drops that cache.
@@ -84,7 +84,9 @@ def read_geometry(evaluated, mesh, domain):
         normals = _read(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
         corner_vertices = _read(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
         positions = positions[corner_vertices]
-    return to_world(positions, normals, np.array(evaluated.matrix_world))
+    matrix = np.array(evaluated.matrix_world)
+    transform_positions(positions, matrix, positions_out)
+    transform_normals(normals, matrix, normals_out)
 
 
 def _read(collection, name, count, width, dtype):

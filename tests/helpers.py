@@ -21,6 +21,7 @@ def add_sphere(name="Sphere", location=(0.0, 0.0, 0.0), segments=32, rings=16, r
     bm.free()
     mesh.shade_smooth()
     obj.location = location
+    bpy.context.view_layer.update()
     return obj
 
 

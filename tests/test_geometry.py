@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from lambert_bake.kernels.geometry import normal_matrix, to_world
+from lambert_bake.kernels.geometry import normal_matrix, to_world, transform_normals, transform_positions
 
 
 def ellipsoid_points(count=2000, seed=3):
@@ -20,7 +20,8 @@ def test_non_uniform_scale_keeps_normals_perpendicular():
     scale = np.array([3.0, 1.0, 0.25])
     matrix = np.diag([*scale, 1.0])
     matrix[:3, 3] = (1.0, 2.0, 3.0)
-    positions, normals = to_world(points, points, matrix, chunk_size=333)
+    positions = transform_positions(points, matrix, np.empty((3, len(points)), np.float32), chunk_size=333)
+    normals = transform_normals(points, matrix, np.empty((3, len(points)), np.float32), chunk_size=333)
     world = points * scale + (1.0, 2.0, 3.0)
     np.testing.assert_allclose(positions.T, world, atol=1e-6)
     gradient = (world - (1.0, 2.0, 3.0)) / scale ** 2
@@ -50,7 +51,7 @@ def test_flattened_object_and_zero_normals():
     assert np.all(np.isfinite(world))
 
 
-def test_corner_normals_may_outnumber_positions():
+def test_positions_and_normals_may_differ_in_count():
     positions, normals = to_world(np.zeros((2, 3), np.float32), np.ones((5, 3), np.float32), np.eye(4))
     assert positions.shape == (3, 2) and normals.shape == (3, 5)
     np.testing.assert_allclose(normals, 1 / np.sqrt(3), rtol=1e-6)

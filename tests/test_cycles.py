@@ -1,0 +1,101 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Cycles as an independent oracle: its DIFFUSE bake with the DIRECT pass into a color attribute.
+
+On an unshadowed convex mesh (a smooth UV sphere) with the world removed (it is a light
+to Cycles), the REFERENCE bake must match Cycles within 1 % (median of the ratios) and
+3 % (95th percentile of |ratio - 1|).  Cycles samples one light per sample, so a
+scene with two lights is compared with the sum of two one-light Cycles bakes.
+"""
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import add_light, add_sphere, read_colors, select_only
+
+MEDIAN_TOLERANCE = 0.01
+P95_TOLERANCE = 0.03
+
+
+@pytest.fixture
+def sphere(scene):
+    scene.world = None
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device = 'CPU'
+    scene.cycles.samples = 4
+    obj = add_sphere(segments=48, rings=24)
+    select_only(obj)
+    return obj
+
+
+def cycles_bake(obj, lights):
+    """Cycles' direct diffuse light at each vertex, one light at a time, summed."""
+    total = 0.0
+    for light in lights:
+        for other in lights:
+            other.hide_render = other is not light
+        mesh = obj.data
+        if "Cycles" in mesh.color_attributes:
+            mesh.color_attributes.remove(mesh.color_attributes["Cycles"])
+        mesh.color_attributes.active_color = mesh.color_attributes.new("Cycles", 'FLOAT_COLOR', 'POINT')
+        bpy.ops.object.bake(type='DIFFUSE', pass_filter={'DIRECT'}, target='VERTEX_COLORS')
+        total = total + read_colors(mesh, "Cycles")[:, :3].astype(np.float64)
+    for light in lights:
+        light.hide_render = False
+    return total
+
+
+def assert_matches_cycles(obj, lights):
+    expected = cycles_bake(obj, lights)
+    bpy.ops.lambert_bake.bake(method='REFERENCE')
+    got = read_colors(obj.data, "LambertBake")[:, :3]
+    # Compare where Cycles sees clearly lit vertices: at grazing angles the polygonal
+    # sphere shadows itself, which a Lambert bake without shadows does not model.
+    lit = expected > 0.2 * expected.max()
+    assert lit.sum() > 100
+    ratio = got[lit] / expected[lit]
+    assert abs(np.median(ratio) - 1.0) < MEDIAN_TOLERANCE, np.median(ratio)
+    assert np.percentile(np.abs(ratio - 1.0), 95) < P95_TOLERANCE, np.percentile(np.abs(ratio - 1.0), 95)
+    # Where Cycles gives no light at all, so does the bake (the unlit hemisphere).
+    dark = expected.max(axis=1) == 0.0
+    assert np.all(got[dark] == 0.0)
+
+
+def test_sun(sphere):
+    assert_matches_cycles(sphere, [add_light('SUN', target=(-0.3, 0.5, -1.0), energy=3.0, color=(1.0, 0.8, 0.6))])
+
+
+def test_point_light_of_radius_zero(sphere):
+    assert_matches_cycles(sphere, [add_light('POINT', location=(2.0, -3.0, 2.5), energy=500.0)])
+
+
+def test_spot_light_with_its_cone_edge_on_the_sphere(sphere):
+    spot = add_light('SPOT', location=(0.0, -1.0, 5.0), target=(0.0, 0.0, 0.0), energy=800.0,
+                     spot_size=0.35, spot_blend=0.5, color=(0.2, 0.6, 1.0))
+    assert_matches_cycles(sphere, [spot])
+    # The cone edge crosses the sphere: some lit-side vertices are outside it.
+    facing = np.array([v.normal.z > 0.5 for v in sphere.data.vertices])
+    assert np.any(read_colors(sphere.data, "LambertBake")[facing, 2] == 0.0)
+
+
+def test_two_lights_at_once(sphere):
+    lights = [add_light('POINT', location=(3.0, 0.0, 1.0), energy=400.0, color=(1.0, 0.2, 0.2)),
+              add_light('SUN', target=(0.5, 0.5, -1.0), energy=2.0, color=(0.2, 0.2, 1.0))]
+    assert_matches_cycles(sphere, lights)
+
+
+def test_area_light_far_away_as_a_point(sphere):
+    """The documented approximation holds for a small area light far from the mesh."""
+    assert_matches_cycles(sphere, [add_light('AREA', location=(4.0, 4.0, 6.0), target=(0.0, 0.0, 0.0),
+                                             energy=2000.0, size=0.05)])
+
+
+def test_exposure_temperature_and_normalize(sphere):
+    if 'exposure' not in bpy.types.Light.bl_rna.properties:
+        pytest.skip("this Blender has no light exposure, temperature or normalize")
+    light = add_light('POINT', location=(-2.0, 3.0, 2.0), energy=100.0, shadow_soft_size=0.2)
+    light.data.exposure = 1.5
+    light.data.use_temperature = True
+    light.data.temperature = 3500.0
+    light.data.normalize = False
+    assert_matches_cycles(sphere, [light])

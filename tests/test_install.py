@@ -1,0 +1,74 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Packaging: Blender's own extension tool validates the manifest and builds the zip, which
+installs, enables, bakes, and survives disable and enable cycles."""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import tomllib
+import zipfile
+
+import bpy
+import pytest
+
+from conftest import REPO
+
+EXTENSION_TOOL = pathlib.Path(bpy.utils.system_resource('SCRIPTS')) / 'addons_core' / 'bl_pkg' / 'cli' / 'blender_ext.py'
+
+
+def run_tool(*arguments):
+    done = subprocess.run([sys.executable, str(EXTENSION_TOOL), *arguments], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return done.stdout
+
+
+@pytest.fixture(scope='module')
+def built_zip(tmp_path_factory):
+    out = tmp_path_factory.mktemp('dist')
+    run_tool('build', '--source-dir', str(REPO), '--output-dir', str(out))
+    (path,) = out.glob('lambert_bake-*.zip')
+    return path
+
+
+def test_manifest_is_valid_and_complete():
+    assert "Success" in run_tool('validate', str(REPO))
+    manifest = tomllib.loads((REPO / 'blender_manifest.toml').read_text())
+    assert manifest['schema_version'] == "1.0.0"
+    assert manifest['id'] == "lambert_bake" and manifest['name'] == "Lambert Bake"
+    assert manifest['type'] == "add-on" and manifest['blender_version_min'] == "4.2.0"
+    assert manifest['license'] == ["SPDX:GPL-3.0-or-later"]
+    assert manifest['tagline'] and manifest['tags']
+    assert "disk" in manifest['permissions']['files']
+
+
+def test_zip_holds_the_add_on_and_nothing_else(built_zip):
+    names = zipfile.ZipFile(built_zip).namelist()
+    assert {'blender_manifest.toml', '__init__.py', 'operators/bake.py', 'kernels/methods.py',
+            'panels/sidebar.py', 'LICENSE', 'README.md'} <= set(names)
+    for excluded in ('tests/', 'benchmarks/', 'scripts/', '.ci/', 'docs/', '.git', '__pycache__'):
+        assert not any(name.startswith(excluded) or f'/{excluded}' in name for name in names), excluded
+
+
+def test_installed_copy_bakes_and_registers_cleanly(built_zip, tmp_path):
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / 'user'))
+    repository = tmp_path / 'repository'
+    repository.mkdir()
+    done = subprocess.run([sys.executable, str(REPO / 'tests' / 'installed_session.py'), str(built_zip),
+                           str(repository)], capture_output=True, text=True, env=env, timeout=300)
+    lines = [line for line in done.stdout.splitlines() if line.startswith("REPORT ")]
+    assert done.returncode == 0 and lines, done.stdout[-3000:] + done.stderr[-3000:]
+    report = json.loads(lines[-1].removeprefix("REPORT "))
+    assert report['enabled']
+    assert pathlib.Path(report['module_file']).is_relative_to(repository)
+    assert report['bake'][0] == ['FINISHED'] and report['bake'][1] > 0.0
+    assert report['bake_after_cycles'] == report['bake']
+    enabled = report['first_enabled']
+    assert enabled['types'] == ['LAMBERT_BAKE_OT_bake', 'VIEW3D_PT_lambert_bake']
+    for cycle in report['cycles']:
+        assert cycle['disabled']['types'] == report['before']['types'] == []
+        assert cycle['disabled']['properties'] == report['before']['properties']
+        assert cycle['disabled']['handlers'] == report['before']['handlers']
+        assert cycle['disabled']['operators'] == []
+        assert cycle['enabled'] == enabled
