@@ -2,10 +2,9 @@
 """Test setup: the repository is loaded as the package ``lambert_bake`` under the bpy module.
 
 Tests that need the third-party meshes of ``../shared/data`` skip when it is absent,
-unless ``LAMBERT_BAKE_REQUIRE_DATA=1`` (set by CI), which turns the skip into a failure.
+unless ``LAMBERT_BAKE_REQUIRE_DATA=1`` (set by CI), which turns the skip into a failure.  Where the data is looked for: ``scripts/shared_data.py``.
 """
 
-import importlib.util
 import os
 import pathlib
 import sys
@@ -13,19 +12,13 @@ import sys
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
-DATA = pathlib.Path(os.environ.get('LAMBERT_BAKE_DATA', REPO.parent / 'shared' / 'data'))
+sys.path.insert(0, str(REPO / 'scripts'))
 
+from addon_loader import load_lambert_bake  # noqa: E402
+from shared_data import data_directory  # noqa: E402
 
-def _load_package():
-    spec = importlib.util.spec_from_file_location(
-        'lambert_bake', REPO / '__init__.py', submodule_search_locations=[str(REPO)])
-    package = importlib.util.module_from_spec(spec)
-    sys.modules['lambert_bake'] = package
-    spec.loader.exec_module(package)
-    return package
-
-
-lambert_bake = sys.modules.get('lambert_bake') or _load_package()
+DATA = data_directory()
+lambert_bake = load_lambert_bake()
 
 
 def shared_data(relative):

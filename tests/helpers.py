@@ -1,10 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Scene builders and readers shared by the bpy tests."""
 
-import bmesh
-import lzma
 import math
-import shutil
+
+import bmesh
 
 import bpy
 import numpy as np
@@ -84,12 +83,3 @@ def analytic_sun(normals, direction_to_light, strength, color=(1.0, 1.0, 1.0)):
     d = np.asarray(direction_to_light, dtype=np.float64)
     d = d / np.linalg.norm(d)
     return (strength * np.maximum(normals @ d, 0.0) / math.pi)[:, None] * np.asarray(color)
-
-
-def import_obj_xz(path, tmp_path):
-    obj_path = tmp_path / path.name.removesuffix('.xz')
-    with lzma.open(path) as source, open(obj_path, 'wb') as target:
-        shutil.copyfileobj(source, target)
-    before = set(bpy.data.objects)
-    bpy.ops.wm.obj_import(filepath=str(obj_path))
-    return [obj for obj in bpy.data.objects if obj not in before]

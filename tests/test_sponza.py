@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from conftest import shared_data
-from helpers import add_light, import_obj_xz, read_colors, select_only
+from helpers import add_light, read_colors, select_only
+from shared_data import SPONZA, import_mesh_file
 
 METHODS = [('REFERENCE', 2001), ('SQRT_TABLE', 21), ('SQRT_TABLE', 201), ('SQRT_TABLE', 2001),
            ('INTEGRATED', 21), ('INTEGRATED', 201), ('INTEGRATED', 2001)]
@@ -14,9 +15,9 @@ METHODS = [('REFERENCE', 2001), ('SQRT_TABLE', 21), ('SQRT_TABLE', 201), ('SQRT_
 
 @pytest.fixture(scope='module')
 def sponza(tmp_path_factory, addon):
-    path = shared_data('crytek_sponza/crytek_sponza.obj.xz')
+    path = shared_data(SPONZA)
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
-    objects = import_obj_xz(path, tmp_path_factory.mktemp('sponza'))
+    objects = import_mesh_file(path, tmp_path_factory.mktemp('sponza'))
     # The model is in centimetres: a point light in the atrium and a sun through its roof.
     add_light('POINT', "Atrium", location=(0.0, 0.0, 400.0), energy=2.0e7)
     add_light('SUN', "Sky", target=(0.3, 0.1, -1.0), energy=3.0)

@@ -1,0 +1,24 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Load the repository as the package ``lambert_bake`` in a bpy session, without installing it.
+
+Used by the demo, the benchmarks and the tests; artists install the built zip instead.
+"""
+
+import importlib.util
+import pathlib
+import sys
+
+REPO = pathlib.Path(__file__).resolve().parent.parent
+
+
+def load_lambert_bake(register=False):
+    package = sys.modules.get('lambert_bake')
+    if package is None:
+        spec = importlib.util.spec_from_file_location(
+            'lambert_bake', REPO / '__init__.py', submodule_search_locations=[str(REPO)])
+        package = importlib.util.module_from_spec(spec)
+        sys.modules['lambert_bake'] = package
+        spec.loader.exec_module(package)
+    if register:
+        package.register()
+    return package

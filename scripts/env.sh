@@ -1,0 +1,28 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Sourced by demo.sh and test.sh: `lambert_bake_python VERSION` prints the path of a Python
+# that has the PyPI bpy module of that Blender version (5.3 or 4.2), creating the
+# virtual environment .venv (5.3) or .venv-4.2 on first use.
+
+lambert_bake_python() {
+    local version="$1" python_version venv requirements interpreter
+    case "$version" in
+        5.3) python_version=3.13; venv=.venv ;;
+        4.2) python_version=3.11; venv=.venv-4.2 ;;
+        *) echo "unknown Blender version '$version' (use 5.3 or 4.2)" >&2; return 1 ;;
+    esac
+    requirements="scripts/requirements-$version.txt"
+    if ! cmp -s "$requirements" "$venv/requirements.txt" 2>/dev/null; then
+        interpreter=$(command -v "python$python_version" \
+            || ls -d "$HOME"/.pyenv/versions/"$python_version"*/bin/python 2>/dev/null | tail -n 1)
+        if [ -z "$interpreter" ]; then
+            echo "Python $python_version not found (bpy $version needs it): install it, e.g. with pyenv" >&2
+            return 1
+        fi
+        echo "Setting up $venv with $(basename "$requirements") and $interpreter" >&2
+        rm -rf "$venv"
+        "$interpreter" -m venv "$venv" >&2
+        "$venv/bin/python" -m pip install --quiet -r "$requirements" >&2 || return 1
+        cp "$requirements" "$venv/requirements.txt"
+    fi
+    echo "$PWD/$venv/bin/python"
+}
