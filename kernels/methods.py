@@ -48,7 +48,16 @@ class ReferenceKernel:
         return np.divide(out, denominator, out=out)
 
 
-class SqrtTableKernel:
+class _TableKernel:
+    """A method that reads its roots from a table whose keys start at ``KEY_MIN``."""
+
+    def __init__(self, table_size, rounding='TRUNCATE', dtype=np.float32):
+        self.dtype = np.dtype(dtype)
+        self.tiny = np.finfo(self.dtype).tiny
+        self.table = SqrtTable(table_size, self.KEY_MIN, rounding, self.dtype)
+
+
+class SqrtTableKernel(_TableKernel):
     """Paper section II.A, eqs. 2-4: normalize both vectors, then both roots from a table.
 
     ``alpha = (n . r) / (T[f(n . n)] * T[f(r . r)])`` after ``n`` and ``r`` are
@@ -58,11 +67,6 @@ class SqrtTableKernel:
     """
 
     KEY_MIN = 0.0
-
-    def __init__(self, table_size, rounding='TRUNCATE', dtype=np.float32):
-        self.dtype = np.dtype(dtype)
-        self.tiny = np.finfo(self.dtype).tiny
-        self.table = SqrtTable(table_size, self.KEY_MIN, rounding, self.dtype)
 
     def prepare(self, n, vw):
         length = dot3(n, n, vw.len_n, vw.tmp)
@@ -85,7 +89,7 @@ class SqrtTableKernel:
         return out
 
 
-class IntegratedKernel:
+class IntegratedKernel(_TableKernel):
     """Paper section II.B, eq. 5: normalization folded into the dot product.
 
     ``k = argmax |r_i|``, ``r' = r / |r_k|`` (so ``r'_k = +-1``), then
@@ -96,11 +100,6 @@ class IntegratedKernel:
     """
 
     KEY_MIN = 1.0
-
-    def __init__(self, table_size, rounding='TRUNCATE', dtype=np.float32):
-        self.dtype = np.dtype(dtype)
-        self.tiny = np.finfo(self.dtype).tiny
-        self.table = SqrtTable(table_size, self.KEY_MIN, rounding, self.dtype)
 
     def prepare(self, n, vw):
         pass
