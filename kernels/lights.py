@@ -26,6 +26,8 @@ import math
 
 import numpy as np
 
+from .vectors import dot3
+
 SUN, POINT, SPOT, AREA = 'SUN', 'POINT', 'SPOT', 'AREA'
 LIGHT_KINDS = (SUN, POINT, SPOT, AREA)
 
@@ -99,7 +101,6 @@ class PreparedLight:
     """
 
     def __init__(self, light, dtype, intensity=1.0):
-        self.light = light
         self.positional = light.positional
         self.kind = light.kind
         axes = np.asarray(light.axes, dtype=np.float64)
@@ -110,20 +111,21 @@ class PreparedLight:
         if light.kind == SUN:
             self.vector = _unit(axes[:, 2]).astype(dtype).reshape(3, 1)
             self.vector_squared = np.sum(self.vector * self.vector, axis=0)
-        self.emission_axis = _unit(-axes[:, 2]).astype(dtype).reshape(3, 1)
+        if light.kind == AREA:
+            self.emission_axis = _unit(-axes[:, 2]).astype(dtype).reshape(3, 1)
         if light.kind == SPOT:
-            self._prepare_cone(axes, dtype)
+            self._prepare_cone(light, axes, dtype)
         self.min_distance_squared = np.dtype(dtype).type(MIN_DISTANCE ** 2)
         self.tiny = np.finfo(dtype).tiny
 
-    def _prepare_cone(self, axes, dtype):
+    def _prepare_cone(self, light, axes, dtype):
         # Cycles' spot frame: each axis divided by its squared length, Z flipped to the beam.
         squared = np.maximum(np.sum(axes * axes, axis=0), np.finfo(np.float64).tiny)
         frame = (axes / squared).T
         frame[2] *= -1.0
         self.cone_frame = frame.astype(dtype)
-        cos_half = math.cos(self.light.spot_size / 2.0)
-        width = (1.0 - cos_half) * self.light.spot_blend
+        cos_half = math.cos(light.spot_size / 2.0)
+        width = (1.0 - cos_half) * light.spot_blend
         smooth = min(1.0 / width, _MAX_SPOT_SMOOTH) if width > 0.0 else _MAX_SPOT_SMOOTH
         self.cos_half = np.dtype(dtype).type(cos_half)
         self.smooth = np.dtype(dtype).type(smooth)
@@ -169,12 +171,3 @@ class PreparedLight:
         np.negative(cos_emitter, out=cos_emitter)
         return np.maximum(cos_emitter, 0.0, out=cos_emitter)
 
-
-def dot3(a, b, out, tmp):
-    """``out = a . b`` for (3, n) arrays, either of which may be a (3, 1) column."""
-    np.multiply(a[0], b[0], out=out)
-    np.multiply(a[1], b[1], out=tmp)
-    out += tmp
-    np.multiply(a[2], b[2], out=tmp)
-    out += tmp
-    return out

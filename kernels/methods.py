@@ -20,9 +20,9 @@ from typing import Callable
 
 import numpy as np
 
-from .lights import dot3
 from .tables import (PAPER_TABLE_SIZES, ROUNDING_MODES, TABLE_SIZE_MAX, TABLE_SIZE_MIN,
                      SqrtTable)
+from .vectors import dot3
 
 
 class ReferenceKernel:

@@ -3,6 +3,18 @@
 # that has the PyPI bpy module of that Blender version (5.3 or 4.2), creating the
 # virtual environment .venv (5.3) or .venv-4.2 on first use.
 
+# A working python3.X: pyenv's installs first (its shims fail for inactive versions), then PATH.
+lambert_bake_find_python() {
+    local candidate
+    for candidate in $(ls -d "$HOME"/.pyenv/versions/"$1"*/bin/python 2>/dev/null | sort -V -r) \
+                     "$(command -v "python$1" 2>/dev/null)"; do
+        if [ -n "$candidate" ] && "$candidate" -c 'import sys' 2>/dev/null; then
+            echo "$candidate"
+            return 0
+        fi
+    done
+}
+
 lambert_bake_python() {
     local version="$1" python_version venv requirements interpreter
     case "$version" in
@@ -12,15 +24,14 @@ lambert_bake_python() {
     esac
     requirements="scripts/requirements-$version.txt"
     if ! cmp -s "$requirements" "$venv/requirements.txt" 2>/dev/null; then
-        interpreter=$(command -v "python$python_version" \
-            || ls -d "$HOME"/.pyenv/versions/"$python_version"*/bin/python 2>/dev/null | tail -n 1)
+        interpreter=$(lambert_bake_find_python "$python_version")
         if [ -z "$interpreter" ]; then
             echo "Python $python_version not found (bpy $version needs it): install it, e.g. with pyenv" >&2
             return 1
         fi
         echo "Setting up $venv with $(basename "$requirements") and $interpreter" >&2
         rm -rf "$venv"
-        "$interpreter" -m venv "$venv" >&2
+        "$interpreter" -m venv "$venv" >&2 || return 1
         "$venv/bin/python" -m pip install --quiet -r "$requirements" >&2 || return 1
         cp "$requirements" "$venv/requirements.txt"
     fi

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from conftest import REPO
-from lambert_bake.kernels import lights as light_model
 from lambert_bake.kernels import shading
 from lambert_bake.kernels.lights import Light
 from lambert_bake.kernels.methods import METHODS, build_kernel, ground_truth_kernel
 from lambert_bake.kernels.tables import SqrtTable
+from lambert_bake.kernels.vectors import dot3
 
 F32_SLACK = 2e-6  # absolute: a few float32 roundings of a cosine, which is at most 1
 
@@ -38,7 +38,7 @@ def kernel_cosines(kernel, normals, r):
     vw, lw = workspace.vertex.head(count), workspace.positional.head(count)
     normals = normals.astype(kernel.dtype)
     r = r.astype(kernel.dtype)
-    rr = light_model.dot3(r, r, lw.rr, lw.tmp)
+    rr = dot3(r, r, lw.rr, lw.tmp)
     kernel.prepare(normals, vw)
     return kernel.cosine(normals, r, rr, vw, lw, vw.cos).astype(np.float64)
 
