@@ -26,9 +26,10 @@ of the selected meshes"""
     def execute(self, context):
         settings = BakeSettings.from_properties(self)
         window_manager = context.window_manager
-        window_manager.progress_begin(0, max(len(context.selected_objects), 1))
+        window_manager.progress_begin(0, 100)
         try:
-            result = bake(context, settings, progress=lambda done, total: window_manager.progress_update(done))
+            result = bake(context, settings,
+                          progress=lambda done, total: window_manager.progress_update(100 * done // total))
         except BakeError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 version=5.3
 case "${1:-}" in 5.3|4.2) version=$1; shift ;; esac
 python=$(lambert_bake_python "$version") || exit 1
-"$python" -m pytest -p no:cacheprovider tests "$@"
+"$python" -m pytest tests "$@"
 status=$?
 [ "$status" -eq 5 ] && { echo "pytest ran no tests: failing" >&2; exit 1; }
 exit "$status"
