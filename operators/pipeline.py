@@ -41,9 +41,10 @@ class BakeResult:
 @dataclass
 class _Target:
     obj: object
-    evaluated: object
-    mesh: object
+    evaluated_object: object
+    evaluated_mesh: object
     replace: bool
+    size: int
 
 
 def bake(context, settings, objects=None, progress=None):
@@ -65,24 +66,26 @@ def bake(context, settings, objects=None, progress=None):
     if not lights:
         raise BakeError("No lights: add a light that is visible in the view layer and enabled for render")
     targets = [_check(obj, depsgraph, settings) for obj in meshes]
+    # A mesh without vertices gets nothing written, not even an empty attribute.
+    targets = [target for target in targets if target.size]
     shader = Shader(kernel, lights, settings.intensity, settings.ambient)
     result.lights = len(lights)
     steps = _Progress(progress, 2 * len(targets))
-    for batch in _batches([t for t in targets if domain_size(t.mesh, settings.domain)], settings.domain):
+    for batch in _batches(targets):
         _bake_batch(batch, settings, shader, steps)
         result.objects += [target.obj.name for target in batch]
-        result.elements += sum(domain_size(target.mesh, settings.domain) for target in batch)
+        result.elements += sum(target.size for target in batch)
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
 
 
-def _batches(targets, domain):
+def _batches(targets):
     """Consecutive groups of about BATCH_ELEMENTS: one kernel pass for many small meshes,
     and memory bounded by the largest mesh for big ones."""
     batch, size = [], 0
     for target in targets:
         batch.append(target)
-        size += domain_size(target.mesh, domain)
+        size += target.size
         if size >= BATCH_ELEMENTS:
             yield batch
             batch, size = [], 0
@@ -91,13 +94,12 @@ def _batches(targets, domain):
 
 
 def _bake_batch(batch, settings, shader, steps):
-    counts = [domain_size(target.mesh, settings.domain) for target in batch]
-    offsets = np.concatenate(([0], np.cumsum(counts)))
+    offsets = np.concatenate(([0], np.cumsum([target.size for target in batch])))
     positions = np.empty((3, offsets[-1]), np.float32)
     normals = np.empty((3, offsets[-1]), np.float32)
     for target, start, stop in zip(batch, offsets, offsets[1:]):
-        read_geometry(target.evaluated, target.mesh, settings.domain, positions[:, start:stop],
-                      normals[:, start:stop])
+        read_geometry(target.evaluated_object, target.evaluated_mesh, settings.domain,
+                      positions[:, start:stop], normals[:, start:stop])
         steps.advance()
     rgba = shader.shade(positions, normals)
     for target, start, stop in zip(batch, offsets, offsets[1:]):
@@ -139,7 +141,7 @@ def _check(obj, depsgraph, settings):
     if not mesh.is_editable:
         raise BakeError(f"Object '{obj.name}': its mesh '{mesh.name}' is linked from a library or "
                         f"otherwise not editable; make it local first")
-    evaluated, evaluated_data = evaluated_mesh(obj, depsgraph)
+    evaluated_object, evaluated_data = evaluated_mesh(obj, depsgraph)
     replace = check_target(mesh, settings.attribute_name, settings.domain, settings.color_type,
                            settings.replace)
-    return _Target(obj, evaluated, evaluated_data, replace)
+    return _Target(obj, evaluated_object, evaluated_data, replace, domain_size(mesh, settings.domain))

@@ -39,7 +39,7 @@ def _light_record(name, data, matrix):
 
 
 def _unnormalized_area(data, matrix):
-    """The area Cycles multiplies a light's power by when Normalize is off (Blender 4.5+)."""
+    """The area Cycles multiplies a light's power by when Normalize is off (Blender 5.x)."""
     if data.type in ('POINT', 'SPOT'):
         radius = data.shadow_soft_size
         return 4.0 * math.pi * radius * radius if radius > 0.0 else 4.0

@@ -4,6 +4,7 @@
 Used by the demo, the benchmarks and the tests; artists install the built zip instead.
 """
 
+import atexit
 import importlib.util
 import pathlib
 import sys
@@ -21,4 +22,6 @@ def load_lambert_bake(register=False):
         spec.loader.exec_module(package)
     if register:
         package.register()
+        # The bpy 4.2 module crashes at exit while Python classes are still registered.
+        atexit.register(package.unregister)
     return package

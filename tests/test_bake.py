@@ -167,7 +167,7 @@ def test_progress_is_reported_per_object(scene):
 
 
 def test_lights_in_blender_units(scene):
-    """Exposure, temperature and normalize change the power as Cycles does (Blender 4.5+)."""
+    """Exposure, temperature and normalize change the power as Cycles does (Blender 5.x)."""
     light_data = bpy.types.PointLight.bl_rna.properties
     if 'exposure' not in light_data:
         pytest.skip("this Blender has no light exposure, temperature or normalize")
