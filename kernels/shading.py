@@ -3,8 +3,8 @@
 
 Arrays are laid out as structure of arrays: positions and normals are (3, N), one
 contiguous row per component, because numpy runs fastest on contiguous rows.  Every
-temporary lives in a ``Workspace`` sized to one chunk, allocated once per call, so
-temporary memory stays bounded whatever the mesh size.
+temporary lives in a ``Workspace`` sized to one chunk, allocated once per ``Shader``,
+so temporary memory stays bounded whatever the mesh size.
 """
 
 from types import SimpleNamespace
@@ -13,7 +13,7 @@ import numpy as np
 
 DEFAULT_CHUNK_SIZE = 65536
 
-# Buffer name -> rows; 0 means a flat buffer.  ``index`` buffers hold table indices.
+# Buffer name -> rows; 0 means a flat buffer.  Each group also has ``index``, for table indices.
 _VERTEX_BUFFERS = {'p': 3, 'n': 3, 'n_unit': 3, 'acc': 3, 'weighted': 3,
                    'len_n': 0, 'key_n': 0, 'root_n': 0, 'cos': 0, 'tmp': 0}
 _LIGHT_BUFFERS = {'r': 3, 'r_scaled': 3, 'cone': 3,
@@ -22,7 +22,6 @@ _LIGHT_BUFFERS = {'r': 3, 'r_scaled': 3, 'cone': 3,
 
 class _Buffers:
     def __init__(self, layout, size, dtype):
-        self.size = size
         self.arrays = {name: np.empty((rows, size) if rows else size, dtype)
                        for name, rows in layout.items()}
         self.arrays['index'] = np.empty(size, np.intp)

@@ -2,7 +2,8 @@
 """Test setup: the repository is loaded as the package ``lambert_bake`` under the bpy module.
 
 Tests that need the third-party meshes of ``../shared/data`` skip when it is absent,
-unless ``LAMBERT_BAKE_REQUIRE_DATA=1`` (set by CI), which turns the skip into a failure.  Where the data is looked for: ``scripts/shared_data.py``.
+unless ``LAMBERT_BAKE_REQUIRE_DATA=1`` (set by CI), which turns the skip into a failure.
+Where the data is looked for: ``scripts/shared_data.py``.
 """
 
 import os
