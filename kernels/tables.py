@@ -74,6 +74,3 @@ class SqrtTable:
         np.clip(index, 0, self.size - 1, out=index)
         np.take(self.inverse_roots, index, out=out)
         return out
-
-    def spacing(self):
-        return 1.0 / self.m
