@@ -175,6 +175,42 @@ METHODS = {method.identifier: method for method in (
 )}
 
 
+@dataclass(frozen=True)
+class MethodSpec:
+    """One method with its parameters: an entry of a comparison."""
+    method: str
+    table_size: int = TABLE_SIZE.default
+    rounding: str = ROUNDING.default
+
+    @property
+    def uses_table(self):
+        return get_method(self.method).uses_table
+
+    def _parts(self):
+        if not self.uses_table:
+            return [self.method]
+        return [self.method, str(self.table_size)] + ([] if self.rounding == ROUNDING.default else [self.rounding])
+
+    @property
+    def key(self):
+        """A name for files and attributes: REFERENCE, INTEGRATED_21, SQRT_TABLE_201_NEAREST."""
+        return "_".join(self._parts())
+
+    @property
+    def label(self):
+        """The same for people: REFERENCE, INTEGRATED 21, SQRT_TABLE 201 NEAREST."""
+        return " ".join(self._parts())
+
+    def build(self, dtype=np.float32):
+        return get_method(self.method).build(self.table_size, self.rounding, dtype)
+
+
+def paper_comparison():
+    """The paper's set: the reference, then both table methods with 21, 201 and 2001 entries."""
+    return [MethodSpec('REFERENCE')] + [MethodSpec(method, size) for method in ('SQRT_TABLE', 'INTEGRATED')
+                                        for size in PAPER_TABLE_SIZES]
+
+
 def get_method(identifier):
     try:
         return METHODS[identifier]

@@ -3,11 +3,21 @@
 
 import bpy
 
-from . import bake
+from . import bake, compare, scene_settings
 
 classes = (
     bake.LAMBERT_BAKE_OT_bake,
+    compare.LAMBERT_BAKE_OT_compare,
 )
 
+_register_classes, _unregister_classes = bpy.utils.register_classes_factory(classes)
 
-register, unregister = bpy.utils.register_classes_factory(classes)
+
+def register():
+    scene_settings.register()
+    _register_classes()
+
+
+def unregister():
+    _unregister_classes()
+    scene_settings.unregister()

@@ -39,12 +39,57 @@ class BakeResult:
 
 
 @dataclass
-class _Target:
+class Target:
+    """A mesh object that passed every check, with what its bake needs."""
     obj: object
     evaluated_object: object
     evaluated_mesh: object
-    replace: bool
     size: int
+    replace: dict  # attribute name -> whether it replaces an attribute of another kind
+
+
+@dataclass
+class BakePlan:
+    targets: list
+    lights: list
+    warnings: list
+
+
+@dataclass
+class Geometry:
+    """World positions and normals of consecutive targets, (3, N) each, and their offsets."""
+    targets: list
+    positions: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+
+    def slices(self):
+        return zip(self.targets, self.offsets, self.offsets[1:])
+
+
+def build_checked_kernel(method, table_size, rounding, dtype=np.float32):
+    try:
+        return build_kernel(method, table_size, rounding, dtype)
+    except ValueError as error:
+        raise BakeError(str(error)) from None
+
+
+def plan_bake(context, settings, objects=None, attribute_names=None):
+    """Every check of a bake, before anything is read or written: a BakePlan or a BakeError.
+
+    ``attribute_names`` are the color attributes the operation will write (default: the
+    settings' one); each is checked on every mesh.
+    """
+    warnings = []
+    meshes = _mesh_objects(context, objects, warnings)
+    depsgraph = context.evaluated_depsgraph_get()
+    lights = scene_lights(context.view_layer, depsgraph)
+    if not lights:
+        raise BakeError("No lights: add a light that is visible in the view layer and enabled for render")
+    names = attribute_names or [settings.attribute_name]
+    targets = [_check(obj, depsgraph, settings, names) for obj in meshes]
+    # A mesh without vertices gets nothing written, not even an empty attribute.
+    return BakePlan([target for target in targets if target.size], lights, warnings)
 
 
 def bake(context, settings, objects=None, progress=None):
@@ -55,26 +100,17 @@ def bake(context, settings, objects=None, progress=None):
     when the input is bad.
     """
     start = time.perf_counter()
-    try:
-        kernel = build_kernel(settings.method, settings.table_size, settings.rounding)
-    except ValueError as error:
-        raise BakeError(str(error)) from None
-    result = BakeResult()
-    meshes = _mesh_objects(context, objects, result.warnings)
-    depsgraph = context.evaluated_depsgraph_get()
-    lights = scene_lights(context.view_layer, depsgraph)
-    if not lights:
-        raise BakeError("No lights: add a light that is visible in the view layer and enabled for render")
-    targets = [_check(obj, depsgraph, settings) for obj in meshes]
-    # A mesh without vertices gets nothing written, not even an empty attribute.
-    targets = [target for target in targets if target.size]
-    shader = Shader(kernel, lights, settings.intensity, settings.ambient)
-    result.lights = len(lights)
-    steps = _Progress(progress, 2 * len(targets))
-    for batch in _batches(targets):
-        _bake_batch(batch, settings, shader, steps)
+    kernel = build_checked_kernel(settings.method, settings.table_size, settings.rounding)
+    plan = plan_bake(context, settings, objects)
+    shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient)
+    result = BakeResult(lights=len(plan.lights), warnings=plan.warnings)
+    steps = Progress(progress, 2 * len(plan.targets))
+    for batch in _batches(plan.targets):
+        geometry = read_geometry_batch(batch, settings.domain, steps.advance)
+        rgba = shader.shade(geometry.positions, geometry.normals)
+        write_color_batch(geometry, rgba, settings, settings.attribute_name, steps.advance)
         result.objects += [target.obj.name for target in batch]
-        result.elements += sum(target.size for target in batch)
+        result.elements += int(geometry.offsets[-1])
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
 
@@ -93,22 +129,31 @@ def _batches(targets):
         yield batch
 
 
-def _bake_batch(batch, settings, shader, steps):
-    offsets = np.concatenate(([0], np.cumsum([target.size for target in batch])))
-    positions = np.empty((3, offsets[-1]), np.float32)
-    normals = np.empty((3, offsets[-1]), np.float32)
-    for target, start, stop in zip(batch, offsets, offsets[1:]):
-        read_geometry(target.evaluated_object, target.evaluated_mesh, settings.domain,
-                      positions[:, start:stop], normals[:, start:stop])
-        steps.advance()
-    rgba = shader.shade(positions, normals)
-    for target, start, stop in zip(batch, offsets, offsets[1:]):
-        write_colors(target.obj.data, settings.attribute_name, settings.domain, settings.color_type,
-                     rgba[start:stop], target.replace)
-        steps.advance()
+def read_geometry_batch(targets, domain, advance=None):
+    """Read the targets' geometry once, into one pair of arrays."""
+    offsets = np.concatenate(([0], np.cumsum([target.size for target in targets])))
+    geometry = Geometry(targets, np.empty((3, offsets[-1]), np.float32),
+                        np.empty((3, offsets[-1]), np.float32), offsets)
+    for target, start, stop in geometry.slices():
+        read_geometry(target.evaluated_object, target.evaluated_mesh, domain,
+                      geometry.positions[:, start:stop], geometry.normals[:, start:stop])
+        if advance:
+            advance()
+    return geometry
 
 
-class _Progress:
+def write_color_batch(geometry, rgba, settings, name, advance=None):
+    """Write RGBA rows (one per element of ``geometry``) into attribute ``name`` of each mesh."""
+    for target, start, stop in geometry.slices():
+        write_colors(target.obj.data, name, settings.domain, settings.color_type, rgba[start:stop],
+                     target.replace[name])
+        if advance:
+            advance()
+
+
+class Progress:
+    """Counts steps towards ``total`` and reports each to an optional callback."""
+
     def __init__(self, callback, total):
         self.callback, self.total, self.done = callback, total, 0
 
@@ -136,12 +181,12 @@ def _mesh_objects(context, objects, warnings):
     return meshes
 
 
-def _check(obj, depsgraph, settings):
+def _check(obj, depsgraph, settings, attribute_names):
     mesh = obj.data
     if not mesh.is_editable:
         raise BakeError(f"Object '{obj.name}': its mesh '{mesh.name}' is linked from a library or "
                         f"otherwise not editable; make it local first")
     evaluated_object, evaluated_data = evaluated_mesh(obj, depsgraph)
-    replace = check_target(mesh, settings.attribute_name, settings.domain, settings.color_type,
-                           settings.replace)
-    return _Target(obj, evaluated_object, evaluated_data, replace, domain_size(mesh, settings.domain))
+    replace = {name: check_target(mesh, name, settings.domain, settings.color_type, settings.replace)
+               for name in attribute_names}
+    return Target(obj, evaluated_object, evaluated_data, domain_size(mesh, settings.domain), replace)

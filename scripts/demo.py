@@ -1,8 +1,11 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The main job: build the demo scene, bake it with Lambert Bake, render it with Workbench.
+"""The main job: build the demo scene, bake it with Lambert Bake, render it with Workbench,
+and compare the paper's methods on it.
 
 Usage: python scripts/demo.py [--out DIR]   (scripts/demo.sh sets up the environment first)
-Writes DIR/demo.png (the render) and DIR/demo.blend (the baked scene).
+Writes DIR/demo.png (the render), DIR/compare/compare-<date>-<time>/ (the comparison: renders,
+masks, contact sheet, chart, report.md and report.json) and DIR/demo.blend (the baked scene,
+with every compared method's attribute).
 """
 
 import argparse
@@ -13,7 +16,7 @@ import bpy
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from addon_loader import REPO, load_lambert_bake  # noqa: E402
-from demo_scene import build_demo_scene, setup_attribute_render  # noqa: E402
+from demo_scene import build_demo_scene  # noqa: E402
 
 
 def main(argv=None):
@@ -28,11 +31,26 @@ def main(argv=None):
     bpy.context.view_layer.objects.active = meshes[0]
     bpy.ops.lambert_bake.bake(method='REFERENCE', domain='CORNER', ambient=(0.03, 0.03, 0.035))
     scene = bpy.context.scene
+    from lambert_bake.operators.renders import render_to, setup_attribute_render
     setup_attribute_render(scene)
-    scene.render.filepath = str(args.out / 'demo.png')
-    bpy.ops.render.render(write_still=True)
+    render_to(scene, args.out / 'demo.png')
+    comparison = compare_methods(scene, args.out / 'compare')
     bpy.ops.wm.save_as_mainfile(filepath=str(args.out / 'demo.blend'))
-    print(f"Demo written: {args.out / 'demo.png'} and {args.out / 'demo.blend'}")
+    print(f"Demo written: {args.out / 'demo.png'}, {args.out / 'demo.blend'}; {comparison}")
+
+
+def compare_methods(scene, directory):
+    """The paper's comparison on the demo, where this Blender has OpenImageIO."""
+    from lambert_bake.operators.errors import BakeError
+    from lambert_bake.operators.image_files import openimageio
+    try:
+        openimageio()
+    except BakeError as error:
+        return f"comparison skipped: {error}"
+    scene.lambert_bake.domain = 'CORNER'
+    bpy.ops.lambert_bake.compare(directory=str(directory))
+    report = pathlib.Path(scene.lambert_bake.last_compare_report)
+    return f"comparison in {report.parent} (see report.md)"
 
 
 if __name__ == '__main__':

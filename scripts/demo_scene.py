@@ -9,9 +9,6 @@ import math
 import bpy
 from mathutils import Vector
 
-RENDER_RESOLUTION = (960, 540)
-
-
 def _add(operator, name, location, **options):
     operator(location=location, **options)
     obj = bpy.context.active_object
@@ -75,19 +72,3 @@ def build_demo_scene():
     bpy.context.view_layer.update()
     return [ground, monkey, sphere, torus, cube]
 
-
-def setup_attribute_render(scene, resolution=RENDER_RESOLUTION):
-    """Workbench, flat lighting, the active color attribute, exact (Standard) colors."""
-    scene.render.engine = 'BLENDER_WORKBENCH'
-    scene.display.shading.light = 'FLAT'
-    scene.display.shading.color_type = 'VERTEX'
-    scene.display.render_aa = '8'
-    scene.view_settings.view_transform = 'Standard'
-    scene.view_settings.look = 'None'
-    scene.view_settings.exposure = 0.0
-    scene.view_settings.gamma = 1.0
-    scene.render.resolution_x, scene.render.resolution_y = resolution
-    scene.render.resolution_percentage = 100
-    scene.render.image_settings.file_format = 'PNG'
-    scene.render.image_settings.color_mode = 'RGB'
-    scene.render.film_transparent = False

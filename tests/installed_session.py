@@ -15,7 +15,9 @@ import addon_utils  # noqa: E402  (bpy puts Blender's modules on the path)
 
 def fingerprint():
     """Everything registration can leave behind."""
-    types = sorted(name for name in dir(bpy.types) if 'lambert' in name.lower())
+    registered = {cls.__name__ for base in (bpy.types.Operator, bpy.types.Panel, bpy.types.PropertyGroup)
+                  for cls in base.__subclasses__() if cls.is_registered}
+    types = sorted(name for name in set(dir(bpy.types)) | registered if 'lambert' in name.lower())
     properties = sorted(f"{owner.__name__}.{prop.identifier}"
                         for owner in (bpy.types.Scene, bpy.types.Object, bpy.types.WindowManager,
                                       bpy.types.Mesh, bpy.types.Light)

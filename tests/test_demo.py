@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The README's main job: the demo scene is baked, rendered and saved."""
+"""The README's main job: the demo scene is baked, rendered, compared and saved."""
 
+import json
 import subprocess
 import sys
 
@@ -25,10 +26,21 @@ def test_main_job_writes_a_baked_render_and_file(tmp_path):
     finally:
         bpy.data.images.remove(image)
 
+    if hasattr(bpy.utils, 'expose_bundled_modules'):
+        (folder,) = (tmp_path / 'compare').iterdir()
+        report = json.loads((folder / 'report.json').read_text())
+        assert len(report['methods']) == 7 and (folder / 'contact_sheet.png').exists()
+        assert str(folder) in done.stdout
+        attributes = {entry['attribute'] for entry in report['methods']}
+    else:
+        assert "comparison skipped: Comparing needs OpenImageIO" in done.stdout
+        attributes = set()
+
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / 'demo.blend'))
     meshes = [obj for obj in bpy.data.objects if obj.type == 'MESH']
     assert len(meshes) == 5
     for obj in meshes:
         attribute = obj.data.color_attributes["LambertBake"]
         assert attribute.domain == 'CORNER' and obj.data.color_attributes.active_color_name == "LambertBake"
+        assert attributes <= set(obj.data.color_attributes.keys())
     assert {obj.data.type for obj in bpy.data.objects if obj.type == 'LIGHT'} == {'SUN', 'POINT', 'SPOT', 'AREA'}

@@ -65,7 +65,9 @@ def test_installed_copy_bakes_and_registers_cleanly(built_zip, tmp_path):
     assert report['bake'][0] == ['FINISHED'] and report['bake'][1] > 0.0
     assert report['bake_after_cycles'] == report['bake']
     enabled = report['first_enabled']
-    assert enabled['types'] == ['LAMBERT_BAKE_OT_bake', 'VIEW3D_PT_lambert_bake']
+    assert enabled['types'] == ['LAMBERT_BAKE_OT_bake', 'LAMBERT_BAKE_OT_compare', 'LAMBERT_BAKE_PG_method',
+                                'LAMBERT_BAKE_PG_settings', 'VIEW3D_PT_lambert_bake']
+    assert enabled['properties'] == ['Scene.lambert_bake']
     for cycle in report['cycles']:
         assert cycle['disabled']['types'] == report['before']['types'] == []
         assert cycle['disabled']['properties'] == report['before']['properties']

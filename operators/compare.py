@@ -1,0 +1,44 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The Compare operator: run the chosen methods side by side and write the paper's figures."""
+
+import bpy
+from bpy.props import BoolProperty, StringProperty
+
+from .comparison import compare
+from .errors import BakeError
+from .operator_support import ObjectModeOperator, window_progress
+from .options import BakeSettings
+from .scene_settings import compare_specs
+
+
+class LAMBERT_BAKE_OT_compare(ObjectModeOperator, bpy.types.Operator):
+    """Bake every method of the scene's comparison list on the selected meshes, measure speed \
+and error, and write renders, difference masks, a chart and a report into a new folder"""
+    bl_idname = "lambert_bake.compare"
+    bl_label = "Compare Methods"
+    bl_options = {'REGISTER', 'UNDO'}
+    action = "compare"
+
+    # Unset, both take the scene's Lambert Bake settings.
+    directory: StringProperty(name="Output Folder", subtype='DIR_PATH',
+                              description="Folder in which the comparison makes a new subfolder")
+    keep_attributes: BoolProperty(name="Keep Attributes", default=True,
+                                  description="Keep each method's color attribute afterwards")
+
+    def execute(self, context):
+        scene_settings = context.scene.lambert_bake
+        directory = self.directory if self.properties.is_property_set("directory") else \
+            scene_settings.compare_directory
+        keep = self.keep_attributes if self.properties.is_property_set("keep_attributes") else \
+            scene_settings.keep_attributes
+        try:
+            with window_progress(context) as progress:
+                folder, report = compare(context, BakeSettings.from_properties(scene_settings),
+                                         compare_specs(scene_settings), directory, keep, progress=progress)
+        except BakeError as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        scene_settings.last_compare_report = str(folder / "report.json")
+        self.report({'INFO'}, f"Compared {len(report['methods'])} methods on {report['scene']['vertices']:,} "
+                              f"elements: wrote {folder}")
+        return {'FINISHED'}

@@ -1,0 +1,214 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The comparison: every chosen method on the same geometry and lights, measured.
+
+Geometry is read once and every method shades the same arrays.  Per method: the kernel
+and end-to-end times (median of the runs), million vertex-lights per second, the error
+against ``REFERENCE`` in float64 at the vertices, and the paper's image error between
+Workbench renders of its attribute and of the reference's.  Everything is written into
+a new folder: the renders, difference images and masks, a contact sheet, a chart, and
+``report.json`` and ``report.md``.  The scene is left as it was found.
+"""
+
+from contextlib import contextmanager
+from dataclasses import dataclass, replace
+import datetime
+import os
+import pathlib
+import shutil
+import time
+
+import bpy
+import numpy as np
+
+from ..kernels.methods import MethodSpec, ground_truth_kernel
+from ..kernels.shading import Shader
+from . import image_files, report_files, report_images
+from .errors import BakeError
+from .pipeline import Progress, build_checked_kernel, plan_bake, read_geometry_batch, write_color_batch
+from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
+
+ATTRIBUTE_PREFIX = "LambertBake_"
+TIMING_RUNS = 5
+KERNEL_ROUNDS_PER_RUN = 3  # kernels are cheap: time them more often than the writes
+ANTI_ALIASING = 'OFF'  # every pixel is the attribute's color at that point, nothing blended
+
+
+def attribute_name(spec):
+    """Where a compared method's bake goes: LambertBake_REFERENCE, LambertBake_INTEGRATED_21, ..."""
+    return ATTRIBUTE_PREFIX + spec.key
+
+
+@dataclass
+class MethodRun:
+    spec: MethodSpec
+    attribute: str
+    kernel_ms: list
+    end_to_end_ms: list
+    vertex_mean_abs_error: float
+    vertex_max_abs_error: float
+    difference: image_files.ImageDifference = None
+
+
+def checked_specs(specs):
+    """The list to run: REFERENCE first (it is the baseline), each entry valid, no repeats."""
+    if not specs:
+        raise BakeError("The method list is empty: add at least one method to compare")
+    for number, spec in enumerate(specs, 1):
+        try:
+            build_checked_kernel(spec.method, spec.table_size, spec.rounding)
+        except BakeError as error:
+            raise BakeError(f"Method {number} of the list ({spec.label}): {error}") from None
+    # Keyed by name: REFERENCE has no table, whatever size an entry carries.
+    return list({spec.key: spec for spec in [MethodSpec('REFERENCE')] + list(specs)}.values())
+
+
+def new_run_folder(directory):
+    """Create ``directory/compare-<date>-<time>[-n]``: a clear error if it cannot be written."""
+    if not directory or (directory.startswith('//') and not bpy.data.filepath):
+        raise BakeError("Choose an output folder (a relative '//' folder needs a saved file)")
+    base = pathlib.Path(bpy.path.abspath(directory))
+    stamp = datetime.datetime.now().strftime("compare-%Y%m%d-%H%M%S")
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+        for number in range(1, 1000):
+            folder = base / (stamp if number == 1 else f"{stamp}-{number}")
+            try:
+                folder.mkdir()
+                return folder
+            except FileExistsError:
+                continue
+    except OSError as error:
+        raise BakeError(f"Cannot write to the output folder {base}: {error.strerror or error}") from None
+    raise BakeError(f"Cannot find a new folder name in {base}")
+
+
+def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMING_RUNS, progress=None):
+    """Run the comparison; returns (folder, report).  Raises BakeError before any work on bad input."""
+    specs = checked_specs(specs)
+    settings = replace(settings, color_type='FLOAT_COLOR')
+    names = [attribute_name(spec) for spec in specs]
+    plan = plan_bake(context, settings, attribute_names=names)
+    if not plan.targets:
+        raise BakeError("The selected meshes have no vertices to compare")
+    image_files.openimageio()
+    folder = new_run_folder(directory)
+    steps = Progress(progress, 2 * len(specs) + 1)
+    try:
+        with _scene_state(context, plan.targets, names, keep_attributes):
+            report = _run(context, settings, plan, specs, folder, runs, steps)
+    except BaseException:
+        shutil.rmtree(folder, ignore_errors=True)
+        raise
+    return folder, report
+
+
+def _run(context, settings, plan, specs, folder, runs, steps):
+    start = time.perf_counter()
+    geometry = read_geometry_batch(plan.targets, settings.domain)
+    read_ms = (time.perf_counter() - start) * 1000.0
+    truth = Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient).shade(
+        geometry.positions, geometry.normals)
+    shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient) for spec in specs]
+    kernel_ms = _kernel_times(shaders, geometry, runs * KERNEL_ROUNDS_PER_RUN)
+    measured = []
+    for spec, shader, times in zip(specs, shaders, kernel_ms):
+        measured.append(_measure(spec, shader, times, geometry, truth, settings, read_ms, runs))
+        steps.advance()
+    scene = context.scene
+    camera_name = scene.camera.name if scene.camera else None
+    with scene_camera(scene, [target.obj for target in plan.targets]):
+        setup_attribute_render(scene, RESOLUTION, ANTI_ALIASING)
+        for spec in specs:
+            for target in plan.targets:
+                target.obj.data.color_attributes.active_color_name = attribute_name(spec)
+            partial = folder / f".{spec.key}.partial.png"
+            render_to(scene, partial)
+            os.replace(partial, folder / report_files.render_file(spec))
+            steps.advance()
+    factor = _write_difference_images(folder, measured)
+    steps.advance()
+    scene_facts = report_files.scene_facts(plan, geometry, settings, RESOLUTION, ANTI_ALIASING, camera_name)
+    return report_files.write_reports(folder, scene_facts, measured, read_ms, runs, factor,
+                                      image_files.openimageio().__version__)
+
+
+def _kernel_times(shaders, geometry, rounds):
+    """Kernel times in ms, per shader: round-robin, so that a slow spell of the machine
+    falls on every method alike rather than on one."""
+    rgba = np.empty((geometry.positions.shape[1], 4), np.float32)
+    for shader in shaders:
+        shader.shade(geometry.positions, geometry.normals, rgba)  # warm-up: allocations, caches
+    times = [[] for _ in shaders]
+    for _ in range(rounds):
+        for shader, record in zip(shaders, times):
+            start = time.perf_counter()
+            shader.shade(geometry.positions, geometry.normals, rgba)
+            record.append((time.perf_counter() - start) * 1000.0)
+    return times
+
+
+def _measure(spec, shader, kernel_ms, geometry, truth, settings, read_ms, runs):
+    """End-to-end times (kernel and attribute write, plus the shared read) and vertex errors."""
+    rgba = np.empty((geometry.positions.shape[1], 4), np.float32)
+    end_to_end_ms = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        shader.shade(geometry.positions, geometry.normals, rgba)
+        write_color_batch(geometry, rgba, settings, attribute_name(spec))
+        end_to_end_ms.append(read_ms + (time.perf_counter() - start) * 1000.0)
+    error = np.abs(rgba[:, :3].astype(np.float64) - truth[:, :3])
+    return MethodRun(spec, attribute_name(spec), kernel_ms, end_to_end_ms, float(error.mean()),
+                     float(error.max()))
+
+
+def _write_difference_images(folder, measured):
+    """Compare each render with the reference's; write the masks, absolute differences
+    (one scale for the whole run, stated in the report), the contact sheet and the chart."""
+    reference = image_files.read_image(folder / report_files.render_file(measured[0].spec))
+    renders = {run.spec: image_files.read_image(folder / report_files.render_file(run.spec)) for run in measured}
+    for run in measured:
+        run.difference = image_files.compare_images(renders[run.spec], reference)
+    largest = max(run.difference.max_abs_diff for run in measured)
+    factor = report_files.absdiff_factor(largest)
+    cells = []
+    for run in measured:
+        mask = image_files.difference_mask(renders[run.spec], reference)
+        image_files.write_image(mask, folder / report_files.mask_file(run.spec))
+        image_files.write_image(image_files.absolute_difference(renders[run.spec], reference, factor),
+                                folder / report_files.absdiff_file(run.spec))
+        cells.append((run.spec.label, image_files.to_array(renders[run.spec]), False))
+        cells.append((f"{run.spec.label} MASK", image_files.to_array(mask), True))
+    image_files.write_image(report_images.contact_sheet(cells), folder / report_files.CONTACT_SHEET)
+    return factor
+
+
+@contextmanager
+def _scene_state(context, targets, names, keep_attributes):
+    """Restore render settings, active and render colors, selection and the active object;
+    remove the attributes this run created unless they are kept."""
+    scene = context.scene
+    view_layer = context.view_layer
+    selected = [obj for obj in view_layer.objects if obj.select_get()]
+    active = view_layer.objects.active
+    images = set(bpy.data.images)
+    colors = {target.obj.data: (target.obj.data.color_attributes.active_color_name,
+                                target.obj.data.color_attributes.default_color_name) for target in targets}
+    existing = {mesh: {name for name in names if name in mesh.attributes} for mesh in colors}
+    try:
+        with preserved_render_settings(scene):
+            yield
+    finally:
+        for mesh, (active_name, default_name) in colors.items():
+            if not keep_attributes:
+                for name in names:
+                    if name in mesh.attributes and name not in existing[mesh]:
+                        mesh.attributes.remove(mesh.attributes[name])
+            # Names that no longer exist (an empty active name) restore as nothing active.
+            mesh.color_attributes.active_color_name = active_name
+            mesh.color_attributes.default_color_name = default_name
+            mesh.update()
+        for obj in view_layer.objects:
+            obj.select_set(obj in selected)
+        view_layer.objects.active = active
+        for image in set(bpy.data.images) - images:  # the Render Result the renders made
+            bpy.data.images.remove(image)
