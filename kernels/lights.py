@@ -26,7 +26,8 @@ import math
 
 import numpy as np
 
-from .vectors import dot3
+from .vectors import dot
+
 
 SUN, POINT, SPOT, AREA = 'SUN', 'POINT', 'SPOT', 'AREA'
 LIGHT_KINDS = (SUN, POINT, SPOT, AREA)
@@ -135,26 +136,31 @@ class PreparedLight:
         if not self.positional:
             return self.vector, self.vector_squared
         r = np.subtract(self.position, positions, out=lw.r)
-        return r, dot3(r, r, lw.rr, lw.tmp)
+        return r, dot(r, r, lw.rr)
 
-    def attenuate(self, value, r, rr, lw):
-        """Multiply ``value`` in place by the falloff (and cone or emitter cosine) of a positional light."""
-        att = np.maximum(rr, self.min_distance_squared, out=lw.att)
-        np.divide(1.0, att, out=att)
+    def falloff(self, rr, lw):
+        """The inverse-square law's denominator, ``max(d^2, MIN_DISTANCE^2)``; None for a sun.
+
+        A kernel divides by it along with its own normalization, in one pass.
+        """
+        if not self.positional:
+            return None
+        return np.maximum(rr, self.min_distance_squared, out=lw.falloff)
+
+    def mask(self, value, r, falloff, lw):
+        """Multiply ``value`` in place by a spot's cone or an area light's emitter cosine."""
         if self.kind == SPOT:
-            att *= self._cone_mask(r, lw)
+            value *= self._cone_mask(r, lw)
         elif self.kind == AREA:
-            att *= self._emitter_cosine(r, rr, lw)
-        value *= att
+            value *= self._emitter_cosine(r, falloff, lw)
         return value
 
     def _cone_mask(self, r, lw):
         local = lw.cone
-        f = self.cone_frame
         for row in range(3):
-            dot3(f[row].reshape(3, 1), r, local[row], lw.tmp)
+            dot(r, self.cone_frame[row].reshape(3, 1), local[row])
         # r points at the light, the beam away from it: the cone cosine takes -r.
-        length = dot3(local, local, lw.cone_len, lw.tmp)
+        length = dot(local, local, lw.cone_len)
         np.sqrt(length, out=length)
         np.maximum(length, self.tiny, out=length)
         cos_cone = np.divide(local[2], length, out=length)
@@ -163,11 +169,9 @@ class PreparedLight:
         cos_cone *= self.smooth
         return smoothstep(cos_cone, lw.mask)
 
-    def _emitter_cosine(self, r, rr, lw):
-        cos_emitter = dot3(self.emission_axis, r, lw.mask, lw.tmp)
-        length = np.sqrt(rr, out=lw.cone_len)
-        np.maximum(length, self.tiny, out=length)
+    def _emitter_cosine(self, r, falloff, lw):
+        cos_emitter = dot(r, self.emission_axis, lw.mask)
+        length = np.sqrt(falloff, out=lw.cone_len)
         np.divide(cos_emitter, length, out=cos_emitter)
         np.negative(cos_emitter, out=cos_emitter)
         return np.maximum(cos_emitter, 0.0, out=cos_emitter)
-

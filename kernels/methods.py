@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The method registry: the paper's three ways to compute the Lambert cosine.
+"""The method registry: the paper's three ways to compute the Lambert cosine, and one more.
 
 Every feature (bake, compare, live update, command line) takes its methods from
 ``METHODS``.  A method's kernel computes ``alpha``, the cosine between the normal ``n``
@@ -7,28 +7,45 @@ and the light vector ``r``, for one chunk of vertices; the light model
 (``lights.py``) supplies ``r`` and the falloff, the same for every method.
 
 A kernel has two steps: ``prepare`` does the per-vertex work that does not depend on
-the light, once per chunk; ``cosine`` does the rest, once per light.  Quantities that
-depend only on the light live in the light's buffers, which are one element long for
-a sun, so a directional light costs a dot product per vertex and little more.
+the light, once per chunk; ``lambert`` does the rest, once per light: it returns
+``max(alpha, 0) / falloff``, the falloff (the light model's inverse-square
+denominator, None for a sun) folded into the method's own normalization so that it
+costs one pass.  Quantities that depend only on the light live in the light's
+buffers, which are one element long for a sun, so a directional light costs a dot
+product per vertex and little more.
 
-The table methods multiply by reciprocal roots read from the table rather than
-divide by roots: the same entries and hash, one rounding apart, and no division.
+Each method is written for speed within its own rules (see the README's
+Performance section): one einsum per dot product, table look-ups with ``np.take``
+into preallocated buffers, and the table methods multiply by reciprocal roots read
+from the table rather than divide by roots (the same entries and hash, one rounding
+apart).
 """
 
 from dataclasses import dataclass
+import math
 from typing import Callable
 
 import numpy as np
 
+from .lights import MIN_DISTANCE
 from .tables import (PAPER_TABLE_SIZES, ROUNDING_MODES, TABLE_SIZE_MAX, TABLE_SIZE_MIN,
                      SqrtTable)
-from .vectors import dot3
+from .vectors import dot
+
+
+def _clamped(out, falloff):
+    """Divide by the falloff when there is one, then drop negative cosines."""
+    if falloff is not None:
+        out /= falloff
+    return np.maximum(out, 0.0, out=out)
 
 
 class ReferenceKernel:
     """Paper eq. 1, exact: ``alpha = (n . r) / (sqrt(n . n) * sqrt(r . r))``.
 
     Run in float64 it is the ground truth every other method is measured against.
+    ``sqrt(r . r)`` is taken of the clamped square the falloff uses, so that a light on
+    the vertex divides 0 by a positive number.
     """
 
     def __init__(self, dtype=np.float32):
@@ -36,16 +53,19 @@ class ReferenceKernel:
         self.tiny = np.finfo(self.dtype).tiny
 
     def prepare(self, n, vw):
-        length = dot3(n, n, vw.len_n, vw.tmp)
+        length = dot(n, n, vw.len_n)
         np.sqrt(length, out=length)
+        np.maximum(length, self.tiny, out=length)
 
-    def cosine(self, n, r, rr, vw, lw, out):
-        dot3(n, r, out, vw.tmp)
-        length_r = np.sqrt(rr, out=lw.root)
-        denominator = np.multiply(vw.len_n, length_r, out=vw.tmp)
-        # A zero normal or a light on the vertex has n . r = 0: keep 0 / tiny = 0.
-        np.maximum(denominator, self.tiny, out=denominator)
-        return np.divide(out, denominator, out=out)
+    def lambert(self, n, r, rr, falloff, vw, lw, out):
+        dot(n, r, out)
+        if falloff is None:
+            denominator = np.multiply(vw.len_n, np.sqrt(rr, out=lw.root), out=vw.tmp)
+        else:
+            denominator = np.sqrt(falloff, out=vw.tmp)
+            denominator *= vw.len_n
+        out /= denominator
+        return _clamped(out, falloff)
 
 
 class _TableKernel:
@@ -69,24 +89,23 @@ class SqrtTableKernel(_TableKernel):
     KEY_MIN = 0.0
 
     def prepare(self, n, vw):
-        length = dot3(n, n, vw.len_n, vw.tmp)
+        length = dot(n, n, vw.len_n)
         np.sqrt(length, out=length)
         # Dividing by at least the smallest float keeps a zero vector at zero.
         np.maximum(length, self.tiny, out=length)
         n_unit = np.divide(n, length, out=vw.n_unit)
-        key = dot3(n_unit, n_unit, vw.key_n, vw.tmp)
+        key = dot(n_unit, n_unit, vw.key_n)
         self.table.inverse_root(key, vw.root_n, vw.index)
 
-    def cosine(self, n, r, rr, vw, lw, out):
-        length = np.sqrt(rr, out=lw.root)
-        np.maximum(length, self.tiny, out=length)
+    def lambert(self, n, r, rr, falloff, vw, lw, out):
+        length = np.sqrt(rr if falloff is None else falloff, out=lw.root)
         r_unit = np.divide(r, length, out=lw.r_scaled)
-        key = dot3(r_unit, r_unit, lw.key, lw.tmp)
+        key = dot(r_unit, r_unit, lw.key)
         inverse_root_r = self.table.inverse_root(key, lw.root, lw.index)
-        dot3(vw.n_unit, r_unit, out, vw.tmp)
+        dot(vw.n_unit, r_unit, out)
         out *= vw.root_n
         out *= inverse_root_r
-        return out
+        return _clamped(out, falloff)
 
 
 class IntegratedKernel(_TableKernel):
@@ -96,26 +115,72 @@ class IntegratedKernel(_TableKernel):
     ``alpha = (n . r') / T[f(r' . r')]`` with one table over keys [1, 3].  The normal is
     taken as unit length, so its square root disappears.  (The paper prints the key
     as ``rx' + ry' + rz'``; the sum of squares is what gives the range [1, 3] and what
-    its Table I lists.)
+    its Table I lists.)  ``r'`` is never made: with ``a = 1 / |r_k|``, the key is
+    ``a^2 (r . r)`` (the light model computes ``r . r`` anyway) and ``n . r' = a (n . r)``.
     """
 
     KEY_MIN = 1.0
+    # Below this a component stands for a light closer than the light model's minimum
+    # distance; the floor keeps a^2 finite for a light on the vertex.
+    SMALLEST_COMPONENT = MIN_DISTANCE / math.sqrt(3.0)
 
     def prepare(self, n, vw):
         pass
 
-    def cosine(self, n, r, rr, vw, lw, out):
+    def lambert(self, n, r, rr, falloff, vw, lw, out):
         magnitude = np.abs(r, out=lw.r_scaled)
         largest = np.maximum(magnitude[0], magnitude[1], out=lw.root)
         np.maximum(largest, magnitude[2], out=largest)
-        # A light on the vertex (r = 0) keeps r' = 0, and alpha = 0.
-        np.maximum(largest, self.tiny, out=largest)
-        r_scaled = np.divide(r, largest, out=lw.r_scaled)
-        key = dot3(r_scaled, r_scaled, lw.key, lw.tmp)
-        inverse_root = self.table.inverse_root(key, lw.root, lw.index)
-        dot3(n, r_scaled, out, vw.tmp)
+        np.maximum(largest, self.SMALLEST_COMPONENT, out=largest)
+        scale = np.divide(1.0, largest, out=largest)
+        key = np.multiply(scale, scale, out=lw.key)
+        key *= rr
+        inverse_root = self.table.inverse_root(key, lw.tmp, lw.index)
+        dot(n, r, out)
+        out *= scale
         out *= inverse_root
-        return out
+        return _clamped(out, falloff)
+
+
+def fast_inverse_sqrt(x, out, scratch):
+    """``out`` = 1 / sqrt(``x``) for float32, from the bits: a first guess then one Newton step.
+
+    Viewing a float's bits as an integer gives roughly a scaled, shifted log2 of it;
+    ``MAGIC - (bits >> 1)`` is then roughly the bits of ``x ** -0.5``.  One Newton step
+    ``y (3 - x y^2) / 2`` squares the guess's relative error (its bound is derived in
+    the tests).  0 gives a large finite number, not infinity.
+    """
+    bits = out.view(np.int32)
+    np.right_shift(x.view(np.int32), 1, out=bits)
+    np.subtract(FastRsqrtKernel.MAGIC, bits, out=bits)
+    np.multiply(out, out, out=scratch)
+    scratch *= x
+    scratch *= -0.5
+    scratch += 1.5
+    out *= scratch
+    return out
+
+
+class FastRsqrtKernel:
+    """Beyond the paper: eq. 1 with both reciprocal square roots from the float bit trick
+    (the "fast inverse square root") and one Newton step; float32 only."""
+
+    MAGIC = np.int32(0x5F375A86)  # Lomont's constant: a smaller worst case than Quake's 0x5F3759DF
+
+    def __init__(self, dtype=np.float32):
+        if np.dtype(dtype) != np.float32:
+            raise ValueError("FAST_RSQRT works on float32 bits only")
+        self.dtype = np.dtype(np.float32)
+
+    def prepare(self, n, vw):
+        fast_inverse_sqrt(dot(n, n, vw.len_n), vw.root_n, vw.tmp)
+
+    def lambert(self, n, r, rr, falloff, vw, lw, out):
+        inverse_length_r = fast_inverse_sqrt(rr if falloff is None else falloff, lw.root, lw.tmp)
+        dot(n, r, out)
+        out *= vw.root_n
+        out *= inverse_length_r
+        return _clamped(out, falloff)
 
 
 @dataclass(frozen=True)
@@ -172,6 +237,10 @@ METHODS = {method.identifier: method for method in (
            "Scale the light vector by its largest component and take one root from a "
            "table over [1, 3]; the normal is taken as unit (paper section II.B, eq. 5)",
            "eq. 5", (TABLE_SIZE, ROUNDING), IntegratedKernel),
+    Method('FAST_RSQRT', "Fast Inverse Square Root",
+           "Eq. 1 with both reciprocal square roots from the float bit trick and one "
+           "Newton step (beyond the paper; relative error under 0.4 %)",
+           "eq. 1, bit-level rsqrt", (), FastRsqrtKernel),
 )}
 
 

@@ -1,23 +1,39 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Shade vertices with one method and a list of lights, chunk by chunk.
+"""Shade a geometry source with one method and a list of lights, chunk by chunk.
 
 Arrays are laid out as structure of arrays: positions and normals are (3, N), one
 contiguous row per component, because numpy runs fastest on contiguous rows.  Every
-temporary lives in a ``Workspace`` sized to one chunk, allocated once per ``Shader``,
-so temporary memory stays bounded whatever the mesh size.
+temporary lives in a ``Workspace`` sized to one chunk, one per thread, so temporary
+memory stays bounded whatever the mesh size.  Chunks are independent, and every
+operation is elementwise, so the result does not depend on the chunk size or on how
+many threads share the chunks.
 """
 
+from concurrent.futures import ThreadPoolExecutor
+import os
 from types import SimpleNamespace
 
 import numpy as np
 
+from .geometry import WorldArrays
+
 DEFAULT_CHUNK_SIZE = 65536
 
-# Buffer name -> rows; 0 means a flat buffer.  Each group also has ``index``, for table indices.
+# Buffer name -> rows; 0 means a flat buffer.  Each group also has ``index``, for table
+# indices.  The fill buffers are float32 whatever the kernel's dtype: they hold the
+# world-space geometry, which a float64 kernel reads through its cast buffers.
+_FILL_BUFFERS = {'p': 3, 'n': 3, 'scratch': 0}
 _VERTEX_BUFFERS = {'p': 3, 'n': 3, 'n_unit': 3, 'acc': 3, 'weighted': 3,
-                   'len_n': 0, 'key_n': 0, 'root_n': 0, 'cos': 0, 'tmp': 0}
+                   'len_n': 0, 'key_n': 0, 'root_n': 0, 'value': 0, 'tmp': 0, 'tmp2': 0}
 _LIGHT_BUFFERS = {'r': 3, 'r_scaled': 3, 'cone': 3,
-                  'rr': 0, 'key': 0, 'root': 0, 'att': 0, 'mask': 0, 'cone_len': 0, 'tmp': 0}
+                  'rr': 0, 'key': 0, 'root': 0, 'falloff': 0, 'mask': 0, 'cone_len': 0, 'tmp': 0}
+
+
+def available_threads():
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
 
 
 class _Buffers:
@@ -32,97 +48,135 @@ class _Buffers:
 
 
 class Workspace:
-    """Per-vertex buffers, the buffers of a positional light (chunk-sized) and of a
-    directional light (one element: its vector is the same for every vertex)."""
+    """One thread's buffers: the geometry of a chunk, per-vertex scratch, the buffers of a
+    positional light (chunk-sized) and of a directional one (one element: its vector is
+    the same for every vertex)."""
 
     def __init__(self, chunk_size, dtype):
         self.dtype = np.dtype(dtype)
         self.chunk_size = chunk_size
+        self.fill = _Buffers(_FILL_BUFFERS, chunk_size, np.float32)
+        self.rows = np.empty((chunk_size, 3), np.float32)  # gathered (k, 3) rows, sliced by the source
         self.vertex = _Buffers(_VERTEX_BUFFERS, chunk_size, self.dtype)
         self.positional = _Buffers(_LIGHT_BUFFERS, chunk_size, self.dtype)
         self.directional = _Buffers(_LIGHT_BUFFERS, 1, self.dtype).head(1)
 
+    def fill_buffers(self, count):
+        buffers = self.fill.head(count)
+        buffers.rows = self.rows
+        return buffers
 
-def _check_inputs(positions, normals):
-    if positions.ndim != 2 or positions.shape[0] != 3 or positions.shape != normals.shape:
-        raise ValueError(f"positions and normals must both be (3, N), not {positions.shape} and {normals.shape}")
+    def nbytes(self):
+        return self.rows.nbytes + sum(array.nbytes for group in (self.fill, self.vertex, self.positional)
+                                      for array in group.arrays.values())
 
 
 class Shader:
-    """One method and a set of lights, ready to shade any number of meshes.
+    """One method and a set of lights, ready to shade any number of geometry sources.
 
-    The lights' constants are prepared once, and one workspace of at most a chunk is
-    reused from mesh to mesh.
+    The lights' constants are prepared once; each thread keeps one workspace of at most
+    a chunk from call to call.  ``threads`` is how many threads share the chunks (0: as
+    many as the machine has cores).
     """
 
     def __init__(self, kernel, lights, intensity=1.0, ambient=(0.0, 0.0, 0.0),
-                 chunk_size=DEFAULT_CHUNK_SIZE):
+                 chunk_size=DEFAULT_CHUNK_SIZE, threads=1):
         self.kernel = kernel
         self.dtype = kernel.dtype
         self.lights = [light.prepare(self.dtype, intensity) for light in lights]
         self.ambient = np.asarray(ambient, self.dtype)
-        self.chunk_size = chunk_size
-        self._workspace = None
+        self.has_ambient = bool(np.any(self.ambient))
+        self.chunk_size = int(chunk_size)
+        self.threads = int(threads) or available_threads()
+        self._workspaces = []
 
-    def _workspace_for(self, count):
+    def _workspace(self, number, count):
         size = min(self.chunk_size, count)
-        if self._workspace is None or self._workspace.chunk_size < size:
-            self._workspace = Workspace(size, self.dtype)
-        return self._workspace
+        while len(self._workspaces) <= number:
+            self._workspaces.append(None)
+        if self._workspaces[number] is None or self._workspaces[number].chunk_size < size:
+            self._workspaces[number] = Workspace(size, self.dtype)
+        return self._workspaces[number]
 
-    def shade(self, positions, normals, out=None):
-        """Lambert lighting of N points: RGBA rows (N, 4) in the kernel's dtype.
+    def shade(self, source, out=None):
+        """Lambert lighting of every element of ``source``: RGBA rows (N, 4) in the kernel's dtype.
 
         ``rgb = intensity * sum over lights of (light rgb * falloff * max(alpha, 0)) + ambient``,
         alpha from the kernel (one of the registry's methods); alpha is 1.
         """
-        _check_inputs(positions, normals)
-        count = positions.shape[1]
+        count = source.size
         if out is None:
             out = np.empty((count, 4), self.dtype)
-        if count == 0:
+        starts = list(range(0, count, self.chunk_size))
+        threads = min(self.threads, len(starts))
+        if threads <= 1:
+            self._shade_chunks(source, out, starts, self._workspace(0, count))
             return out
-        workspace = self._workspace_for(count)
-        for start in range(0, count, self.chunk_size):
-            stop = min(start + self.chunk_size, count)
-            _shade_chunk(positions[:, start:stop], normals[:, start:stop], self.lights, self.kernel,
-                         workspace, self.ambient, out[start:stop])
+        workspaces = [self._workspace(number, count) for number in range(threads)]
+        with ThreadPoolExecutor(threads) as pool:
+            # Thread t takes chunks t, t + threads, ...: each chunk is written by one thread.
+            for future in [pool.submit(self._shade_chunks, source, out, starts[number::threads], workspaces[number])
+                           for number in range(threads)]:
+                future.result()
         return out
 
+    def _shade_chunks(self, source, out, starts, workspace):
+        for start in starts:
+            stop = min(start + self.chunk_size, source.size)
+            self._shade_chunk(source, start, stop, workspace, out[start:stop])
 
-def shade(positions, normals, lights, kernel, intensity=1.0, ambient=(0.0, 0.0, 0.0),
-          out=None, chunk_size=DEFAULT_CHUNK_SIZE):
-    """Shade one set of points; see ``Shader.shade``."""
-    return Shader(kernel, lights, intensity, ambient, chunk_size).shade(positions, normals, out)
+    def _shade_chunk(self, source, start, stop, workspace, out):
+        count = stop - start
+        positions, normals = source.fill(start, stop, workspace.fill_buffers(count))
+        vw = workspace.vertex.head(count)
+        if positions.dtype != self.dtype:
+            positions = _cast(positions, vw.p)
+            normals = _cast(normals, vw.n)
+        kernel = self.kernel
+        kernel.prepare(normals, vw)
+        single = len(self.lights) == 1
+        for number, light in enumerate(self.lights):
+            lw = workspace.positional.head(count) if light.positional else workspace.directional
+            r, rr = light.light_vector(positions, lw)
+            falloff = light.falloff(rr, lw)
+            value = kernel.lambert(normals, r, rr, falloff, vw, lw, vw.value)
+            light.mask(value, r, falloff, lw)
+            if single:
+                self._write_single(value, light.scale, vw, out)
+                return
+            if number == 0:
+                np.multiply(light.scale, value, out=vw.acc)
+            else:
+                vw.acc += np.multiply(light.scale, value, out=vw.weighted)
+        self._write(vw.acc if self.lights else None, vw, out)
 
+    def _write_single(self, value, scale, vw, out):
+        """One light: each channel straight from the light's value, with no accumulator."""
+        for channel in range(3):
+            if self.has_ambient:
+                np.multiply(value, scale[channel], out=vw.tmp)
+                np.add(vw.tmp, self.ambient[channel], out=out[:, channel])
+            else:
+                np.multiply(value, scale[channel], out=out[:, channel])
+        out[:, 3] = 1.0
 
-def _shade_chunk(positions, normals, lights, kernel, workspace, ambient, out):
-    count = positions.shape[1]
-    vw = workspace.vertex.head(count)
-    if positions.dtype != workspace.dtype:
-        positions = _cast(positions, vw.p)
-        normals = _cast(normals, vw.n)
-    kernel.prepare(normals, vw)
-    acc = vw.acc
-    if not lights:
-        acc.fill(0.0)
-    for number, light in enumerate(lights):
-        lw = workspace.positional.head(count) if light.positional else workspace.directional
-        r, rr = light.light_vector(positions, lw)
-        cos = kernel.cosine(normals, r, rr, vw, lw, vw.cos)
-        np.maximum(cos, 0.0, out=cos)
-        if light.positional:
-            light.attenuate(cos, r, rr, lw)
-        if number == 0:
-            np.multiply(light.scale, cos, out=acc)
-        else:
-            acc += np.multiply(light.scale, cos, out=vw.weighted)
-    # One strided write per channel: numpy copies a transposed block several times slower.
-    for channel in range(3):
-        np.add(acc[channel], ambient[channel], out=out[:, channel])
-    out[:, 3] = 1.0
+    def _write(self, acc, vw, out):
+        # One strided write per channel: numpy copies a transposed block several times slower.
+        for channel in range(3):
+            if acc is None:
+                out[:, channel] = self.ambient[channel]
+            else:
+                np.add(acc[channel], self.ambient[channel], out=out[:, channel])
+        out[:, 3] = 1.0
 
 
 def _cast(source, buffer):
     np.copyto(buffer, source, casting='unsafe')
     return buffer
+
+
+def shade(positions, normals, lights, kernel, intensity=1.0, ambient=(0.0, 0.0, 0.0),
+          out=None, chunk_size=DEFAULT_CHUNK_SIZE, threads=1):
+    """Shade world-space (3, N) positions and normals; see ``Shader.shade``."""
+    shader = Shader(kernel, lights, intensity, ambient, chunk_size, threads)
+    return shader.shade(WorldArrays(positions, normals), out)

@@ -71,6 +71,6 @@ class SqrtTable:
         np.subtract(out, self._offset, out=out)
         # A C cast truncates toward zero: this is the paper's int().
         np.copyto(index, out, casting='unsafe')
-        np.clip(index, 0, self.size - 1, out=index)
-        np.take(self.inverse_roots, index, out=out)
+        # mode='clip' clamps the index into the table, and skips the bounds check too.
+        np.take(self.inverse_roots, index, out=out, mode='clip')
         return out

@@ -4,11 +4,14 @@
 import numpy as np
 
 
-def dot3(a, b, out, tmp):
-    """``out = a . b`` for (3, n) arrays, either of which may be a (3, 1) column."""
-    np.multiply(a[0], b[0], out=out)
-    np.multiply(a[1], b[1], out=tmp)
-    out += tmp
-    np.multiply(a[2], b[2], out=tmp)
-    out += tmp
-    return out
+def dot(a, b, out):
+    """Column-wise dot products of (3, n) arrays, either of which may be a (3, 1) column.
+
+    One einsum pass: faster than three products and two sums, and, unlike a BLAS
+    matrix-vector product, rounded the same way whatever the array's length.
+    """
+    if b.shape[1] == 1 and a.shape[1] != 1:
+        return np.einsum('ij,i->j', a, b[:, 0], out=out)
+    if a.shape[1] == 1 and b.shape[1] != 1:
+        return np.einsum('ij,i->j', b, a[:, 0], out=out)
+    return np.einsum('ij,ij->j', a, b, out=out)

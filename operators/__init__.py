@@ -3,7 +3,7 @@
 
 import bpy
 
-from . import bake, compare, scene_settings
+from . import bake, compare, geometry_cache, scene_settings
 
 classes = (
     bake.LAMBERT_BAKE_OT_bake,
@@ -15,9 +15,11 @@ _register_classes, _unregister_classes = bpy.utils.register_classes_factory(clas
 
 def register():
     scene_settings.register()
+    geometry_cache.register()
     _register_classes()
 
 
 def unregister():
     _unregister_classes()
+    geometry_cache.unregister()
     scene_settings.unregister()

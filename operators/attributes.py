@@ -4,6 +4,7 @@
 import numpy as np
 
 from .errors import BakeError
+from .geometry_cache import CACHE
 
 COLOR_TYPES = ('FLOAT_COLOR', 'BYTE_COLOR')
 
@@ -47,4 +48,5 @@ def write_colors(mesh, name, domain, color_type, rgba, replace):
     colors = mesh.color_attributes
     colors.active_color_name = name
     colors.default_color_name = name
+    CACHE.expect_own_write(mesh)
     mesh.update()

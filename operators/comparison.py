@@ -106,9 +106,10 @@ def _run(context, settings, plan, specs, folder, runs, steps):
     start = time.perf_counter()
     geometry = read_geometry_batch(plan.targets, settings.domain)
     read_ms = (time.perf_counter() - start) * 1000.0
-    truth = Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient).shade(
-        geometry.positions, geometry.normals)
-    shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient) for spec in specs]
+    truth = Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient,
+                   threads=settings.threads).shade(geometry.source)
+    shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
+               for spec in specs]
     kernel_ms = _kernel_times(shaders, geometry, runs * KERNEL_ROUNDS_PER_RUN)
     measured = []
     for spec, shader, times in zip(specs, shaders, kernel_ms):
@@ -135,25 +136,25 @@ def _run(context, settings, plan, specs, folder, runs, steps):
 def _kernel_times(shaders, geometry, rounds):
     """Kernel times in ms, per shader: round-robin, so that a slow spell of the machine
     falls on every method alike rather than on one."""
-    rgba = np.empty((geometry.positions.shape[1], 4), np.float32)
+    rgba = np.empty((geometry.source.size, 4), np.float32)
     for shader in shaders:
-        shader.shade(geometry.positions, geometry.normals, rgba)  # warm-up: allocations, caches
+        shader.shade(geometry.source, rgba)  # warm-up: allocations, caches
     times = [[] for _ in shaders]
     for _ in range(rounds):
         for shader, record in zip(shaders, times):
             start = time.perf_counter()
-            shader.shade(geometry.positions, geometry.normals, rgba)
+            shader.shade(geometry.source, rgba)
             record.append((time.perf_counter() - start) * 1000.0)
     return times
 
 
 def _measure(spec, shader, kernel_ms, geometry, truth, settings, read_ms, runs):
     """End-to-end times (kernel and attribute write, plus the shared read) and vertex errors."""
-    rgba = np.empty((geometry.positions.shape[1], 4), np.float32)
+    rgba = np.empty((geometry.source.size, 4), np.float32)
     end_to_end_ms = []
     for _ in range(runs):
         start = time.perf_counter()
-        shader.shade(geometry.positions, geometry.normals, rgba)
+        shader.shade(geometry.source, rgba)
         write_color_batch(geometry, rgba, settings, attribute_name(spec))
         end_to_end_ms.append(read_ms + (time.perf_counter() - start) * 1000.0)
     error = np.abs(rgba[:, :3].astype(np.float64) - truth[:, :3])

@@ -34,6 +34,7 @@ class BakeSettings:
     attribute_name: str = "LambertBake"
     intensity: float = 1.0
     ambient: tuple = (0.0, 0.0, 0.0)
+    threads: int = 0
     replace: bool = False
 
     @classmethod
@@ -65,6 +66,8 @@ class BakeOptions:
                              default=BakeSettings.intensity, min=0.0, soft_max=10.0)
     ambient: FloatVectorProperty(name="Ambient", description="Constant linear color added everywhere",
                                  subtype='COLOR', size=3, default=BakeSettings.ambient, min=0.0, soft_max=1.0)
+    threads: IntProperty(name="Threads", description="Threads that share the work; 0 uses every core",
+                         default=BakeSettings.threads, min=0, soft_max=64)
 
 
 class BakeTargetOptions:

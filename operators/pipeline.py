@@ -11,11 +11,13 @@ import time
 
 import numpy as np
 
+from ..kernels.geometry import MeshPieces
 from ..kernels.methods import build_kernel
 from ..kernels.shading import Shader
 from .attributes import check_target, write_colors
 from .errors import BakeError
-from .scene_data import domain_size, evaluated_mesh, read_geometry, scene_lights
+from .geometry_cache import CACHE
+from .scene_data import domain_size, evaluated_mesh, scene_lights
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
 BATCH_ELEMENTS = 1 << 20
@@ -57,14 +59,13 @@ class BakePlan:
 
 @dataclass
 class Geometry:
-    """World positions and normals of consecutive targets, (3, N) each, and their offsets."""
+    """Consecutive targets and their meshes as one geometry source for the kernels."""
     targets: list
-    positions: np.ndarray
-    normals: np.ndarray
-    offsets: np.ndarray
+    source: MeshPieces
 
     def slices(self):
-        return zip(self.targets, self.offsets, self.offsets[1:])
+        offsets = self.source.offsets
+        return zip(self.targets, offsets, offsets[1:])
 
 
 def build_checked_kernel(method, table_size, rounding, dtype=np.float32):
@@ -102,15 +103,15 @@ def bake(context, settings, objects=None, progress=None):
     start = time.perf_counter()
     kernel = build_checked_kernel(settings.method, settings.table_size, settings.rounding)
     plan = plan_bake(context, settings, objects)
-    shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient)
+    shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
     result = BakeResult(lights=len(plan.lights), warnings=plan.warnings)
     steps = Progress(progress, 2 * len(plan.targets))
     for batch in _batches(plan.targets):
         geometry = read_geometry_batch(batch, settings.domain, steps.advance)
-        rgba = shader.shade(geometry.positions, geometry.normals)
+        rgba = shader.shade(geometry.source)
         write_color_batch(geometry, rgba, settings, settings.attribute_name, steps.advance)
         result.objects += [target.obj.name for target in batch]
-        result.elements += int(geometry.offsets[-1])
+        result.elements += geometry.source.size
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
 
@@ -130,16 +131,13 @@ def _batches(targets):
 
 
 def read_geometry_batch(targets, domain, advance=None):
-    """Read the targets' geometry once, into one pair of arrays."""
-    offsets = np.concatenate(([0], np.cumsum([target.size for target in targets])))
-    geometry = Geometry(targets, np.empty((3, offsets[-1]), np.float32),
-                        np.empty((3, offsets[-1]), np.float32), offsets)
-    for target, start, stop in geometry.slices():
-        read_geometry(target.evaluated_object, target.evaluated_mesh, domain,
-                      geometry.positions[:, start:stop], geometry.normals[:, start:stop])
+    """The targets' geometry, read from Blender once and then kept (see geometry_cache)."""
+    pieces = []
+    for target in targets:
+        pieces.append(CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain))
         if advance:
             advance()
-    return geometry
+    return Geometry(targets, MeshPieces(pieces))
 
 
 def write_color_batch(geometry, rgba, settings, name, advance=None):

@@ -42,7 +42,7 @@ def scene_facts(plan, geometry, settings, resolution, anti_aliasing, camera):
         'file': bpy.data.filepath or None,
         'objects': [target.obj.name for target in plan.targets],
         'object_count': len(plan.targets),
-        'vertices': int(geometry.offsets[-1]),
+        'vertices': geometry.source.size,
         'domain': settings.domain,
         'lights': [{'name': light.name, 'type': light.kind} for light in plan.lights],
         'light_count': len(plan.lights),

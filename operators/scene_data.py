@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from ..kernels.geometry import transform_normals, transform_positions
+from ..kernels.geometry import MeshPiece
 from ..kernels.lights import LIGHT_KINDS, Light
 from .errors import BakeError
 
@@ -51,15 +51,11 @@ def _unnormalized_area(data, matrix):
     return area * (math.pi / 4.0 if data.shape in ('DISK', 'ELLIPSE') else 1.0)
 
 
-def _topology(mesh):
-    return len(mesh.vertices), len(mesh.edges), len(mesh.polygons), len(mesh.loops)
-
-
 def evaluated_mesh(obj, depsgraph):
     """The mesh after modifiers and shape keys; an error when its topology differs."""
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.data
-    if _topology(mesh) != _topology(obj.data):
+    if topology(mesh) != topology(obj.data):
         raise BakeError(
             f"Object '{obj.name}': its modifiers change the topology ({len(obj.data.vertices):,} vertices "
             f"before, {len(mesh.vertices):,} after), so the colors cannot be stored on its mesh; "
@@ -71,8 +67,12 @@ def domain_size(mesh, domain):
     return len(mesh.vertices) if domain == 'POINT' else len(mesh.loops)
 
 
-def read_geometry(evaluated, mesh, domain, positions_out, normals_out):
-    """Fill world positions and unit world normals, (3, N) float32, for the POINT or CORNER domain.
+def topology(mesh):
+    return len(mesh.vertices), len(mesh.edges), len(mesh.polygons), len(mesh.loops)
+
+
+def read_piece(evaluated, mesh, domain):
+    """The mesh's positions and POINT or CORNER normals as Blender stores them, in a MeshPiece.
 
     Each array is read once: reading normals makes Blender compute them when they are
     not cached, and writing a color attribute later drops that cache.
@@ -80,13 +80,10 @@ def read_geometry(evaluated, mesh, domain, positions_out, normals_out):
     positions = _read(mesh.attributes['position'].data, 'vector', len(mesh.vertices), 3, np.float32)
     if domain == 'POINT':
         normals = _read(mesh.vertex_normals, 'vector', len(mesh.vertices), 3, np.float32)
-    else:
-        normals = _read(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
-        corner_vertices = _read(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
-        positions = positions[corner_vertices]
-    matrix = np.array(evaluated.matrix_world)
-    transform_positions(positions, matrix, positions_out)
-    transform_normals(normals, matrix, normals_out)
+        return MeshPiece(positions, normals, np.array(evaluated.matrix_world))
+    normals = _read(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
+    corner_vertices = _read(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
+    return MeshPiece(positions, normals, np.array(evaluated.matrix_world), corner_vertices.astype(np.intp))
 
 
 def _read(collection, name, count, width, dtype):

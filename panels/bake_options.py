@@ -20,3 +20,4 @@ def draw_bake_options(layout, options):
     layout.prop(options, "attribute_name")
     layout.prop(options, "intensity")
     layout.prop(options, "ambient")
+    layout.prop(options, "threads")

@@ -14,7 +14,7 @@ from lambert_bake.kernels import shading
 from lambert_bake.kernels.lights import Light
 from lambert_bake.kernels.methods import METHODS, build_kernel, ground_truth_kernel
 from lambert_bake.kernels.tables import SqrtTable
-from lambert_bake.kernels.vectors import dot3
+from lambert_bake.kernels.vectors import dot
 
 F32_SLACK = 2e-6  # absolute: a few float32 roundings of a cosine, which is at most 1
 
@@ -25,22 +25,27 @@ def random_unit(rng, count):
 
 
 def independent_cosine(normals, r):
-    """Eq. 1 in float64, written without the package."""
+    """Eq. 1 in float64, written without the package, negative cosines kept."""
     n = normals.astype(np.float64)
     r = r.astype(np.float64)
     return np.einsum('ij,ij->j', n, r) / (np.linalg.norm(n, axis=0) * np.linalg.norm(r, axis=0))
 
 
+def lit(cosine):
+    return np.maximum(cosine, 0.0)
+
+
 def kernel_cosines(kernel, normals, r):
-    """A kernel's alpha for per-vertex light vectors ``r`` (3, N), through its own interface."""
+    """A kernel's max(alpha, 0) for per-vertex light vectors ``r`` (3, N), without falloff,
+    through its own interface."""
     count = normals.shape[1]
     workspace = shading.Workspace(count, kernel.dtype)
     vw, lw = workspace.vertex.head(count), workspace.positional.head(count)
     normals = normals.astype(kernel.dtype)
     r = r.astype(kernel.dtype)
-    rr = dot3(r, r, lw.rr, lw.tmp)
+    rr = dot(r, r, lw.rr)
     kernel.prepare(normals, vw)
-    return kernel.cosine(normals, r, rr, vw, lw, vw.cos).astype(np.float64)
+    return kernel.lambert(normals, r, rr, None, vw, lw, vw.value).astype(np.float64)
 
 
 @pytest.fixture
@@ -73,13 +78,13 @@ def table_bound(method, size, rounding):
 def test_ground_truth_is_eq1(vectors):
     normals, r = vectors
     truth = kernel_cosines(ground_truth_kernel(), normals, r)
-    np.testing.assert_allclose(truth, independent_cosine(normals, r), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(truth, lit(independent_cosine(normals, r)), rtol=0, atol=1e-12)
 
 
 def test_reference_float32_matches_ground_truth(vectors):
     normals, r = vectors
     got = kernel_cosines(build_kernel('REFERENCE'), normals, r)
-    assert np.max(np.abs(got - independent_cosine(normals, r))) < F32_SLACK
+    assert np.max(np.abs(got - lit(independent_cosine(normals, r)))) < F32_SLACK
 
 
 @pytest.mark.parametrize('method', ['SQRT_TABLE', 'INTEGRATED'])
@@ -90,7 +95,7 @@ def test_table_error_under_analytic_bound(vectors, method, rounding):
     errors = []
     for size in (21, 201, 2001, 4, 1000, 1_000_001):
         got = kernel_cosines(build_kernel(method, size, rounding), normals, r)
-        error = np.abs(got - truth)
+        error = np.abs(got - lit(truth))
         bound = np.abs(truth) * table_bound(method, size, rounding) + F32_SLACK
         assert np.all(error <= bound), (size, float(np.max(error - bound)))
         errors.append(float(error.max()))
@@ -102,7 +107,7 @@ def test_nearest_sqrt_table_is_exact_when_one_is_an_entry(vectors):
     """Unit vectors have key 1, an entry of every odd-sized table: rounding finds it."""
     normals, r = vectors
     got = kernel_cosines(build_kernel('SQRT_TABLE', 21, 'NEAREST'), normals, r)
-    assert np.max(np.abs(got - independent_cosine(normals, r))) < F32_SLACK
+    assert np.max(np.abs(got - lit(independent_cosine(normals, r)))) < F32_SLACK
 
 
 def test_table_one_matches_paper_table_one():
@@ -139,10 +144,10 @@ def test_table_size_limits_are_accepted(size, vectors):
 
 
 def test_registry_describes_every_method():
-    assert list(METHODS) == ['REFERENCE', 'SQRT_TABLE', 'INTEGRATED']
+    assert list(METHODS) == ['REFERENCE', 'SQRT_TABLE', 'INTEGRATED', 'FAST_RSQRT']
     for method in METHODS.values():
         assert method.label and method.description and method.equation
-        assert method.uses_table == (method.identifier != 'REFERENCE')
+        assert method.uses_table == (method.identifier in ('SQRT_TABLE', 'INTEGRATED'))
         assert 'eq' in method.kernel.__doc__
 
 
@@ -287,9 +292,7 @@ def test_temporary_memory_is_bounded_by_the_chunk():
         shading.shade(positions, normals, lights, kernel, out=out)
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
-    workspace = shading.Workspace(shading.DEFAULT_CHUNK_SIZE, np.float32)
-    buffers = sum(array.nbytes for group in (workspace.vertex, workspace.positional)
-                  for array in group.arrays.values())
+    buffers = shading.Workspace(shading.DEFAULT_CHUNK_SIZE, np.float32).nbytes()
     assert peaks[1] < buffers + 2**20, (peaks, buffers)
     assert peaks[1] < peaks[0] + 2**16, peaks
 
@@ -300,3 +303,85 @@ def test_kernels_never_import_blender():
     done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert 'REFERENCE' in done.stdout
+
+
+# --- FAST_RSQRT ----------------------------------------------------------------------
+
+def first_guess_error_range(magic):
+    """The relative error range of the bit-level first guess, derived on paper.
+
+    For x = 2^e (1 + m), ``magic - (bits >> 1)`` decodes, times sqrt(x), to
+      e even:                 g(m) = (3/4 + r/2 - m/4) sqrt(1 + m)
+      e odd, m <= 2r:         g(m) = (1 + r - m/2) sqrt((1 + m) / 2)
+      e odd, m >  2r:         g(m) = (2 + r - m/2) sqrt(2 (1 + m)) / 4
+    where r is the magic number's mantissa field over 2^23.  Each piece is
+    (a + b m) sqrt(1 + m) times a constant, whose extremes are at the ends or at
+    m* = -(a + 2b) / (3b).
+    """
+    r = (magic & 0x7FFFFF) / 2 ** 23
+    pieces = [(0.75 + r / 2, -0.25, 1.0, 0.0, 1.0),
+              (1 + r, -0.5, 1 / math.sqrt(2), 0.0, 2 * r),
+              (2 + r, -0.5, math.sqrt(2) / 4, 2 * r, 1.0)]
+    values = []
+    for a, b, factor, low, high in pieces:
+        for m in (low, high, -(a + 2 * b) / (3 * b)):
+            if low <= m <= high:
+                values.append((a + b * m) * factor * math.sqrt(1 + m) - 1)
+    return min(values), max(values)
+
+
+def test_fast_rsqrt_error_is_under_its_analytic_bound():
+    from lambert_bake.kernels.methods import FastRsqrtKernel, fast_inverse_sqrt
+    low, high = first_guess_error_range(int(FastRsqrtKernel.MAGIC))
+    assert -0.04 < low < 0 < high < 0.04
+    # One Newton step: y1 sqrt(x) - 1 = -(e^2 / 2) (3 + e) for a first guess 1 + e.
+    newton = max(e * e / 2 * (3 + e) for e in (low, high))
+    bound = newton + 4 * np.finfo(np.float32).eps
+    # Every float32 mantissa in [1, 4), so both exponent parities, and a spread of scales.
+    mantissas = np.arange(2 ** 23, dtype=np.int64)
+    x = np.concatenate([((127 << 23) | mantissas).astype(np.int32).view(np.float32),
+                        ((128 << 23) | mantissas).astype(np.int32).view(np.float32),
+                        np.float32([1e-30, 3e-7, 0.5, 1e10, 3e30])])
+    y = fast_inverse_sqrt(x, np.empty_like(x), np.empty_like(x))
+    error = np.abs(y.astype(np.float64) * np.sqrt(x.astype(np.float64)) - 1.0)
+    assert error.max() <= bound, (error.max(), bound)
+    assert error.max() > 0.9 * newton  # the bound is tight, not merely safe
+    assert 0.0017 < newton < 0.0018  # Lomont's constant: 0.175 %
+
+
+def test_fast_rsqrt_cosine_bound(vectors):
+    normals, r = vectors
+    from lambert_bake.kernels.methods import FastRsqrtKernel
+    low, high = first_guess_error_range(int(FastRsqrtKernel.MAGIC))
+    each = max(e * e / 2 * (3 + e) for e in (low, high)) + 4 * np.finfo(np.float32).eps
+    truth = independent_cosine(normals, r)
+    got = kernel_cosines(build_kernel('FAST_RSQRT'), normals, r)
+    # Two reciprocal roots, each low by at most ``each``.
+    assert np.all(np.abs(got - lit(truth)) <= np.abs(truth) * (2 * each + each * each) + F32_SLACK)
+    zero = kernel_cosines(build_kernel('FAST_RSQRT'), np.zeros((3, 4), np.float32), r[:, :4])
+    np.testing.assert_array_equal(zero, 0.0)
+
+
+def test_fast_rsqrt_is_float32_only():
+    with pytest.raises(ValueError, match="float32"):
+        build_kernel('FAST_RSQRT', dtype=np.float64)
+
+
+# --- threads -------------------------------------------------------------------------
+
+@pytest.mark.parametrize('method', list(METHODS))
+def test_threads_and_chunks_do_not_change_a_bit(method, sphere_points):
+    from lambert_bake.kernels.geometry import MeshPiece, MeshPieces
+    positions, normals = sphere_points
+    lights = [Light('P', 'POINT', (90.0,) * 3, (2.0, 1.0, 3.0)), Light('S', 'SUN', (3.0,) * 3),
+              Light('Spot', 'SPOT', (50.0,) * 3, (0.0, 0.0, 3.0), spot_size=1.5),
+              Light('A', 'AREA', (40.0,) * 3, (0.0, 2.0, 2.0))]
+    matrix = np.diag([2.0, 1.0, 0.5, 1.0])
+    matrix[:3, 3] = (0.5, -1.0, 2.0)
+    halves = [MeshPiece(positions[part].astype(np.float32), normals[part].astype(np.float32), matrix)
+              for part in (slice(0, 1234), slice(1234, None))]
+    kernel = build_kernel(method, 201)
+    reference = shading.Shader(kernel, lights, 1.5, (0.1, 0.0, 0.2), chunk_size=100_000).shade(MeshPieces(halves))
+    for chunk_size, threads in ((1, 2), (7, 1), (97, 3), (1000, 2), (4999, 1), (1234, 0)):
+        shader = shading.Shader(kernel, lights, 1.5, (0.1, 0.0, 0.2), chunk_size=chunk_size, threads=threads)
+        np.testing.assert_array_equal(shader.shade(MeshPieces(halves)), reference)

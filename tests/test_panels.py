@@ -46,7 +46,7 @@ def test_bake_options_grey_out_what_does_not_apply(method, color_type):
     draw_bake_options(layout, BakeSettings(method=method, color_type=color_type))
     drawn = {name: enabled for kind, name, enabled in layout.log if kind == 'prop'}
     assert set(drawn) == {'method', 'table_size', 'rounding', 'domain', 'color_type', 'attribute_name',
-                          'intensity', 'ambient'}
+                          'intensity', 'ambient', 'threads'}
     assert drawn['table_size'] == drawn['rounding'] == (method != 'REFERENCE')
     labels = [text for kind, text, _ in layout.log if kind == 'label']
     assert any("sRGB" in text for text in labels) == (color_type == 'BYTE_COLOR')
