@@ -52,9 +52,9 @@ def normalize_columns(normals, scratch):
     """Make each column of (3, k) ``normals`` unit length in place; a zero column stays zero."""
     length = np.einsum('ij,ij->j', normals, normals, out=scratch)
     np.sqrt(length, out=length)
-    # Dividing by at least the smallest normal float keeps zero normals at zero.
-    np.maximum(length, np.finfo(normals.dtype).tiny, out=length)
-    normals /= length
+    # Adding the smallest normal float changes no length but 0, and keeps zero normals at zero.
+    np.add(length, np.finfo(normals.dtype).tiny, out=length)
+    np.divide(normals, length, out=normals)
 
 
 class MeshPiece:
@@ -87,7 +87,7 @@ class MeshPiece:
             rows = np.take(self.positions, self.element_vertices[start:stop], axis=0,
                            out=gathered[:stop - start])
         _transform_rows(self.linear, rows, positions_out)
-        positions_out += self.translation
+        np.add(positions_out, self.translation, out=positions_out)
         _transform_rows(self.normal_linear, self.normals[start:stop], normals_out)
 
 

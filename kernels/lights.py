@@ -85,13 +85,14 @@ def _unit(vector):
     return vector / length if length > 0.0 else vector
 
 
-def smoothstep(t, out):
+def smoothstep(t, out, zeros, ones):
     """Cycles' ``smoothstepf``: 0 below 0, 1 above 1, ``3 t^2 - 2 t^3`` between."""
-    np.clip(t, 0.0, 1.0, out=out)
+    np.maximum(t, zeros, out=out)
+    np.minimum(out, ones, out=out)
     np.multiply(out, -2.0, out=t)
-    t += 3.0
-    out *= out
-    out *= t
+    np.add(t, 3.0, out=t)
+    np.multiply(out, out, out=out)
+    np.multiply(out, t, out=out)
     return out
 
 
@@ -116,7 +117,7 @@ class PreparedLight:
             self.emission_axis = _unit(-axes[:, 2]).astype(dtype).reshape(3, 1)
         if light.kind == SPOT:
             self._prepare_cone(light, axes, dtype)
-        self.min_distance_squared = np.dtype(dtype).type(MIN_DISTANCE ** 2)
+        self.min_distance_squared = float(np.dtype(dtype).type(MIN_DISTANCE ** 2))
         self.tiny = np.finfo(dtype).tiny
 
     def _prepare_cone(self, light, axes, dtype):
@@ -145,14 +146,14 @@ class PreparedLight:
         """
         if not self.positional:
             return None
-        return np.maximum(rr, self.min_distance_squared, out=lw.falloff)
+        return np.maximum(rr, lw.constant(self.min_distance_squared), out=lw.falloff)
 
     def mask(self, value, r, falloff, lw):
         """Multiply ``value`` in place by a spot's cone or an area light's emitter cosine."""
         if self.kind == SPOT:
-            value *= self._cone_mask(r, lw)
+            np.multiply(value, self._cone_mask(r, lw), out=value)
         elif self.kind == AREA:
-            value *= self._emitter_cosine(r, falloff, lw)
+            np.multiply(value, self._emitter_cosine(r, falloff, lw), out=value)
         return value
 
     def _cone_mask(self, r, lw):
@@ -162,16 +163,16 @@ class PreparedLight:
         # r points at the light, the beam away from it: the cone cosine takes -r.
         length = dot(local, local, lw.cone_len)
         np.sqrt(length, out=length)
-        np.maximum(length, self.tiny, out=length)
+        np.add(length, self.tiny, out=length)
         cos_cone = np.divide(local[2], length, out=length)
         np.negative(cos_cone, out=cos_cone)
-        cos_cone -= self.cos_half
-        cos_cone *= self.smooth
-        return smoothstep(cos_cone, lw.mask)
+        np.subtract(cos_cone, self.cos_half, out=cos_cone)
+        np.multiply(cos_cone, self.smooth, out=cos_cone)
+        return smoothstep(cos_cone, lw.mask, lw.constant(0.0), lw.constant(1.0))
 
     def _emitter_cosine(self, r, falloff, lw):
         cos_emitter = dot(r, self.emission_axis, lw.mask)
         length = np.sqrt(falloff, out=lw.cone_len)
         np.divide(cos_emitter, length, out=cos_emitter)
         np.negative(cos_emitter, out=cos_emitter)
-        return np.maximum(cos_emitter, 0.0, out=cos_emitter)
+        return np.maximum(cos_emitter, lw.constant(0.0), out=cos_emitter)

@@ -33,11 +33,11 @@ from .tables import (PAPER_TABLE_SIZES, ROUNDING_MODES, TABLE_SIZE_MAX, TABLE_SI
 from .vectors import dot
 
 
-def _clamped(out, falloff):
+def _clamped(out, falloff, vw):
     """Divide by the falloff when there is one, then drop negative cosines."""
     if falloff is not None:
-        out /= falloff
-    return np.maximum(out, 0.0, out=out)
+        np.divide(out, falloff, out=out)
+    return np.maximum(out, vw.constant(0.0), out=out)
 
 
 class ReferenceKernel:
@@ -55,17 +55,20 @@ class ReferenceKernel:
     def prepare(self, n, vw):
         length = dot(n, n, vw.len_n)
         np.sqrt(length, out=length)
-        np.maximum(length, self.tiny, out=length)
+        # Adding the smallest float changes no length but 0: a zero normal divides 0 by it.
+        np.add(length, self.tiny, out=length)
 
     def lambert(self, n, r, rr, falloff, vw, lw, out):
-        dot(n, r, out)
         if falloff is None:
-            denominator = np.multiply(vw.len_n, np.sqrt(rr, out=lw.root), out=vw.tmp)
+            # A sun's |r| is one number: divide the vector by it, not every vertex.
+            dot(n, np.divide(r, np.sqrt(rr, out=lw.root), out=lw.r_scaled), out)
+            np.divide(out, vw.len_n, out=out)
         else:
+            dot(n, r, out)
             denominator = np.sqrt(falloff, out=vw.tmp)
-            denominator *= vw.len_n
-        out /= denominator
-        return _clamped(out, falloff)
+            np.multiply(denominator, vw.len_n, out=denominator)
+            np.divide(out, denominator, out=out)
+        return _clamped(out, falloff, vw)
 
 
 class _TableKernel:
@@ -91,8 +94,7 @@ class SqrtTableKernel(_TableKernel):
     def prepare(self, n, vw):
         length = dot(n, n, vw.len_n)
         np.sqrt(length, out=length)
-        # Dividing by at least the smallest float keeps a zero vector at zero.
-        np.maximum(length, self.tiny, out=length)
+        np.add(length, self.tiny, out=length)  # keeps a zero vector at zero
         n_unit = np.divide(n, length, out=vw.n_unit)
         key = dot(n_unit, n_unit, vw.key_n)
         self.table.inverse_root(key, vw.root_n, vw.index)
@@ -103,9 +105,9 @@ class SqrtTableKernel(_TableKernel):
         key = dot(r_unit, r_unit, lw.key)
         inverse_root_r = self.table.inverse_root(key, lw.root, lw.index)
         dot(vw.n_unit, r_unit, out)
-        out *= vw.root_n
-        out *= inverse_root_r
-        return _clamped(out, falloff)
+        np.multiply(out, vw.root_n, out=out)
+        np.multiply(out, inverse_root_r, out=out)
+        return _clamped(out, falloff, vw)
 
 
 class IntegratedKernel(_TableKernel):
@@ -131,15 +133,15 @@ class IntegratedKernel(_TableKernel):
         magnitude = np.abs(r, out=lw.r_scaled)
         largest = np.maximum(magnitude[0], magnitude[1], out=lw.root)
         np.maximum(largest, magnitude[2], out=largest)
-        np.maximum(largest, self.SMALLEST_COMPONENT, out=largest)
+        np.maximum(largest, lw.constant(self.SMALLEST_COMPONENT), out=largest)
         scale = np.divide(1.0, largest, out=largest)
         key = np.multiply(scale, scale, out=lw.key)
-        key *= rr
+        np.multiply(key, rr, out=key)
         inverse_root = self.table.inverse_root(key, lw.tmp, lw.index)
         dot(n, r, out)
-        out *= scale
-        out *= inverse_root
-        return _clamped(out, falloff)
+        np.multiply(out, scale, out=out)
+        np.multiply(out, inverse_root, out=out)
+        return _clamped(out, falloff, vw)
 
 
 def fast_inverse_sqrt(x, out, scratch):
@@ -154,10 +156,10 @@ def fast_inverse_sqrt(x, out, scratch):
     np.right_shift(x.view(np.int32), 1, out=bits)
     np.subtract(FastRsqrtKernel.MAGIC, bits, out=bits)
     np.multiply(out, out, out=scratch)
-    scratch *= x
-    scratch *= -0.5
-    scratch += 1.5
-    out *= scratch
+    np.multiply(scratch, x, out=scratch)
+    np.multiply(scratch, -0.5, out=scratch)
+    np.add(scratch, 1.5, out=scratch)
+    np.multiply(out, scratch, out=out)
     return out
 
 
@@ -178,9 +180,9 @@ class FastRsqrtKernel:
     def lambert(self, n, r, rr, falloff, vw, lw, out):
         inverse_length_r = fast_inverse_sqrt(rr if falloff is None else falloff, lw.root, lw.tmp)
         dot(n, r, out)
-        out *= vw.root_n
-        out *= inverse_length_r
-        return _clamped(out, falloff)
+        np.multiply(out, vw.root_n, out=out)
+        np.multiply(out, inverse_length_r, out=out)
+        return _clamped(out, falloff, vw)
 
 
 @dataclass(frozen=True)

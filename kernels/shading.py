@@ -17,13 +17,16 @@ import numpy as np
 
 from .geometry import WorldArrays
 
-DEFAULT_CHUNK_SIZE = 65536
+# Large enough that the Python between numpy calls, which holds the GIL, is a small share
+# of the work (threads scale better), small enough for the workspaces to stay tens of MB.
+DEFAULT_CHUNK_SIZE = 131072
 
 # Buffer name -> rows; 0 means a flat buffer.  Each group also has ``index``, for table
 # indices.  The fill buffers are float32 whatever the kernel's dtype: they hold the
 # world-space geometry, which a float64 kernel reads through its cast buffers.
 _FILL_BUFFERS = {'p': 3, 'n': 3, 'scratch': 0}
-_VERTEX_BUFFERS = {'p': 3, 'n': 3, 'n_unit': 3, 'acc': 3, 'weighted': 3,
+_CAST_BUFFERS = {'p': 3, 'n': 3}
+_VERTEX_BUFFERS = {'n_unit': 3, 'acc': 3, 'weighted': 3,
                    'len_n': 0, 'key_n': 0, 'root_n': 0, 'value': 0, 'tmp': 0, 'tmp2': 0}
 _LIGHT_BUFFERS = {'r': 3, 'r_scaled': 3, 'cone': 3,
                   'rr': 0, 'key': 0, 'root': 0, 'falloff': 0, 'mask': 0, 'cone_len': 0, 'tmp': 0}
@@ -38,13 +41,26 @@ def available_threads():
 
 class _Buffers:
     def __init__(self, layout, size, dtype):
+        self.dtype = dtype
         self.arrays = {name: np.empty((rows, size) if rows else size, dtype)
                        for name, rows in layout.items()}
         self.arrays['index'] = np.empty(size, np.intp)
+        self._constants = {}
+
+    def _constant(self, value):
+        if value not in self._constants:
+            self._constants[value] = np.full(self.arrays['index'].shape, value, self.dtype)
+        return self._constants[value]
 
     def head(self, count):
-        """Views of the first ``count`` elements, for the last, shorter chunk."""
-        return SimpleNamespace(**{name: array[..., :count] for name, array in self.arrays.items()})
+        """Views of the first ``count`` elements, for the last, shorter chunk.
+
+        ``constant(value)`` is a buffer filled with ``value``: np.maximum against an
+        array runs about three times faster than against a scalar.
+        """
+        views = SimpleNamespace(**{name: array[..., :count] for name, array in self.arrays.items()})
+        views.constant = lambda value: self._constant(value)[:count]
+        return views
 
 
 class Workspace:
@@ -58,6 +74,8 @@ class Workspace:
         self.fill = _Buffers(_FILL_BUFFERS, chunk_size, np.float32)
         self.rows = np.empty((chunk_size, 3), np.float32)  # gathered (k, 3) rows, sliced by the source
         self.vertex = _Buffers(_VERTEX_BUFFERS, chunk_size, self.dtype)
+        # A float64 kernel reads the float32 geometry through these.
+        self.cast = _Buffers(_CAST_BUFFERS, chunk_size, self.dtype) if self.dtype != np.float32 else None
         self.positional = _Buffers(_LIGHT_BUFFERS, chunk_size, self.dtype)
         self.directional = _Buffers(_LIGHT_BUFFERS, 1, self.dtype).head(1)
 
@@ -67,8 +85,8 @@ class Workspace:
         return buffers
 
     def nbytes(self):
-        return self.rows.nbytes + sum(array.nbytes for group in (self.fill, self.vertex, self.positional)
-                                      for array in group.arrays.values())
+        groups = [group for group in (self.fill, self.vertex, self.positional, self.cast) if group is not None]
+        return self.rows.nbytes + sum(array.nbytes for group in groups for array in group.arrays.values())
 
 
 class Shader:
@@ -130,8 +148,9 @@ class Shader:
         positions, normals = source.fill(start, stop, workspace.fill_buffers(count))
         vw = workspace.vertex.head(count)
         if positions.dtype != self.dtype:
-            positions = _cast(positions, vw.p)
-            normals = _cast(normals, vw.n)
+            cast = workspace.cast.head(count)
+            positions = _cast(positions, cast.p)
+            normals = _cast(normals, cast.n)
         kernel = self.kernel
         kernel.prepare(normals, vw)
         single = len(self.lights) == 1
@@ -147,7 +166,7 @@ class Shader:
             if number == 0:
                 np.multiply(light.scale, value, out=vw.acc)
             else:
-                vw.acc += np.multiply(light.scale, value, out=vw.weighted)
+                np.add(vw.acc, np.multiply(light.scale, value, out=vw.weighted), out=vw.acc)
         self._write(vw.acc if self.lights else None, vw, out)
 
     def _write_single(self, value, scale, vw, out):

@@ -279,9 +279,9 @@ def test_chunk_size_does_not_change_results(method, sphere_points):
 
 
 def test_temporary_memory_is_bounded_by_the_chunk():
-    """Peak allocation beyond the output stays the same for 100k and 2M vertices."""
+    """Peak allocation beyond the output stays the same for 300k and 3M vertices."""
     peaks = []
-    for count in (100_000, 2_000_000):
+    for count in (300_000, 3_000_000):
         positions = np.zeros((3, count), np.float32)
         normals = np.zeros((3, count), np.float32)
         normals[2] = 1.0
@@ -293,7 +293,8 @@ def test_temporary_memory_is_bounded_by_the_chunk():
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
     buffers = shading.Workspace(shading.DEFAULT_CHUNK_SIZE, np.float32).nbytes()
-    assert peaks[1] < buffers + 2**20, (peaks, buffers)
+    constants = 8 * shading.DEFAULT_CHUNK_SIZE * 4  # the few chunk-sized constant buffers
+    assert peaks[1] < buffers + constants + 2**20, (peaks, buffers)
     assert peaks[1] < peaks[0] + 2**16, peaks
 
 
