@@ -46,7 +46,10 @@ def write_colors(mesh, name, domain, color_type, rgba, replace):
         attribute = mesh.color_attributes.new(name, color_type, domain)
     attribute.data.foreach_set('color', np.ascontiguousarray(rgba, dtype=np.float32).reshape(-1))
     colors = mesh.color_attributes
-    colors.active_color_name = name
-    colors.default_color_name = name
+    # Setting a name that is already set still costs an RNA update: a re-bake skips it.
+    if colors.active_color_name != name:
+        colors.active_color_name = name
+    if colors.default_color_name != name:
+        colors.default_color_name = name
     CACHE.expect_own_write(mesh)
     mesh.update()

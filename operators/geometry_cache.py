@@ -17,7 +17,7 @@ from bpy.app.handlers import persistent
 import numpy as np
 
 from ..kernels.geometry import MeshPiece
-from .scene_data import read_piece, topology
+from .scene_data import read_piece
 
 
 @dataclass
@@ -25,7 +25,7 @@ class _Entry:
     piece: MeshPiece
     mesh: int        # session_uid of the object's mesh when it was read
     topology: tuple
-
+    matrix: object   # the mathutils matrix the piece's numpy matrix came from
 
 class GeometryCache:
     def __init__(self):
@@ -33,19 +33,20 @@ class GeometryCache:
         self._own_writes = {}
         self.reads = 0
 
-    def piece(self, obj, evaluated_object, evaluated_mesh, domain):
-        """The object's MeshPiece for ``domain``, read from Blender only when not kept."""
+    def piece(self, obj, evaluated_object, evaluated_mesh, domain, shape):
+        """The object's MeshPiece for ``domain``, read from Blender only when not kept;
+        ``shape`` is the evaluated mesh's topology."""
         key = (obj.session_uid, domain)
         entry = self._entries.get(key)
-        shape = topology(evaluated_mesh)
+        matrix = evaluated_object.matrix_world
         if entry is None or entry.mesh != obj.data.session_uid or entry.topology != shape:
-            entry = _Entry(read_piece(evaluated_object, evaluated_mesh, domain), obj.data.session_uid, shape)
+            entry = _Entry(read_piece(evaluated_object, evaluated_mesh, domain), obj.data.session_uid, shape,
+                           matrix.copy())
             self._entries[key] = entry
             self.reads += 1
-        else:
-            matrix = np.array(evaluated_object.matrix_world)
-            if not np.array_equal(matrix, entry.piece.matrix):
-                entry.piece.set_matrix(matrix)
+        elif matrix != entry.matrix:
+            entry.piece.set_matrix(np.array(matrix))
+            entry.matrix = matrix.copy()
         return entry.piece
 
     def expect_own_write(self, mesh):
@@ -68,9 +69,16 @@ class GeometryCache:
         own = {mesh for mesh in changed_meshes if self._own_writes.get(mesh, 0) > 0}
         for mesh in own:
             self._own_writes[mesh] -= 1
+        stale = changed_meshes - own
         for key, entry in list(self._entries.items()):
-            if entry.mesh in changed_meshes - own or (key[0] in changed_objects and entry.mesh not in own):
+            if entry.mesh in stale or (key[0] in changed_objects and entry.mesh not in own):
                 del self._entries[key]
+
+    def nbytes(self):
+        """Memory the kept geometry holds."""
+        return sum(array.nbytes for entry in self._entries.values()
+                   for array in (entry.piece.positions, entry.piece.normals, entry.piece.element_vertices)
+                   if array is not None)
 
     def clear(self):
         self._entries.clear()

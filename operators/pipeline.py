@@ -17,7 +17,7 @@ from ..kernels.shading import Shader
 from .attributes import check_target, write_colors
 from .errors import BakeError
 from .geometry_cache import CACHE
-from .scene_data import domain_size, evaluated_mesh, scene_lights
+from .scene_data import evaluated_mesh, scene_lights
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
 BATCH_ELEMENTS = 1 << 20
@@ -30,6 +30,7 @@ class BakeResult:
     lights: int = 0
     milliseconds: float = 0.0
     warnings: list = field(default_factory=list)
+    largest_batch: int = 0  # elements shaded together at most: the output's size in memory
 
     def summary(self, settings):
         unit = "vertices" if settings.domain == 'POINT' else "face corners"
@@ -46,6 +47,7 @@ class Target:
     obj: object
     evaluated_object: object
     evaluated_mesh: object
+    topology: tuple
     size: int
     replace: dict  # attribute name -> whether it replaces an attribute of another kind
 
@@ -112,6 +114,7 @@ def bake(context, settings, objects=None, progress=None):
         write_color_batch(geometry, rgba, settings, settings.attribute_name, steps.advance)
         result.objects += [target.obj.name for target in batch]
         result.elements += geometry.source.size
+        result.largest_batch = max(result.largest_batch, geometry.source.size)
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
 
@@ -134,7 +137,8 @@ def read_geometry_batch(targets, domain, advance=None):
     """The targets' geometry, read from Blender once and then kept (see geometry_cache)."""
     pieces = []
     for target in targets:
-        pieces.append(CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain))
+        pieces.append(CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain,
+                                  target.topology))
         if advance:
             advance()
     return Geometry(targets, MeshPieces(pieces))
@@ -184,7 +188,8 @@ def _check(obj, depsgraph, settings, attribute_names):
     if not mesh.is_editable:
         raise BakeError(f"Object '{obj.name}': its mesh '{mesh.name}' is linked from a library or "
                         f"otherwise not editable; make it local first")
-    evaluated_object, evaluated_data = evaluated_mesh(obj, depsgraph)
+    evaluated_object, evaluated_data, shape = evaluated_mesh(obj, depsgraph)
     replace = {name: check_target(mesh, name, settings.domain, settings.color_type, settings.replace)
                for name in attribute_names}
-    return Target(obj, evaluated_object, evaluated_data, domain_size(mesh, settings.domain), replace)
+    size = shape[0] if settings.domain == 'POINT' else shape[3]
+    return Target(obj, evaluated_object, evaluated_data, shape, size, replace)

@@ -52,7 +52,7 @@ def scene_facts(plan, geometry, settings, resolution, anti_aliasing, camera):
     }
 
 
-def _cpu():
+def cpu_name():
     try:
         for line in pathlib.Path('/proc/cpuinfo').read_text().splitlines():
             if line.startswith('model name'):
@@ -64,7 +64,7 @@ def _cpu():
 
 def environment(openimageio_version):
     return {'blender': bpy.app.version_string, 'numpy': np.__version__, 'openimageio': openimageio_version,
-            'python': platform.python_version(), 'cpu': _cpu(), 'cores': os.cpu_count(),
+            'python': platform.python_version(), 'cpu': cpu_name(), 'cores': os.cpu_count(),
             'system': platform.platform()}
 
 

@@ -52,15 +52,17 @@ def _unnormalized_area(data, matrix):
 
 
 def evaluated_mesh(obj, depsgraph):
-    """The mesh after modifiers and shape keys; an error when its topology differs."""
+    """The object and mesh after modifiers and shape keys, and the topology they share;
+    an error when the modifiers change it."""
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.data
-    if topology(mesh) != topology(obj.data):
+    shape = topology(mesh)
+    if shape != topology(obj.data):
         raise BakeError(
             f"Object '{obj.name}': its modifiers change the topology ({len(obj.data.vertices):,} vertices "
             f"before, {len(mesh.vertices):,} after), so the colors cannot be stored on its mesh; "
             f"apply or disable those modifiers")
-    return evaluated, mesh
+    return evaluated, mesh, shape
 
 
 def domain_size(mesh, domain):
@@ -83,7 +85,7 @@ def read_piece(evaluated, mesh, domain):
         return MeshPiece(positions, normals, np.array(evaluated.matrix_world))
     normals = _read(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
     corner_vertices = _read(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
-    return MeshPiece(positions, normals, np.array(evaluated.matrix_world), corner_vertices.astype(np.intp))
+    return MeshPiece(positions, normals, np.array(evaluated.matrix_world), corner_vertices)
 
 
 def _read(collection, name, count, width, dtype):

@@ -185,3 +185,17 @@ def test_lights_in_blender_units(scene):
     lit = plain[:, 0] > 1e-3
     factor = 2.0 ** 1.5 * 4.0 * np.array(light.data.temperature_color)   # radius 0: Cycles' area is 4
     np.testing.assert_allclose(tuned[lit] / plain[lit], np.broadcast_to(factor, tuned[lit].shape), rtol=1e-5)
+
+
+def test_thread_count_does_not_change_the_bake(scene):
+    spheres = [add_sphere(f"S{i}", location=(2.5 * i, 0.0, 0.0), segments=64, rings=32) for i in range(3)]
+    add_light('POINT', location=(0.0, -3.0, 3.0), energy=300.0)
+    add_light('SPOT', location=(2.0, 2.0, 4.0), target=(2.5, 0.0, 0.0), energy=500.0, spot_size=1.0)
+    select_only(*spheres)
+    bpy.ops.lambert_bake.bake(threads=1, attribute_name="One")
+    bpy.ops.lambert_bake.bake(threads=2, attribute_name="Two")
+    bpy.ops.lambert_bake.bake(threads=0, attribute_name="All")
+    for sphere in spheres:
+        one = read_colors(sphere.data, "One")
+        np.testing.assert_array_equal(read_colors(sphere.data, "Two"), one)
+        np.testing.assert_array_equal(read_colors(sphere.data, "All"), one)

@@ -1,0 +1,110 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The benchmark's report: markdown tables, JSON, and the log-log scaling plot."""
+
+import json
+
+from lambert_bake.operators.image_files import write_image
+from lambert_bake.operators.report_images import log_log_plot
+
+
+def write(report, folder):
+    (folder / 'bench.json').write_text(json.dumps(report, indent=2) + "\n")
+    (folder / 'bench.md').write_text(markdown(report) + "\n")
+    write_image(scaling_plot(report), folder / 'bench_scaling.png')
+
+
+def scaling_plot(report):
+    """Lines for the generated grids; the real meshes (many objects, or one) as marked points."""
+    series, markers = {"FIRST BAKE": [], "BLENDER I/O FLOOR": []}, []
+    for row in report['end_to_end']:
+        values = [("FIRST BAKE", row['first_bake_ms']), ("BLENDER I/O FLOOR", row['floor_ms'])]
+        values += [(f"RE-BAKE {label}", milliseconds) for label, milliseconds in row['rebake_ms'].items()]
+        for label, milliseconds in values:
+            series.setdefault(label, [])
+            if row['mesh'].startswith("grid"):
+                series[label].append((row['vertices'], milliseconds))
+            elif label in ("FIRST BAKE", "RE-BAKE REFERENCE"):
+                markers.append((row['mesh'].upper(), row['vertices'], milliseconds, label))
+    return log_log_plot(series, "END-TO-END BAKE TIME, 3 LIGHTS: GRIDS (LINES), REAL MESHES (SQUARES)",
+                        "VERTICES", "MS", markers)
+
+
+def _table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(cell) for cell in row) + " |" for row in rows]
+    return lines
+
+
+def markdown(report):
+    machine = report['machine']
+    threads = machine['threads']
+    lines = ["# Lambert Bake performance", "",
+             f"{machine['cpu']}, {threads} threads; Blender {machine['blender']}, numpy {machine['numpy']}, "
+             f"Python {machine['python']}. Medians of {report['rounds']} rounds, every configuration once per "
+             "round.", "", f"## Kernels: {report['kernel_vertices']:,} vertices, float32", "",
+             "M vertex-lights/s, and in brackets the time as a multiple of the numpy floor (read positions and "
+             "normals, write RGBA float32) measured in the same rounds.", ""]
+    methods = list(dict.fromkeys(row['method'] for row in report['kernels']))
+    header = ["method"] + [f"{lights} {kind.lower()}{'s' if lights > 1 else ''}, {t} thread{'s' if t > 1 else ''}"
+                           for kind in ('POINT', 'SUN') for lights in (1, 4, 16) for t in sorted({1, threads})]
+    rows = []
+    for method in methods:
+        cells = [method]
+        for kind in ('POINT', 'SUN'):
+            for lights in (1, 4, 16):
+                for t in sorted({1, threads}):
+                    row = next(r for r in report['kernels'] if (r['method'], r['kind'], r['lights'], r['threads'])
+                               == (method, kind, lights, t))
+                    cells.append(f"{row['mvl_per_s']:.0f} ({row['times_floor']:.1f}x)")
+        rows.append(cells)
+    lines += _table(header, rows)
+    reference = {(r['kind'], r['lights'], r['threads']): r['mvl_per_s'] for r in report['kernels']
+                 if r['method'] == 'REFERENCE'}
+    lines += ["", "Speed relative to REFERENCE (same lights and threads):", ""]
+    ratio_rows = []
+    for method in methods[1:]:
+        cells = [method]
+        for kind in ('POINT', 'SUN'):
+            for lights in (1, 16):
+                row = next(r for r in report['kernels'] if (r['method'], r['kind'], r['lights'], r['threads'])
+                           == (method, kind, lights, 1))
+                cells.append(f"{row['mvl_per_s'] / reference[(kind, lights, 1)]:.2f}x")
+        ratio_rows.append(cells)
+    lines += _table(["method", "1 point", "16 points", "1 sun", "16 suns"], ratio_rows)
+    speedups = [r['thread_speedup'] for r in report['kernels'] if r['threads'] == threads and threads > 1]
+    if speedups:
+        lines += ["", f"Threads: {threads} threads run {min(speedups):.2f}x to {max(speedups):.2f}x as fast as one "
+                  "(every method and light set)."]
+    lines += ["", "## Per-pass profiles: 1 point light, 1 thread", ""]
+    for method, profile in report['profiles'].items():
+        lines += [f"**{method}**: {profile['total_ms']:.2f} ms in all (timing each call adds a little).", ""]
+        lines += _table(["ms", "share", "ns/vertex", "function", "pass"],
+                        [[f"{row['ms']:.2f}", f"{row['share']:.0%}", f"{row['ns_per_element']:.2f}",
+                          row['function'], f"`{row['line']}`"] for row in profile['lines']])
+        lines.append("")
+    lines += ["## End to end, 3 lights (point, sun, spot)", ""]
+    lines += _table(["mesh", "objects", "vertices", "first bake ms", "Blender I/O floor ms", "first / floor",
+                     "re-bake ms (REFERENCE)", "re-bake ms (SQRT_TABLE 2001 / INTEGRATED 2001 / FAST_RSQRT)",
+                     "peak temporary MB"],
+                    [[row['mesh'], row['objects'], f"{row['vertices']:,}", f"{row['first_bake_ms']:.1f}",
+                      f"{row['floor_ms']:.1f}", f"{row['first_vs_floor']:.2f}", f"{row['rebake_ms']['REFERENCE']:.1f}",
+                      " / ".join(f"{row['rebake_ms'][label]:.1f}" for label in list(row['rebake_ms'])[1:]),
+                      f"{row['temporary_mb']:.1f}"] for row in report['end_to_end']])
+    alternatives = report.get('alternatives')
+    if alternatives:
+        lines += ["", "## Alternatives on the Crytek Sponza, same lights", ""]
+        rows = [["mathutils loop (per vertex, Python)",
+                 f"{alternatives['loop_compute_us_per_vertex']:.1f} us/vertex computing and "
+                 f"{alternatives['loop_write_us_per_vertex']:.1f} us/vertex writing, over "
+                 f"{alternatives['loop_vertices_run']:,} vertices; {alternatives['loop_sponza_ms']:.0f} ms for the "
+                 "whole model (extrapolated)", f"{alternatives['loop_vs_first_bake']:.0f}x",
+                 f"{alternatives['loop_vs_rebake']:.0f}x"]]
+        if 'cycles_ms' in alternatives:
+            rows.append(["Cycles DIFFUSE/DIRECT bake, 1 sample", f"{alternatives['cycles_ms']:.0f} ms",
+                         f"{alternatives['cycles_vs_first_bake']:.0f}x", f"{alternatives['cycles_vs_rebake']:.0f}x"])
+        lines += _table(["alternative", "time", "Lambert Bake faster by (first bake)", "(re-bake)"], rows)
+        lines += ["", f"The loop's computing part alone against the REFERENCE kernel with the same three lights: "
+                  f"{alternatives['loop_compute_vs_kernel']:.0f}x."]
+    lines += ["", "## Targets", ""]
+    lines += _table(["target", "result"], report['targets'])
+    return "\n".join(lines)
