@@ -20,6 +20,7 @@ import time
 import bpy
 import numpy as np
 
+from ..kernels.geometry import world_arrays
 from ..kernels.methods import MethodSpec, ground_truth_kernel
 from ..kernels.shading import Shader
 from . import image_files, report_files, report_images
@@ -105,15 +106,17 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
 def _run(context, settings, plan, specs, folder, runs, steps):
     start = time.perf_counter()
     geometry = read_geometry_batch(plan.targets, settings.domain)
+    # Moved to world space once: every method, and the truth, shade the same arrays.
+    source = world_arrays(geometry.source)
     read_ms = (time.perf_counter() - start) * 1000.0
     truth = Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient,
-                   threads=settings.threads).shade(geometry.source)
+                   threads=settings.threads).shade(source)
     shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
                for spec in specs]
-    kernel_ms = _kernel_times(shaders, geometry, runs * KERNEL_ROUNDS_PER_RUN)
+    kernel_ms = _kernel_times(shaders, source, runs * KERNEL_ROUNDS_PER_RUN)
     measured = []
     for spec, shader, times in zip(specs, shaders, kernel_ms):
-        measured.append(_measure(spec, shader, times, geometry, truth, settings, read_ms, runs))
+        measured.append(_measure(spec, shader, times, source, geometry, truth, settings, read_ms, runs))
         steps.advance()
     scene = context.scene
     camera_name = scene.camera.name if scene.camera else None
@@ -133,28 +136,28 @@ def _run(context, settings, plan, specs, folder, runs, steps):
                                       image_files.openimageio().__version__)
 
 
-def _kernel_times(shaders, geometry, rounds):
+def _kernel_times(shaders, source, rounds):
     """Kernel times in ms, per shader: round-robin, so that a slow spell of the machine
     falls on every method alike rather than on one."""
-    rgba = np.empty((geometry.source.size, 4), np.float32)
+    rgba = np.empty((source.size, 4), np.float32)
     for shader in shaders:
-        shader.shade(geometry.source, rgba)  # warm-up: allocations, caches
+        shader.shade(source, rgba)  # warm-up: allocations, caches
     times = [[] for _ in shaders]
     for _ in range(rounds):
         for shader, record in zip(shaders, times):
             start = time.perf_counter()
-            shader.shade(geometry.source, rgba)
+            shader.shade(source, rgba)
             record.append((time.perf_counter() - start) * 1000.0)
     return times
 
 
-def _measure(spec, shader, kernel_ms, geometry, truth, settings, read_ms, runs):
+def _measure(spec, shader, kernel_ms, source, geometry, truth, settings, read_ms, runs):
     """End-to-end times (kernel and attribute write, plus the shared read) and vertex errors."""
-    rgba = np.empty((geometry.source.size, 4), np.float32)
+    rgba = np.empty((source.size, 4), np.float32)
     end_to_end_ms = []
     for _ in range(runs):
         start = time.perf_counter()
-        shader.shade(geometry.source, rgba)
+        shader.shade(source, rgba)
         write_color_batch(geometry, rgba, settings, attribute_name(spec))
         end_to_end_ms.append(read_ms + (time.perf_counter() - start) * 1000.0)
     error = np.abs(rgba[:, :3].astype(np.float64) - truth[:, :3])

@@ -16,7 +16,7 @@ CONTACT_SHEET = "contact_sheet.png"
 CHART = "chart.png"
 REPORT_JSON = "report.json"
 REPORT_MD = "report.md"
-END_TO_END = "geometry read (once, shared by every method) + kernel + attribute write"
+END_TO_END = "geometry read and moved to world space (once, shared by every method) + kernel + attribute write"
 
 
 def render_file(spec):

@@ -56,6 +56,7 @@ def build_scene(scratch):
     settings = scene.lambert_bake
     settings.domain = 'POINT'
     settings.ambient = AMBIENT
+    settings.threads = 1  # the paper's timings are on one core
     for obj in bpy.context.view_layer.objects:
         obj.select_set(obj in meshes)
     bpy.context.view_layer.objects.active = meshes[0]
