@@ -6,7 +6,7 @@ import bpy
 from ..panels.bake_options import draw_bake_options
 from .errors import BakeError
 from .operator_support import ObjectModeOperator, window_progress
-from .options import BakeOptions, BakeSettings, BakeTargetOptions
+from .options import BakeOptions, BakeSettings, BakeTargetOptions, take_unset_options
 from .pipeline import bake
 
 
@@ -19,6 +19,7 @@ of the selected meshes"""
     action = "bake"
 
     def execute(self, context):
+        take_unset_options(self, context.scene.lambert_bake)
         settings = BakeSettings.from_properties(self)
         try:
             with window_progress(context) as progress:

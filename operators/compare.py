@@ -11,6 +11,16 @@ from .options import BakeSettings
 from .scene_settings import compare_specs
 
 
+def store_results(scene_settings, report):
+    """Keep the figures the panel and the side-by-side labels show."""
+    scene_settings.compare_results.clear()
+    for entry in report['methods']:
+        result = scene_settings.compare_results.add()
+        result.label, result.attribute = entry['label'], entry['attribute']
+        result.kernel_ms, result.mvl_per_s = entry['kernel_ms_median'], entry['mvl_per_s']
+        result.eq6_percent, result.mean_error = entry['image_eq6_percent'], entry['vertex_mean_abs_error']
+
+
 class LAMBERT_BAKE_OT_compare(ObjectModeOperator, bpy.types.Operator):
     """Bake every method of the scene's comparison list on the selected meshes, measure speed \
 and error, and write renders, difference masks, a chart and a report into a new folder"""
@@ -39,6 +49,7 @@ and error, and write renders, difference masks, a chart and a report into a new 
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
         scene_settings.last_compare_report = str(folder / "report.json")
+        store_results(scene_settings, report)
         self.report({'INFO'}, f"Compared {len(report['methods'])} methods on {report['scene']['vertices']:,} "
                               f"elements: wrote {folder}")
         return {'FINISHED'}

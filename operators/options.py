@@ -70,6 +70,14 @@ class BakeOptions:
                          default=BakeSettings.threads, min=0, soft_max=64)
 
 
+def take_unset_options(operator, scene_settings):
+    """The scene's settings are the operator's defaults: copy them into every option the
+    caller did not set."""
+    for name in BakeOptions.__annotations__:
+        if not operator.properties.is_property_set(name):
+            setattr(operator, name, getattr(scene_settings, name))
+
+
 class BakeTargetOptions:
     replace: BoolProperty(name="Replace", default=BakeSettings.replace,
                           description="Replace an existing attribute of that name that is not a color "

@@ -24,6 +24,8 @@ _ATTRIBUTE_RENDER = (
     ('view_settings.gamma', 1.0),
     ('render.resolution_percentage', 100),
     ('render.film_transparent', False),
+    # Dithering would add noise to the 8-bit colors: the masks must see the attributes only.
+    ('render.dither_intensity', 0.0),
     ('render.image_settings.file_format', 'PNG'),
     ('render.image_settings.color_mode', 'RGB'),
     ('render.image_settings.color_depth', '8'),
@@ -67,6 +69,14 @@ def scene_camera(scene, objects):
     if scene.camera is not None:
         yield scene.camera
         return
+    with framed_camera(scene, objects) as camera:
+        yield camera
+
+
+@contextmanager
+def framed_camera(scene, objects):
+    """A temporary scene camera framed on ``objects``; the scene's own camera comes back after."""
+    previous = scene.camera
     data = bpy.data.cameras.new("LambertBake Framing")
     camera = bpy.data.objects.new("LambertBake Framing", data)
     scene.collection.objects.link(camera)
@@ -75,7 +85,7 @@ def scene_camera(scene, objects):
         scene.camera = camera
         yield camera
     finally:
-        scene.camera = None
+        scene.camera = previous
         bpy.data.objects.remove(camera)
         bpy.data.cameras.remove(data)
 

@@ -7,7 +7,10 @@ from . import sidebar
 
 classes = (
     sidebar.VIEW3D_PT_lambert_bake,
+    sidebar.VIEW3D_PT_lambert_bake_bake,
+    sidebar.LAMBERT_BAKE_UL_methods,
+    sidebar.VIEW3D_PT_lambert_bake_compare,
+    sidebar.VIEW3D_PT_lambert_bake_view,
 )
-
 
 register, unregister = bpy.utils.register_classes_factory(classes)

@@ -1,16 +1,130 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The Lambert Bake tab of the 3D Viewport's sidebar."""
+"""The Lambert Bake tab of the 3D Viewport's sidebar: Bake, Compare and View."""
+
+import os
 
 import bpy
 
+from ..kernels.methods import get_method, paper_comparison
+from ..operators.live import LIVE
+from ..operators.side_by_side import compared_attributes, method_label
+from .bake_options import draw_bake_options
 
-class VIEW3D_PT_lambert_bake(bpy.types.Panel):
+
+class _LambertBakePanel:
     bl_space_type = 'VIEW_3D'
     bl_region_type = 'UI'
     bl_category = "Lambert Bake"
+
+
+class VIEW3D_PT_lambert_bake(_LambertBakePanel, bpy.types.Panel):
     bl_label = "Lambert Bake"
 
     def draw(self, context):
+        meshes = sum(1 for obj in context.selected_objects if obj.type == 'MESH')
+        self.layout.label(text=f"{meshes} mesh(es) selected", icon='MESH_DATA')
+
+
+class VIEW3D_PT_lambert_bake_bake(_LambertBakePanel, bpy.types.Panel):
+    bl_label = "Bake"
+    bl_parent_id = "VIEW3D_PT_lambert_bake"
+
+    def draw(self, context):
         layout = self.layout
+        draw_bake_options(layout.column(), context.scene.lambert_bake)
         layout.operator("lambert_bake.bake", icon='LIGHT')
-        layout.label(text="Options: Adjust Last Operation (F9)")
+
+
+class LAMBERT_BAKE_UL_methods(bpy.types.UIList):
+    """The comparison's method list, one row per entry."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        row = layout.row(align=True)
+        row.prop(item, "method", text="", emboss=False)
+        size = row.row(align=True)
+        size.enabled = get_method(item.method).uses_table
+        size.prop(item, "table_size", text="")
+
+
+class VIEW3D_PT_lambert_bake_compare(_LambertBakePanel, bpy.types.Panel):
+    bl_label = "Compare"
+    bl_parent_id = "VIEW3D_PT_lambert_bake"
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.lambert_bake
+        row = layout.row()
+        if settings.compare_methods_filled:
+            row.template_list("LAMBERT_BAKE_UL_methods", "", settings, "compare_methods", settings,
+                              "compare_method_index", rows=4)
+        else:
+            # Never edited: the paper's list is what Compare will use.
+            column = row.column(align=True)
+            column.label(text="The paper's methods:")
+            for spec in paper_comparison():
+                column.label(text=spec.label, icon='DOT')
+        buttons = row.column(align=True)
+        buttons.operator("lambert_bake.method_add", icon='ADD', text="")
+        buttons.operator("lambert_bake.method_remove", icon='REMOVE', text="")
+        buttons.operator("lambert_bake.method_move", icon='TRIA_UP', text="").direction = 'UP'
+        buttons.operator("lambert_bake.method_move", icon='TRIA_DOWN', text="").direction = 'DOWN'
+        if settings.compare_methods_filled and 0 <= settings.compare_method_index < len(settings.compare_methods):
+            item = settings.compare_methods[settings.compare_method_index]
+            entry = layout.column()
+            entry.enabled = get_method(item.method).uses_table
+            entry.prop(item, "rounding")
+        layout.prop(settings, "compare_directory")
+        layout.prop(settings, "keep_attributes")
+        layout.operator("lambert_bake.compare", icon='IMAGE_DATA')
+        draw_results(layout, settings)
+
+
+def draw_results(layout, settings):
+    if not settings.compare_results:
+        return
+    box = layout.box()
+    grid = box.grid_flow(row_major=True, columns=5, even_columns=False, align=True)
+    for heading in ("Method", "ms", "M vl/s", "Eq. 6 %", "Mean Error"):
+        grid.label(text=heading)
+    for result in settings.compare_results:
+        for text in (result.label, f"{result.kernel_ms:.2f}", f"{result.mvl_per_s:.0f}",
+                     f"{result.eq6_percent:.4f}", f"{result.mean_error:.2g}"):
+            grid.label(text=text)
+    folder = os.path.dirname(settings.last_compare_report)
+    box.operator("wm.path_open", text="Open Output Folder", icon='FILE_FOLDER').filepath = folder
+
+
+class VIEW3D_PT_lambert_bake_view(_LambertBakePanel, bpy.types.Panel):
+    bl_label = "View"
+    bl_parent_id = "VIEW3D_PT_lambert_bake"
+
+    def draw(self, context):
+        layout = self.layout
+        settings = context.scene.lambert_bake
+        obj = context.active_object
+        names = compared_attributes(obj.data, settings.compare_results) if obj and obj.type == 'MESH' else []
+        row = layout.row(align=True)
+        if settings.side_by_side is None:
+            row.enabled = bool(names)
+            row.operator("lambert_bake.side_by_side", icon='SEQ_STRIP_DUPLICATE')
+        else:
+            row.operator("lambert_bake.side_by_side_clear", icon='X')
+        solo = layout.column(align=True)
+        solo.label(text="Solo:" if names else "Solo: run Compare first")
+        for name in names:
+            shown = obj.data.color_attributes.active_color_name == name
+            solo.operator("lambert_bake.solo", text=method_label(name, settings.compare_results),
+                          depress=shown).attribute = name
+        draw_live(layout)
+
+
+def draw_live(layout):
+    running = LIVE.running
+    layout.operator("lambert_bake.live_toggle", icon='PAUSE' if running else 'PLAY', depress=running,
+                    text="Stop Live Relighting" if running else "Live Relighting")
+    if LIVE.error:
+        layout.label(text=LIVE.error, icon='ERROR')
+    for label, rates in LIVE.rates.items():
+        column = layout.column(align=True)
+        column.label(text=f"{label}: {rates[-1]:.0f} Hz")
+        column.label(text="  " + " ".join(f"{rate:.0f}" for rate in rates))

@@ -15,7 +15,7 @@ import addon_utils  # noqa: E402  (bpy puts Blender's modules on the path)
 
 def fingerprint():
     """Everything registration can leave behind."""
-    registered = {cls.__name__ for base in (bpy.types.Operator, bpy.types.Panel, bpy.types.PropertyGroup)
+    registered = {cls.__name__ for base in (bpy.types.Operator, bpy.types.Panel, bpy.types.PropertyGroup, bpy.types.UIList)
                   for cls in base.__subclasses__() if cls.is_registered}
     types = sorted(name for name in set(dir(bpy.types)) | registered if 'lambert' in name.lower())
     properties = sorted(f"{owner.__name__}.{prop.identifier}"

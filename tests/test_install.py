@@ -13,7 +13,7 @@ import zipfile
 import bpy
 import pytest
 
-from conftest import REPO
+from conftest import REPO, lambert_bake
 
 EXTENSION_TOOL = pathlib.Path(bpy.utils.system_resource('SCRIPTS')) / 'addons_core' / 'bl_pkg' / 'cli' / 'blender_ext.py'
 
@@ -65,9 +65,11 @@ def test_installed_copy_bakes_and_registers_cleanly(built_zip, tmp_path):
     assert report['bake'][0] == ['FINISHED'] and report['bake'][1] > 0.0
     assert report['bake_after_cycles'] == report['bake']
     enabled = report['first_enabled']
-    assert enabled['types'] == ['LAMBERT_BAKE_OT_bake', 'LAMBERT_BAKE_OT_compare', 'LAMBERT_BAKE_PG_method',
-                                'LAMBERT_BAKE_PG_settings', 'VIEW3D_PT_lambert_bake']
+    expected = {cls.__name__ for cls in lambert_bake.operators.classes + lambert_bake.panels.classes
+                + lambert_bake.operators.scene_settings.classes}
+    assert set(enabled['types']) == expected
     assert enabled['properties'] == ['Scene.lambert_bake']
+    assert enabled['handlers']['depsgraph_update_post'] == report['before']['handlers']['depsgraph_update_post'] + 1
     for cycle in report['cycles']:
         assert cycle['disabled']['types'] == report['before']['types'] == []
         assert cycle['disabled']['properties'] == report['before']['properties']

@@ -1,18 +1,21 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Drawing code, run against a layout double that records what is drawn."""
+"""Drawing code, run against a layout double that records what is drawn, in every state."""
 
 import types
 
+import bpy
 import pytest
 
+from helpers import add_light, add_sphere, select_only
+from lambert_bake.operators.live import LIVE
 from lambert_bake.operators.options import BakeSettings
+from lambert_bake.panels import sidebar
 from lambert_bake.panels.bake_options import draw_bake_options
-from lambert_bake.panels.sidebar import VIEW3D_PT_lambert_bake
 
 
 class LayoutDouble:
-    """Stands in for bpy.types.UILayout: records props, operators and labels, and
-    whether they were drawn enabled."""
+    """Stands in for bpy.types.UILayout: records props, operators and labels, and whether
+    they were drawn enabled; checks that every drawn property exists."""
 
     def __init__(self, log=None, parent=None):
         self.log = [] if log is None else log
@@ -20,10 +23,10 @@ class LayoutDouble:
         self.enabled = True
         self.use_property_split = self.use_property_decorate = False
 
-    def column(self, **_):
+    def _child(self, *_, **__):
         return LayoutDouble(self.log, self)
 
-    row = column
+    row = column = box = grid_flow = _child
 
     def _is_enabled(self):
         return self.enabled and (self.parent is None or self.parent._is_enabled())
@@ -32,27 +35,105 @@ class LayoutDouble:
         assert hasattr(owner, name), name
         self.log.append(('prop', name, self._is_enabled()))
 
-    def operator(self, idname, **_):
-        self.log.append(('operator', idname, self._is_enabled()))
+    def operator(self, idname, **options):
+        module, name = idname.split('.')
+        assert hasattr(getattr(bpy.ops, module), name), idname
+        self.log.append(('operator', idname, self._is_enabled(), options.get('text')))
+        return types.SimpleNamespace()
 
     def label(self, text="", **_):
         self.log.append(('label', text, self._is_enabled()))
 
+    def template_list(self, list_type, list_id, owner, collection, active_owner, active, **_):
+        assert getattr(bpy.types, list_type, None) or list_type in {c.__name__ for c in bpy.types.UIList.__subclasses__()}
+        items = getattr(owner, collection)
+        assert isinstance(getattr(active_owner, active), int)
+        drawer = next(c for c in bpy.types.UIList.__subclasses__() if c.__name__ == list_type)
+        for index, item in enumerate(items):
+            drawer.draw_item(None, None, self, owner, item, 0, active_owner, active, index)
+        self.log.append(('list', collection, len(items)))
 
-@pytest.mark.parametrize('method', ['REFERENCE', 'SQRT_TABLE', 'INTEGRATED'])
+    def names(self, kind):
+        return [entry[1] for entry in self.log if entry[0] == kind]
+
+
+def draw(panel_class, context):
+    layout = LayoutDouble()
+    panel_class.draw(types.SimpleNamespace(layout=layout), context)
+    return layout
+
+
+def context_for(scene):
+    return types.SimpleNamespace(scene=scene, active_object=bpy.context.view_layer.objects.active,
+                                 selected_objects=list(bpy.context.selected_objects))
+
+
+@pytest.mark.parametrize('method', ['REFERENCE', 'SQRT_TABLE', 'INTEGRATED', 'FAST_RSQRT'])
 @pytest.mark.parametrize('color_type', ['FLOAT_COLOR', 'BYTE_COLOR'])
-def test_bake_options_grey_out_what_does_not_apply(method, color_type):
+def test_bake_options_grey_out_what_does_not_apply(addon, method, color_type):
     layout = LayoutDouble()
     draw_bake_options(layout, BakeSettings(method=method, color_type=color_type))
-    drawn = {name: enabled for kind, name, enabled in layout.log if kind == 'prop'}
+    drawn = {name: enabled for kind, name, enabled, *_ in layout.log if kind == 'prop'}
     assert set(drawn) == {'method', 'table_size', 'rounding', 'domain', 'color_type', 'attribute_name',
                           'intensity', 'ambient', 'threads'}
-    assert drawn['table_size'] == drawn['rounding'] == (method != 'REFERENCE')
-    labels = [text for kind, text, _ in layout.log if kind == 'label']
-    assert any("sRGB" in text for text in labels) == (color_type == 'BYTE_COLOR')
+    assert drawn['table_size'] == drawn['rounding'] == (method in ('SQRT_TABLE', 'INTEGRATED'))
+    assert any("sRGB" in text for text in layout.names('label')) == (color_type == 'BYTE_COLOR')
 
 
-def test_sidebar_offers_the_bake_button(addon):
-    panel = types.SimpleNamespace(layout=LayoutDouble())
-    VIEW3D_PT_lambert_bake.draw(panel, None)
-    assert ('operator', 'lambert_bake.bake', True) in panel.layout.log
+def test_every_panel_on_a_new_scene(scene):
+    context = context_for(scene)
+    assert draw(sidebar.VIEW3D_PT_lambert_bake, context).names('label') == ["0 mesh(es) selected"]
+    assert "lambert_bake.bake" in draw(sidebar.VIEW3D_PT_lambert_bake_bake, context).names('operator')
+    compare = draw(sidebar.VIEW3D_PT_lambert_bake_compare, context)
+    assert "The paper's methods:" in compare.names('label') and "INTEGRATED 2001" in compare.names('label')
+    assert "lambert_bake.compare" in compare.names('operator')
+    assert "wm.path_open" not in compare.names('operator')      # no results yet
+    view = draw(sidebar.VIEW3D_PT_lambert_bake_view, context)
+    assert ('operator', 'lambert_bake.side_by_side', False, None) in view.log   # nothing to lay out
+    assert "Solo: run Compare first" in view.names('label')
+
+
+@pytest.fixture
+def compared_scene(scene, tmp_path):
+    sphere = add_sphere()
+    add_light('POINT', location=(2.0, -2.0, 3.0), energy=300.0)
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    scene.collection.objects.link(camera)
+    camera.location, camera.rotation_euler = (0.0, -7.0, 1.0), (1.45, 0.0, 0.0)
+    scene.camera = camera
+    select_only(sphere)
+    settings = scene.lambert_bake
+    settings.compare_methods_filled = True
+    for method, size in (('REFERENCE', 2001), ('INTEGRATED', 21), ('SQRT_TABLE', 201)):
+        item = settings.compare_methods.add()
+        item.method, item.table_size = method, size
+    bpy.ops.lambert_bake.compare(directory=str(tmp_path))
+    return sphere
+
+
+@pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'), reason="comparing needs OpenImageIO")
+def test_every_panel_after_a_comparison_with_layout_and_live(compared_scene):
+    scene = bpy.context.scene
+    settings = scene.lambert_bake
+    for index, expected in ((0, False), (1, True)):
+        settings.compare_method_index = index   # REFERENCE has no table: its rounding is greyed out
+        compare = draw(sidebar.VIEW3D_PT_lambert_bake_compare, context_for(scene))
+        assert ('list', 'compare_methods', 3) in compare.log
+        assert ('prop', 'rounding', expected) in compare.log
+    assert "wm.path_open" in compare.names('operator')
+    assert "INTEGRATED 21" in compare.names('label')           # the results table
+    view = draw(sidebar.VIEW3D_PT_lambert_bake_view, context_for(scene))
+    solo = [entry for entry in view.log if entry[0] == 'operator' and entry[1] == 'lambert_bake.solo']
+    assert [entry[3] for entry in solo] == ["REFERENCE", "INTEGRATED 21", "SQRT_TABLE 201"]
+    bpy.ops.lambert_bake.side_by_side()
+    bpy.ops.lambert_bake.live_toggle()
+    try:
+        LIVE.rates["REFERENCE"].extend([120.0, 130.0])
+        view = draw(sidebar.VIEW3D_PT_lambert_bake_view, context_for(scene))
+        assert "lambert_bake.side_by_side_clear" in view.names('operator')
+        assert "REFERENCE: 130 Hz" in view.names('label')
+        assert ('operator', 'lambert_bake.live_toggle', True, "Stop Live Relighting") in view.log
+    finally:
+        bpy.ops.lambert_bake.live_toggle()
+        bpy.ops.lambert_bake.side_by_side_clear()
+        LIVE.rates.clear()

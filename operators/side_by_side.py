@@ -1,0 +1,108 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Side by side: one copy of the active object per compared method, in a row, with labels."""
+
+import json
+import math
+
+import bpy
+from mathutils import Matrix, Vector
+
+from .comparison import ATTRIBUTE_PREFIX
+from .operator_support import ObjectModeOperator
+
+COLLECTION_NAME = "LambertBake Side by Side"
+
+
+def compared_attributes(mesh, results):
+    """The mesh's compared color attributes: in the last comparison's order, then any others."""
+    names = [name for name in mesh.color_attributes.keys() if name.startswith(ATTRIBUTE_PREFIX)]
+    order = {result.attribute: number for number, result in enumerate(results)}
+    return sorted(names, key=lambda name: (order.get(name, len(order)), name))
+
+
+def _result(name, results):
+    return next((result for result in results if result.attribute == name), None)
+
+
+def method_label(name, results):
+    """The method's name as the last comparison gave it, or the attribute's key."""
+    result = _result(name, results)
+    return result.label if result else name.removeprefix(ATTRIBUTE_PREFIX)
+
+
+def label_text(name, results):
+    result = _result(name, results)
+    if result is None:
+        return method_label(name, results)
+    return f"{result.label}\neq. 6 {result.eq6_percent:.4f} %\n{result.mvl_per_s:.0f} M vertex-lights/s"
+
+
+def viewports(context):
+    """Every 3D viewport of every window, in a stable order."""
+    for window in context.window_manager.windows:
+        for area in window.screen.areas:
+            if area.type == 'VIEW_3D':
+                yield area.spaces.active
+
+
+class LAMBERT_BAKE_OT_side_by_side(ObjectModeOperator, bpy.types.Operator):
+    """Lay out, beside the active object, one copy per compared method with its attribute and a \
+label, and show attribute colors in Solid shading"""
+    bl_idname = "lambert_bake.side_by_side"
+    bl_label = "Side by Side"
+    bl_options = {'REGISTER', 'UNDO'}
+    action = "lay out the methods"
+
+    def execute(self, context):
+        settings = context.scene.lambert_bake
+        obj = context.active_object
+        if settings.side_by_side is not None:
+            self.report({'ERROR'}, "A side-by-side layout is already shown: remove it first")
+            return {'CANCELLED'}
+        if obj is None or obj.type != 'MESH':
+            self.report({'ERROR'}, "Make a mesh the active object")
+            return {'CANCELLED'}
+        names = compared_attributes(obj.data, settings.compare_results)
+        if not names:
+            self.report({'ERROR'}, f"'{obj.name}' has no compared attributes: run Compare first")
+            return {'CANCELLED'}
+        fonts = set(bpy.data.fonts)
+        collection = bpy.data.collections.new(COLLECTION_NAME)
+        context.scene.collection.children.link(collection)
+        settings.side_by_side = collection
+        _lay_out(obj, names, settings.compare_results, collection)
+        settings.layout_state = json.dumps({
+            'shading': [[space.shading.type, space.shading.color_type] for space in viewports(context)],
+            'fonts': [font.name for font in set(bpy.data.fonts) - fonts]})
+        for space in viewports(context):
+            space.shading.type = 'SOLID'
+            space.shading.color_type = 'VERTEX'
+        self.report({'INFO'}, f"Laid out {len(names)} methods beside '{obj.name}'")
+        return {'FINISHED'}
+
+
+def _lay_out(obj, names, results, collection):
+    """Copies in a row along X, one object width and a quarter apart, labels in front, below."""
+    corners = [obj.matrix_world @ Vector(corner) for corner in obj.bound_box]
+    width = max(max(c.x for c in corners) - min(c.x for c in corners), 1e-3)
+    front = min(c.y for c in corners)
+    bottom = min(c.z for c in corners)
+    for number, name in enumerate(names, 1):
+        shift = Matrix.Translation((1.25 * width * number, 0.0, 0.0))
+        copy = obj.copy()
+        copy.data = obj.data.copy()   # its own mesh, so that its active color is its own
+        copy.name = copy.data.name = f"{obj.name} {name.removeprefix(ATTRIBUTE_PREFIX)}"
+        copy.parent = None
+        copy.matrix_world = shift @ obj.matrix_world
+        copy.data.color_attributes.active_color_name = name
+        copy.data.color_attributes.default_color_name = name
+        collection.objects.link(copy)
+        text = bpy.data.curves.new(f"{copy.name} label", 'FONT')
+        text.body = label_text(name, results)
+        text.size = 0.09 * width
+        text.align_x = 'CENTER'
+        label = bpy.data.objects.new(text.name, text)
+        centre_x = sum(c.x for c in corners) / len(corners) + 1.25 * width * number
+        label.location = (centre_x, front - 0.05 * width, bottom - 0.05 * width)
+        label.rotation_euler = (math.pi / 2, 0.0, 0.0)
+        collection.objects.link(label)

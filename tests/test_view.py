@@ -1,0 +1,202 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Side by side, solo and live relighting, through their operators and real depsgraph updates."""
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import add_light, add_sphere, read_colors, select_only
+from lambert_bake.operators import live as live_module
+from lambert_bake.operators.live import LIVE
+
+needs_oiio = pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'),
+                                reason="comparing needs OpenImageIO, which this bpy module does not expose")
+
+
+def datablock_counts():
+    return {name: len(getattr(bpy.data, name)) for name in
+            ('objects', 'meshes', 'curves', 'collections', 'cameras', 'images', 'materials', 'fonts')}
+
+
+def object_state(obj):
+    attributes = {}
+    for attribute in obj.data.attributes:
+        if attribute.data_type in ('FLOAT_COLOR', 'FLOAT_VECTOR'):
+            field, width = ('color', 4) if attribute.data_type == 'FLOAT_COLOR' else ('vector', 3)
+            values = np.empty(len(attribute.data) * width, np.float32)
+            attribute.data.foreach_get(field, values)
+            attributes[attribute.name] = values.tobytes()
+    colors = obj.data.color_attributes
+    return (obj.name, obj.data.name, tuple(map(tuple, obj.matrix_world)), attributes,
+            colors.active_color_name, colors.default_color_name, obj.select_get())
+
+
+@pytest.fixture
+def compared(scene, tmp_path):
+    sphere = add_sphere(segments=48, rings=24)
+    add_light('POINT', location=(2.0, -3.0, 2.0), energy=400.0)
+    add_light('SUN', target=(-0.5, 0.3, -1.0), energy=1.0)
+    select_only(sphere)
+    settings = scene.lambert_bake
+    settings.compare_methods_filled = True
+    for method, size in (('REFERENCE', 2001), ('INTEGRATED', 21), ('SQRT_TABLE', 201)):
+        item = settings.compare_methods.add()
+        item.method, item.table_size = method, size
+    assert bpy.ops.lambert_bake.compare(directory=str(tmp_path)) == {'FINISHED'}
+    return sphere
+
+
+@needs_oiio
+def test_side_by_side_is_laid_out_and_removed_without_a_trace(compared):
+    scene = bpy.context.scene
+    spaces = [area.spaces.active for window in bpy.context.window_manager.windows for area in window.screen.areas
+              if area.type == 'VIEW_3D']
+    shading_before = [(space.shading.type, space.shading.color_type) for space in spaces]
+    counts, state = datablock_counts(), object_state(compared)
+    assert bpy.ops.lambert_bake.side_by_side() == {'FINISHED'}
+    layout = scene.lambert_bake.side_by_side
+    copies = [obj for obj in layout.objects if obj.type == 'MESH']
+    labels = [obj for obj in layout.objects if obj.type == 'FONT']
+    assert len(copies) == len(labels) == 3
+    assert [copy.data.color_attributes.active_color_name for copy in copies] == [
+        "LambertBake_REFERENCE", "LambertBake_INTEGRATED_21", "LambertBake_SQRT_TABLE_201"]
+    assert all(copy.data is not compared.data for copy in copies)
+    assert "INTEGRATED 21" in labels[1].data.body and "eq. 6" in labels[1].data.body
+    xs = [copy.matrix_world.translation.x for copy in copies]
+    assert xs == sorted(xs) and xs[0] > compared.matrix_world.translation.x + compared.dimensions.x
+    assert all((space.shading.type, space.shading.color_type) == ('SOLID', 'VERTEX') for space in spaces)
+    with pytest.raises(RuntimeError, match="already shown"):
+        bpy.ops.lambert_bake.side_by_side()
+    assert bpy.ops.lambert_bake.side_by_side_clear() == {'FINISHED'}
+    assert datablock_counts() == counts
+    assert object_state(compared) == state
+    assert [(space.shading.type, space.shading.color_type) for space in spaces] == shading_before
+    assert scene.lambert_bake.side_by_side is None
+
+
+@needs_oiio
+def test_side_by_side_render_shows_the_methods_differ(compared, tmp_path):
+    """A front orthographic view with one copy every 160 pixels: the copies' slots can be compared
+    pixel for pixel, and the original, soloed to REFERENCE, matches the REFERENCE copy exactly."""
+    from lambert_bake.operators import image_files
+    from lambert_bake.operators.renders import render_to, setup_attribute_render
+    bpy.ops.lambert_bake.solo(attribute="LambertBake_REFERENCE")
+    bpy.ops.lambert_bake.side_by_side()
+    scene = bpy.context.scene
+    spacing = scene.lambert_bake.side_by_side.objects[0].matrix_world.translation.x - compared.location.x
+    for label in scene.lambert_bake.side_by_side.objects:
+        label.hide_render = label.type == 'FONT'   # slot by slot, only the spheres
+    camera = bpy.data.objects.new("Front", bpy.data.cameras.new("Front"))
+    scene.collection.objects.link(camera)
+    camera.data.type, camera.data.ortho_scale = 'ORTHO', spacing * 4
+    camera.location = (compared.location.x + 1.5 * spacing, -10.0, compared.location.z)
+    camera.rotation_euler = (np.pi / 2, 0.0, 0.0)
+    scene.camera = camera
+    setup_attribute_render(scene, (640, 200), anti_aliasing='OFF')
+    render_to(scene, tmp_path / "layout.png")
+    pixels = image_files.to_array(image_files.read_image(tmp_path / "layout.png")).astype(int)
+    slots = [pixels[:, 160 * number:160 * (number + 1)] for number in range(4)]
+    lit = slots[0].max(axis=2) > 20
+    assert lit.mean() > 0.2
+    # The REFERENCE copy: the same colors, but for a few pixels that the shifted geometry
+    # rasterizes a level apart.
+    same = np.abs(slots[1] - slots[0]).max(axis=2)
+    assert same.max() <= 1 and (same > 0).mean() < 0.001
+    differs = np.abs(slots[2] - slots[1]).max(axis=2) > 0       # INTEGRATED 21
+    assert differs[lit].mean() > 0.05
+    assert np.abs(slots[3] - slots[1]).max(axis=2)[lit].mean() > 0   # SQRT_TABLE 201 differs a little
+    bpy.ops.lambert_bake.side_by_side_clear()
+
+
+@needs_oiio
+def test_solo_flips_the_displayed_attribute(compared):
+    for name in ("LambertBake_INTEGRATED_21", "LambertBake_SQRT_TABLE_201", "LambertBake_REFERENCE"):
+        assert bpy.ops.lambert_bake.solo(attribute=name) == {'FINISHED'}
+        assert compared.data.color_attributes.active_color_name == name
+        assert compared.data.color_attributes.default_color_name == name
+    with pytest.raises(RuntimeError, match="no color attribute 'Missing'"):
+        bpy.ops.lambert_bake.solo(attribute="Missing")
+
+
+def test_side_by_side_needs_a_comparison(scene):
+    sphere = add_sphere()
+    select_only(sphere)
+    with pytest.raises(RuntimeError, match="run Compare first"):
+        bpy.ops.lambert_bake.side_by_side()
+
+
+# --- live relighting ---------------------------------------------------------------
+
+@pytest.fixture
+def live(scene):
+    sphere = add_sphere()
+    light = add_light('POINT', location=(2.0, -2.0, 3.0), energy=300.0)
+    select_only(sphere)
+    assert bpy.ops.lambert_bake.live_toggle() == {'FINISHED'}
+    assert LIVE.running and scene.lambert_bake.live
+    yield sphere, light
+    LIVE.stop(bpy.data.scenes)
+    LIVE.rates.clear()
+
+
+def settle():
+    """Let the depsgraph evaluate, as a redraw would; the handler notes what changed."""
+    bpy.context.evaluated_depsgraph_get()
+
+
+def test_live_rebakes_after_a_light_moves_and_does_not_loop(live):
+    sphere, light = live
+    settle()
+    assert not LIVE.pending          # the first bake's own writes ask for nothing
+    before = read_colors(sphere.data, "LambertBake")
+    rebakes = LIVE.rebakes
+    light.location.x -= 3.0
+    settle()
+    assert LIVE.pending and bpy.app.timers.is_registered(live_module.run_pending)
+    light.location.z += 1.0           # a burst of updates ...
+    settle()
+    live_module.run_pending()         # ... makes one re-bake when the timer fires
+    assert LIVE.rebakes == rebakes + 1 and not LIVE.pending
+    after = read_colors(sphere.data, "LambertBake")
+    assert not np.array_equal(before, after)
+    settle()
+    assert not LIVE.pending          # its own writes are not a change
+    assert LIVE.rates["REFERENCE"][-1] > 0
+
+
+@pytest.mark.parametrize('change', ['energy', 'color', 'spot', 'move object'])
+def test_live_sees_power_color_and_moved_objects(live, change):
+    sphere, light = live
+    settle()
+    if change == 'energy':
+        light.data.energy = 50.0
+    elif change == 'color':
+        light.data.color = (1.0, 0.2, 0.2)
+    elif change == 'spot':
+        add_light('SPOT', location=(0.0, 0.0, 4.0), energy=200.0, spot_size=0.8)
+    else:
+        sphere.location.y += 1.0
+    settle()
+    assert LIVE.pending
+    live_module.run_pending()
+    settle()
+    assert not LIVE.pending
+
+
+def test_live_is_gone_after_stop_unregister_and_file_load(live, tmp_path, addon):
+    sphere, light = live
+    bpy.ops.lambert_bake.live_toggle()
+    assert not LIVE.running and not bpy.context.scene.lambert_bake.live
+    bpy.ops.lambert_bake.live_toggle()
+    assert LIVE.running
+    addon.unregister()
+    try:
+        assert not LIVE.running and not bpy.app.timers.is_registered(live_module.run_pending)
+    finally:
+        addon.register()
+    select_only(bpy.data.objects[sphere.name])
+    bpy.ops.lambert_bake.live_toggle()
+    assert LIVE.running
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "live.blend"))
+    bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "live.blend"))
+    assert not LIVE.running and not bpy.context.scene.lambert_bake.live
