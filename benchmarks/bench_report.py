@@ -85,11 +85,11 @@ def markdown(report):
     lines += ["## End to end, 3 lights (point, sun, spot)", ""]
     lines += _table(["mesh", "objects", "vertices", "first bake ms", "Blender I/O floor ms", "first / floor",
                      "re-bake ms (REFERENCE)", "re-bake ms (SQRT_TABLE 2001 / INTEGRATED 2001 / FAST_RSQRT)",
-                     "peak temporary MB"],
+                     "live Hz", "peak temporary MB"],
                     [[row['mesh'], row['objects'], f"{row['vertices']:,}", f"{row['first_bake_ms']:.1f}",
                       f"{row['floor_ms']:.1f}", f"{row['first_vs_floor']:.2f}", f"{row['rebake_ms']['REFERENCE']:.1f}",
                       " / ".join(f"{row['rebake_ms'][label]:.1f}" for label in list(row['rebake_ms'])[1:]),
-                      f"{row['temporary_mb']:.1f}"] for row in report['end_to_end']])
+                      f"{row['live_hz']:.0f}", f"{row['temporary_mb']:.1f}"] for row in report['end_to_end']])
     alternatives = report.get('alternatives')
     if alternatives:
         lines += ["", "## Alternatives on the Crytek Sponza, same lights", ""]

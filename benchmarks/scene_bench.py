@@ -130,6 +130,7 @@ def end_to_end(name, builder, rounds, progress=print):
         bake(bpy.context, method_settings)
         rebakes[spec.label] = statistics.median(timed(lambda: bake(bpy.context, method_settings))
                                                 for _ in range(rounds))
+    live_hz = live_rate(objects, rounds * 4)
     memory = first_bake_memory(settings)
     operator_ms = timed(lambda: bpy.ops.lambert_bake.bake()) * 1000.0
     progress(f"  end to end: {name} ({vertices:,} vertices) done")
@@ -137,7 +138,24 @@ def end_to_end(name, builder, rounds, progress=print):
             'first_bake_ms': statistics.median(first) * 1000.0, 'floor_ms': statistics.median(floors) * 1000.0,
             'first_vs_floor': statistics.median(first) / statistics.median(floors),
             'rebake_ms': {label: seconds * 1000.0 for label, seconds in rebakes.items()},
-            'operator_ms': operator_ms, **memory}, objects
+            'operator_ms': operator_ms, 'live_hz': live_hz, **memory}, objects
+
+
+def live_rate(objects, cycles):
+    """Live relighting's rate: a light moves, the depsgraph evaluates (as a redraw would), the
+    handler asks for a re-bake and the timer runs it; cycles per second."""
+    from lambert_bake.operators import live
+    select(objects)
+    bpy.ops.lambert_bake.live_toggle()
+    light = next(obj for obj in bpy.context.scene.objects if obj.type == 'LIGHT' and obj.data.type == 'POINT')
+    start = time.perf_counter()
+    for step in range(cycles):
+        light.location.x += 0.01 * (1 if step % 2 else -1)
+        bpy.context.evaluated_depsgraph_get()
+        live.run_pending()
+    rate = cycles / (time.perf_counter() - start)
+    bpy.ops.lambert_bake.live_toggle()
+    return rate
 
 
 def first_bake_memory(settings):

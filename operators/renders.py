@@ -74,14 +74,16 @@ def scene_camera(scene, objects):
 
 
 @contextmanager
-def framed_camera(scene, objects):
-    """A temporary scene camera framed on ``objects``; the scene's own camera comes back after."""
+def framed_camera(scene, objects, direction=(1.0, -1.6, 1.0), wide=False):
+    """A temporary scene camera framed on ``objects``, looking back along ``direction``; the
+    scene's own camera comes back after.  ``wide`` fits their bounding sphere to the image's
+    width rather than its height (a row of objects seen from the front)."""
     previous = scene.camera
     data = bpy.data.cameras.new("LambertBake Framing")
     camera = bpy.data.objects.new("LambertBake Framing", data)
     scene.collection.objects.link(camera)
     try:
-        _frame(camera, objects)
+        _frame(camera, objects, Vector(direction).normalized(), wide)
         scene.camera = camera
         yield camera
     finally:
@@ -90,15 +92,15 @@ def framed_camera(scene, objects):
         bpy.data.cameras.remove(data)
 
 
-def _frame(camera, objects):
-    """Look at the objects' bounding sphere from the front right, above, filling the view."""
+def _frame(camera, objects, direction, wide):
+    """Look at the objects' bounding sphere from ``direction``, filling the view."""
     corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
     low = Vector(tuple(min(c[i] for c in corners) for i in range(3)))
     high = Vector(tuple(max(c[i] for c in corners) for i in range(3)))
     centre, radius = (low + high) / 2.0, max((high - low).length / 2.0, 1e-3)
-    direction = Vector((1.0, -1.6, 1.0)).normalized()
-    # The lens angle spans the image's longer side; fit the sphere in the shorter one.
-    half_angle = math.atan(math.tan(camera.data.angle / 2.0) * min(RESOLUTION) / max(RESOLUTION))
+    # The lens angle spans the image's longer side; fit the sphere in the shorter one unless wide.
+    half_angle = camera.data.angle / 2.0 if wide else \
+        math.atan(math.tan(camera.data.angle / 2.0) * min(RESOLUTION) / max(RESOLUTION))
     distance = radius / math.sin(half_angle)
     camera.location = centre + direction * distance
     camera.rotation_euler = (-direction).to_track_quat('-Z', 'Y').to_euler()

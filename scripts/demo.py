@@ -4,8 +4,9 @@ and compare the paper's methods on it.
 
 Usage: python scripts/demo.py [--out DIR]   (scripts/demo.sh sets up the environment first)
 Writes DIR/demo.png (the render), DIR/compare/compare-<date>-<time>/ (the comparison: renders,
-masks, contact sheet, chart, report.md and report.json) and DIR/demo.blend (the baked scene,
-with every compared method's attribute).
+masks, contact sheet, chart, report.md and report.json), DIR/side_by_side.png (the methods laid
+out beside the monkey) and DIR/demo.blend (the baked scene, with every compared method's
+attribute and the side-by-side layout).
 """
 
 import argparse
@@ -50,7 +51,18 @@ def compare_methods(scene, directory):
     scene.lambert_bake.domain = 'CORNER'
     bpy.ops.lambert_bake.compare(directory=str(directory))
     report = pathlib.Path(scene.lambert_bake.last_compare_report)
-    return f"comparison in {report.parent} (see report.md)"
+    render_side_by_side(scene, bpy.data.objects["Suzanne"], directory.parent / 'side_by_side.png')
+    return f"comparison in {report.parent} (see report.md), side by side in {directory.parent / 'side_by_side.png'}"
+
+
+def render_side_by_side(scene, obj, path):
+    """The methods laid out beside the monkey, rendered from a camera framed on the row."""
+    from lambert_bake.operators.renders import framed_camera, render_to
+    bpy.context.view_layer.objects.active = obj
+    bpy.ops.lambert_bake.side_by_side()
+    row = [obj] + list(scene.lambert_bake.side_by_side.objects)
+    with framed_camera(scene, row, direction=(0.0, -1.0, 0.35), wide=True):
+        render_to(scene, path)
 
 
 if __name__ == '__main__':

@@ -26,7 +26,7 @@ def test_quick_benchmark_writes_its_report(tmp_path):
     assert set(report['profiles']) == {'REFERENCE', 'SQRT_TABLE 2001', 'INTEGRATED 2001', 'FAST_RSQRT'}
     meshes = {row['mesh'] for row in report['end_to_end']}
     assert {"grid 10,000", "grid 1,000,000"} <= meshes
-    assert all(row['first_bake_ms'] > 0 and row['floor_ms'] > 0 for row in report['end_to_end'])
+    assert all(row['first_bake_ms'] > 0 and row['floor_ms'] > 0 and row['live_hz'] > 0 for row in report['end_to_end'])
     assert len(report['targets']) >= 10
     assert (tmp_path / 'bench.md').read_text().startswith("# Lambert Bake performance")
     assert (tmp_path / 'bench_scaling.png').stat().st_size > 10_000
