@@ -32,9 +32,11 @@ class LAMBERT_BAKE_PG_result(bpy.types.PropertyGroup):
 
 
 class LAMBERT_BAKE_PG_settings(BakeOptions, bpy.types.PropertyGroup):
-    compare_methods: CollectionProperty(type=LAMBERT_BAKE_PG_method, name="Methods to Compare")
+    compare_methods: CollectionProperty(type=LAMBERT_BAKE_PG_method, name="Methods to Compare",
+                                        description="The methods Compare runs, in order")
     # Tells a list the user emptied from one never filled with the paper's default.
-    compare_methods_filled: BoolProperty(default=False, options={'HIDDEN'})
+    compare_methods_filled: BoolProperty(default=False, options={'HIDDEN'},
+                                         description="Whether the method list was ever filled")
     compare_directory: StringProperty(name="Output Folder", subtype='DIR_PATH', default=DEFAULT_COMPARE_DIRECTORY,
                                       description="Where each comparison writes a new subfolder of "
                                                   "images and reports")
@@ -43,7 +45,8 @@ class LAMBERT_BAKE_PG_settings(BakeOptions, bpy.types.PropertyGroup):
                                               "comparison, to flip between them")
     last_compare_report: StringProperty(name="Last Report", subtype='FILE_PATH',
                                         description="report.json of the last comparison")
-    compare_results: CollectionProperty(type=LAMBERT_BAKE_PG_result, name="Last Results")
+    compare_results: CollectionProperty(type=LAMBERT_BAKE_PG_result, name="Last Results",
+                                        description="Each method's figures from the last comparison")
     compare_method_index: IntProperty(name="Active Method", default=0, min=0,
                                       description="The entry of the method list being edited")
     # The side-by-side layout: its collection, and the viewport shading it replaced.

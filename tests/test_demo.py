@@ -11,7 +11,7 @@ import numpy as np
 from conftest import REPO
 
 
-def test_main_job_writes_a_baked_render_and_file(tmp_path):
+def test_main_job_writes_a_baked_render_and_file(addon, tmp_path):
     done = subprocess.run([sys.executable, str(REPO / 'scripts' / 'demo.py'), '--out', str(tmp_path)],
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
@@ -37,8 +37,13 @@ def test_main_job_writes_a_baked_render_and_file(tmp_path):
         attributes = set()
 
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / 'demo.blend'))
-    meshes = [obj for obj in bpy.data.objects if obj.type == 'MESH']
+    layout = bpy.context.scene.lambert_bake.side_by_side
+    laid_out = set(layout.objects) if layout else set()
+    meshes = [obj for obj in bpy.data.objects if obj.type == 'MESH' and obj not in laid_out]
     assert len(meshes) == 5
+    if attributes:
+        assert len(laid_out) == 2 * len(attributes)   # a copy and a label per method
+        assert (tmp_path / 'side_by_side.png').stat().st_size > 10_000
     for obj in meshes:
         attribute = obj.data.color_attributes["LambertBake"]
         assert attribute.domain == 'CORNER' and obj.data.color_attributes.active_color_name == "LambertBake"

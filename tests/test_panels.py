@@ -137,3 +137,14 @@ def test_every_panel_after_a_comparison_with_layout_and_live(compared_scene):
         bpy.ops.lambert_bake.live_toggle()
         bpy.ops.lambert_bake.side_by_side_clear()
         LIVE.rates.clear()
+
+
+def test_every_property_has_a_tooltip(addon):
+    """Every property of the add-on's operators and settings says what it does."""
+    from lambert_bake import operators
+    from lambert_bake.operators import scene_settings
+    owners = [getattr(bpy.ops.lambert_bake, cls.bl_idname.split('.')[1]).get_rna_type() for cls in operators.classes]
+    owners += [cls.bl_rna for cls in scene_settings.classes]
+    missing = [f"{owner.identifier}.{prop.identifier}" for owner in owners for prop in owner.properties
+               if prop.identifier not in ('rna_type', 'name') and not prop.description]
+    assert not missing, missing
