@@ -276,6 +276,30 @@ class MethodSpec:
         return get_method(self.method).build(self.table_size, self.rounding, dtype)
 
 
+def parse_method_specs(text):
+    """MethodSpecs from a spec such as ``REFERENCE,INTEGRATED:21,SQRT_TABLE:201:NEAREST``.
+
+    Each entry is ``METHOD[:TABLE_SIZE[:ROUNDING]]``; a method with a table and no size
+    gets the default size.  Raises ValueError naming the entry at fault.
+    """
+    specs = []
+    for entry in (part.strip() for part in text.split(',')):
+        fields = entry.split(':')
+        if not entry or len(fields) > 3:
+            raise ValueError(f"Bad method spec {entry!r}: write METHOD[:TABLE_SIZE[:ROUNDING]]")
+        method = get_method(fields[0].upper())
+        if len(fields) > 1 and not method.uses_table:
+            raise ValueError(f"Bad method spec {entry!r}: {method.identifier} has no table")
+        try:
+            size = int(fields[1]) if len(fields) > 1 else TABLE_SIZE.default
+        except ValueError:
+            raise ValueError(f"Bad method spec {entry!r}: the table size must be an integer") from None
+        spec = MethodSpec(method.identifier, size, fields[2].upper() if len(fields) > 2 else ROUNDING.default)
+        spec.build()  # the size and rounding are checked here
+        specs.append(spec)
+    return specs
+
+
 def paper_comparison():
     """The paper's set: the reference, then both table methods with 21, 201 and 2001 entries."""
     return [MethodSpec('REFERENCE')] + [MethodSpec(method, size) for method in ('SQRT_TABLE', 'INTEGRATED')

@@ -83,12 +83,14 @@ def new_run_folder(directory):
     raise BakeError(f"Cannot find a new folder name in {base}")
 
 
-def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMING_RUNS, progress=None):
-    """Run the comparison; returns (folder, report).  Raises BakeError before any work on bad input."""
+def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMING_RUNS, progress=None,
+            objects=None, light_names=None):
+    """Run the comparison on ``objects`` (default: the selected ones); returns (folder, report).
+    Raises BakeError before any work on bad input."""
     specs = checked_specs(specs)
     settings = replace(settings, color_type='FLOAT_COLOR')
     names = [attribute_name(spec) for spec in specs]
-    plan = plan_bake(context, settings, attribute_names=names)
+    plan = plan_bake(context, settings, objects, attribute_names=names, light_names=light_names)
     if not plan.targets:
         raise BakeError("The selected meshes have no vertices to compare")
     image_files.openimageio()

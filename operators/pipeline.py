@@ -77,16 +77,16 @@ def build_checked_kernel(method, table_size, rounding, dtype=np.float32):
         raise BakeError(str(error)) from None
 
 
-def plan_bake(context, settings, objects=None, attribute_names=None):
+def plan_bake(context, settings, objects=None, attribute_names=None, light_names=None):
     """Every check of a bake, before anything is read or written: a BakePlan or a BakeError.
 
     ``attribute_names`` are the color attributes the operation will write (default: the
-    settings' one); each is checked on every mesh.
+    settings' one); each is checked on every mesh.  ``light_names`` keeps only those lights.
     """
     warnings = []
     meshes = _mesh_objects(context, objects, warnings)
     depsgraph = context.evaluated_depsgraph_get()
-    lights = scene_lights(context.view_layer, depsgraph)
+    lights = scene_lights(context.view_layer, depsgraph, light_names)
     if not lights:
         raise BakeError("No lights: add a light that is visible in the view layer and enabled for render")
     names = attribute_names or [settings.attribute_name]
@@ -95,7 +95,7 @@ def plan_bake(context, settings, objects=None, attribute_names=None):
     return BakePlan([target for target in targets if target.size], lights, warnings)
 
 
-def bake(context, settings, objects=None, progress=None):
+def bake(context, settings, objects=None, progress=None, light_names=None):
     """Bake ``objects`` (default: the selected objects) and return a BakeResult.
 
     ``progress(done, total)`` is called after each object is read and after each is
@@ -104,7 +104,7 @@ def bake(context, settings, objects=None, progress=None):
     """
     start = time.perf_counter()
     kernel = build_checked_kernel(settings.method, settings.table_size, settings.rounding)
-    plan = plan_bake(context, settings, objects)
+    plan = plan_bake(context, settings, objects, light_names=light_names)
     shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
     result = BakeResult(lights=len(plan.lights), warnings=plan.warnings)
     steps = Progress(progress, 2 * len(plan.targets))

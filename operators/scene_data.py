@@ -10,11 +10,14 @@ from ..kernels.lights import LIGHT_KINDS, Light
 from .errors import BakeError
 
 
-def scene_lights(view_layer, depsgraph):
-    """Every light object visible in the view layer and enabled for render, in world space."""
+def scene_lights(view_layer, depsgraph, names=None):
+    """Every light object visible in the view layer and enabled for render, in world space;
+    only those called ``names`` when given."""
     lights = []
     for obj in view_layer.objects:
         if obj.type != 'LIGHT' or obj.hide_render or not obj.visible_get(view_layer=view_layer):
+            continue
+        if names is not None and obj.name not in names:
             continue
         evaluated = obj.evaluated_get(depsgraph)
         if evaluated.data.type in LIGHT_KINDS:

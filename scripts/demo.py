@@ -1,16 +1,17 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The main job: build the demo scene, bake it with Lambert Bake, render it with Workbench,
-and compare the paper's methods on it.
+"""The main job: build the demo scene, bake it and compare the paper's methods on it with the
+command line, then render the result and the methods side by side with Workbench.
 
 Usage: python scripts/demo.py [--out DIR]   (scripts/demo.sh sets up the environment first)
-Writes DIR/demo.png (the render), DIR/compare/compare-<date>-<time>/ (the comparison: renders,
-masks, contact sheet, chart, report.md and report.json), DIR/side_by_side.png (the methods laid
-out beside the monkey) and DIR/demo.blend (the baked scene, with every compared method's
-attribute and the side-by-side layout).
+Writes DIR/demo.blend (the scene, baked, with every compared method's attribute and the
+side-by-side layout), DIR/compare/compare-<date>-<time>/ (the comparison: renders, masks,
+contact sheet, chart, report.md and report.json), DIR/demo.png (the render) and
+DIR/side_by_side.png (the methods laid out beside the monkey).
 """
 
 import argparse
 import pathlib
+import subprocess
 import sys
 
 import bpy
@@ -19,50 +20,51 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from addon_loader import REPO, load_lambert_bake  # noqa: E402
 from demo_scene import build_demo_scene  # noqa: E402
 
+RUNNER = REPO / 'scripts' / 'lambert_bake.py'
+
+
+def lambert_bake(*arguments):
+    """The command line, as a pipeline runs it (``blender -b -c lambert_bake ...``)."""
+    subprocess.run([sys.executable, str(RUNNER), *map(str, arguments)], check=True)
+
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--out', type=pathlib.Path, default=REPO / 'out' / 'demo')
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
+    blend = args.out / 'demo.blend'
     load_lambert_bake(register=True)
-    meshes = build_demo_scene()
-    for obj in bpy.context.view_layer.objects:
-        obj.select_set(obj in meshes)
-    bpy.context.view_layer.objects.active = meshes[0]
-    bpy.ops.lambert_bake.bake(method='REFERENCE', domain='CORNER', ambient=(0.03, 0.03, 0.035))
-    scene = bpy.context.scene
-    from lambert_bake.operators.renders import render_to, setup_attribute_render
-    setup_attribute_render(scene)
-    render_to(scene, args.out / 'demo.png')
-    comparison = compare_methods(scene, args.out / 'compare')
-    bpy.ops.wm.save_as_mainfile(filepath=str(args.out / 'demo.blend'))
-    print(f"Demo written: {args.out / 'demo.png'}, {args.out / 'demo.blend'}; {comparison}")
-
-
-def compare_methods(scene, directory):
-    """The paper's comparison on the demo, where this Blender has OpenImageIO."""
     from lambert_bake.operators.errors import BakeError
     from lambert_bake.operators.image_files import openimageio
+    from lambert_bake.operators.renders import framed_camera, render_to, setup_attribute_render
+    build_demo_scene()
+    bpy.context.scene.lambert_bake.domain = 'CORNER'
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+
+    lambert_bake('bake', blend, '--domain', 'CORNER', '--ambient', '0.03,0.03,0.035', '--save')
     try:
         openimageio()
+        lambert_bake('compare', blend, '--out', args.out / 'compare', '--save')
+        compared = True
     except BakeError as error:
-        return f"comparison skipped: {error}"
-    scene.lambert_bake.domain = 'CORNER'
-    bpy.ops.lambert_bake.compare(directory=str(directory))
-    report = pathlib.Path(scene.lambert_bake.last_compare_report)
-    render_side_by_side(scene, bpy.data.objects["Suzanne"], directory.parent / 'side_by_side.png')
-    return f"comparison in {report.parent} (see report.md), side by side in {directory.parent / 'side_by_side.png'}"
+        print(f"Comparison skipped: {error}")
+        compared = False
 
-
-def render_side_by_side(scene, obj, path):
-    """The methods laid out beside the monkey, rendered from a camera framed on the row."""
-    from lambert_bake.operators.renders import framed_camera, render_to
-    bpy.context.view_layer.objects.active = obj
-    bpy.ops.lambert_bake.side_by_side()
-    row = [obj] + list(scene.lambert_bake.side_by_side.objects)
-    with framed_camera(scene, row, direction=(0.0, -1.0, 0.35), wide=True):
-        render_to(scene, path)
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    scene = bpy.context.scene
+    setup_attribute_render(scene)
+    render_to(scene, args.out / 'demo.png')
+    if compared:
+        monkey = bpy.data.objects["Suzanne"]
+        bpy.context.view_layer.objects.active = monkey
+        bpy.ops.lambert_bake.side_by_side()
+        row = [monkey] + list(scene.lambert_bake.side_by_side.objects)
+        with framed_camera(scene, row, direction=(0.0, -1.0, 0.35), wide=True):
+            render_to(scene, args.out / 'side_by_side.png')
+        print(f"Comparison: {pathlib.Path(scene.lambert_bake.last_compare_report).parent} (see report.md)")
+    bpy.ops.wm.save_mainfile()
+    print(f"Demo written: {args.out / 'demo.png'}, {args.out / 'side_by_side.png'}, {blend}")
 
 
 if __name__ == '__main__':

@@ -33,7 +33,7 @@ def test_main_job_writes_a_baked_render_and_file(addon, tmp_path):
         assert str(folder) in done.stdout
         attributes = {entry['attribute'] for entry in report['methods']}
     else:
-        assert "comparison skipped: Comparing needs OpenImageIO" in done.stdout
+        assert "Comparison skipped: Comparing needs OpenImageIO" in done.stdout
         attributes = set()
 
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / 'demo.blend'))

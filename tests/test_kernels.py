@@ -386,3 +386,16 @@ def test_threads_and_chunks_do_not_change_a_bit(method, sphere_points):
     for chunk_size, threads in ((1, 2), (7, 1), (97, 3), (1000, 2), (4999, 1), (1234, 0)):
         shader = shading.Shader(kernel, lights, 1.5, (0.1, 0.0, 0.2), chunk_size=chunk_size, threads=threads)
         np.testing.assert_array_equal(shader.shade(MeshPieces(halves)), reference)
+
+
+def test_method_specs_parse():
+    from lambert_bake.kernels.methods import MethodSpec, parse_method_specs
+    assert parse_method_specs("REFERENCE, integrated:21,SQRT_TABLE:201:nearest,FAST_RSQRT,INTEGRATED") == [
+        MethodSpec('REFERENCE'), MethodSpec('INTEGRATED', 21), MethodSpec('SQRT_TABLE', 201, 'NEAREST'),
+        MethodSpec('FAST_RSQRT'), MethodSpec('INTEGRATED', 2001)]
+    for bad, message in (("REFERENCE:21", "has no table"), ("INTEGRATED:x", "must be an integer"),
+                         ("INTEGRATED:1", "out of range"), ("INTEGRATED:21:ROUND", "Rounding must be"),
+                         ("REFERENCE,,INTEGRATED", "Bad method spec"), ("A:1:2:3", "Bad method spec"),
+                         ("WHAT", "Unknown method")):
+        with pytest.raises(ValueError, match=message):
+            parse_method_specs(bad)

@@ -1,0 +1,349 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The command line: ``blender -b -c lambert_bake SUBCOMMAND [FILES] [OPTIONS]``.
+
+``main(argv) -> int`` is registered with ``bpy.utils.register_cli_command``; the PyPI bpy
+module, which has no Blender binary, calls it through ``scripts/lambert_bake.py``.
+
+Exit codes: 0 success; 1 usage or bad input (a message on stderr names the problem);
+2 a failure during the work.  Several files are processed in turn: one that fails does not
+stop the others, and the run exits with the worst code.
+"""
+
+import argparse
+from contextlib import contextmanager
+import dataclasses
+import json
+import os
+import sys
+import time
+
+import bpy
+
+from .kernels.methods import METHODS, ROUNDING, TABLE_SIZE, parse_method_specs
+from .operators.errors import BakeError
+from .operators.options import COLOR_TYPE_ITEMS, DOMAIN_ITEMS, BakeSettings
+
+OK, BAD_INPUT, FAILURE = 0, 1, 2
+
+
+class UsageError(Exception):
+    """Bad arguments or input: exit code 1."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _parser():
+    parser = _Parser(prog="lambert_bake", description="Lambert Bake from the command line: bake, compare, "
+                     "bench and list methods, on the given .blend files or on the open one.")
+    commands = parser.add_subparsers(dest='command', required=True, parser_class=_Parser)
+    bake = commands.add_parser('bake', help="bake Lambert lighting into a color attribute",
+                               description="Bake Lambert lighting into a color attribute of each file's meshes.")
+    _add_files_and_common(bake)
+    _add_scope(bake)
+    _add_bake_options(bake)
+    compare = commands.add_parser('compare', help="compare methods and write the paper's figures",
+                                  description="Compare methods on each file's meshes; write renders, masks, "
+                                              "a chart and report.json/report.md into a new folder of --out.")
+    _add_files_and_common(compare)
+    _add_scope(compare)
+    compare.add_argument('--methods', default=None, metavar='SPEC',
+                         help="comma-separated METHOD[:TABLE_SIZE[:ROUNDING]], e.g. REFERENCE,INTEGRATED:21 "
+                              "(default: the file's list, or the paper's)")
+    compare.add_argument('--out', required=True, metavar='DIR', help="folder that receives the run's subfolder")
+    compare.add_argument('--domain', choices=[item[0] for item in DOMAIN_ITEMS], default=None,
+                         help="POINT or CORNER (default: the file's setting)")
+    compare.add_argument('--drop-attributes', action='store_true',
+                         help="remove the compared attributes afterwards (default: keep them)")
+    bench = commands.add_parser('bench', help="print kernel throughput on this machine",
+                                description="Print each method's kernel throughput on this machine.")
+    bench.add_argument('--vertices', type=int, default=1_000_000, help="random vertices (default 1,000,000)")
+    bench.add_argument('--lights', type=int, default=1, help="point lights (default 1)")
+    bench.add_argument('--threads', type=int, default=1, help="threads, 0 for every core (default 1)")
+    bench.add_argument('--json', action='store_true', help="print a machine-readable summary on stdout")
+    methods = commands.add_parser('methods', help="list the methods", description="List the method registry.")
+    methods.add_argument('--json', action='store_true', help="print a machine-readable list on stdout")
+    return parser
+
+
+def _add_files_and_common(parser):
+    parser.add_argument('files', nargs='*', metavar='FILE.blend',
+                        help=".blend files to work on, in turn (default: the file already open)")
+    parser.add_argument('--save', action='store_true', help="write each file back")
+    parser.add_argument('--save-as', metavar='PATH', help="write the (single) file to PATH")
+    parser.add_argument('--json', action='store_true', help="print a machine-readable summary on stdout")
+    parser.add_argument('--quiet', action='store_true', help="print nothing but errors (and --json)")
+
+
+def _add_scope(parser):
+    parser.add_argument('--objects', default='all', metavar='NAMES|all',
+                        help="comma-separated mesh object names, or all (default)")
+    parser.add_argument('--lights', default='all', metavar='NAMES|all',
+                        help="comma-separated light object names, or all (default)")
+
+
+def _add_bake_options(parser):
+    defaults = BakeSettings()
+    parser.add_argument('--method', type=str.upper, choices=list(METHODS), default=defaults.method)
+    parser.add_argument('--table-size', type=int, default=TABLE_SIZE.default,
+                        help=f"{TABLE_SIZE.minimum} to {TABLE_SIZE.maximum:,} (default {TABLE_SIZE.default})")
+    parser.add_argument('--rounding', type=str.upper, choices=list(ROUNDING.choices), default=defaults.rounding)
+    parser.add_argument('--domain', choices=[item[0] for item in DOMAIN_ITEMS], default=defaults.domain)
+    parser.add_argument('--color-type', choices=[item[0] for item in COLOR_TYPE_ITEMS], default=defaults.color_type)
+    parser.add_argument('--attribute', default=defaults.attribute_name, help="color attribute name")
+    parser.add_argument('--intensity', type=float, default=defaults.intensity)
+    parser.add_argument('--ambient', type=_color, default=defaults.ambient, metavar='R,G,B')
+    parser.add_argument('--threads', type=int, default=defaults.threads, help="0 for every core (default)")
+    parser.add_argument('--replace', action='store_true',
+                        help="replace an attribute of that name that is not a color attribute of this kind")
+
+
+def _color(text):
+    try:
+        values = tuple(float(value) for value in text.split(','))
+    except ValueError:
+        values = ()
+    if len(values) != 3:
+        raise argparse.ArgumentTypeError(f"{text!r} is not R,G,B")
+    return values
+
+
+class _Output:
+    """Human lines on stderr (or nothing with --quiet); --json keeps stdout for the summary."""
+
+    def __init__(self, args):
+        self.quiet = getattr(args, 'quiet', False)
+        self.json = getattr(args, 'json', False)
+
+    def info(self, text):
+        if not self.quiet:
+            print(text, file=sys.stderr if self.json else sys.stdout, flush=True)
+
+    def progress(self, text):
+        if not self.quiet:
+            print(text, file=sys.stderr, flush=True)
+
+    @staticmethod
+    def error(text):
+        print(f"lambert_bake: error: {text}", file=sys.stderr, flush=True)
+
+
+def main(argv):
+    """Run one command line; returns the exit code."""
+    try:
+        args = _parser().parse_args(list(argv))
+    except UsageError as error:
+        _Output.error(str(error).split(': ', 1)[-1])
+        return BAD_INPUT
+    except SystemExit as done:  # --help
+        return OK if not done.code else BAD_INPUT
+    output = _Output(args)
+    if args.command == 'methods':
+        return _list_methods(args, output)
+    if args.command == 'bench':
+        return _bench(args, output)
+    return _run_on_files(args, output)
+
+
+@contextmanager
+def _blender_prints_to(stream):
+    """Blender prints to the process's stdout (file read, file saved): send it to ``stream``'s
+    descriptor meanwhile, so that stdout carries only the JSON summary, or nothing."""
+    if stream is None:
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(stream.fileno(), 1)
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _list_methods(args, output):
+    rows = [{'identifier': method.identifier, 'label': method.label, 'equation': method.equation,
+             'parameters': [parameter.name for parameter in method.parameters], 'description': method.description}
+            for method in METHODS.values()]
+    if args.json:
+        print(json.dumps({'command': 'methods', 'methods': rows}, indent=2))
+    else:
+        for row in rows:
+            parameters = f" [{', '.join(row['parameters'])}]" if row['parameters'] else ""
+            print(f"{row['identifier']:<11} {row['equation']:<22} {row['description']}{parameters}")
+    return OK
+
+
+def _bench(args, output):
+    from .kernels.geometry import WorldArrays
+    from .kernels.lights import Light
+    from .kernels.methods import MethodSpec
+    from .kernels.shading import Shader
+    import numpy as np
+    if args.vertices < 1 or args.lights < 1:
+        _Output.error("--vertices and --lights must be at least 1")
+        return BAD_INPUT
+    rng = np.random.default_rng(1)
+    normals = rng.normal(size=(3, args.vertices))
+    normals /= np.linalg.norm(normals, axis=0)
+    source = WorldArrays(rng.uniform(-1, 1, (3, args.vertices)).astype(np.float32), normals.astype(np.float32))
+    lights = [Light(f"Point {n}", 'POINT', (100.0,) * 3, tuple(rng.uniform(-4, 4, 3))) for n in range(args.lights)]
+    out = np.empty((args.vertices, 4), np.float32)
+    specs = [MethodSpec('REFERENCE')] + [MethodSpec(m, size) for m in ('SQRT_TABLE', 'INTEGRATED')
+                                         for size in (21, 201, 2001)] + [MethodSpec('FAST_RSQRT')]
+    rows = []
+    for spec in specs:
+        shader = Shader(spec.build(), lights, threads=args.threads)
+        shader.shade(source, out)
+        times = []
+        for _ in range(5):
+            start = time.perf_counter()
+            shader.shade(source, out)
+            times.append(time.perf_counter() - start)
+        best = sorted(times)[len(times) // 2]
+        rows.append({'method': spec.label, 'ms': best * 1000.0,
+                     'mvl_per_s': args.vertices * args.lights / best / 1e6})
+        output.progress(f"  {spec.label}: {rows[-1]['mvl_per_s']:.1f} M vertex-lights/s")
+    if args.json:
+        print(json.dumps({'command': 'bench', 'vertices': args.vertices, 'lights': args.lights,
+                          'threads': args.threads, 'results': rows}, indent=2))
+    else:
+        print(f"{'method':<16} {'ms':>8} {'M vertex-lights/s':>18}")
+        for row in rows:
+            print(f"{row['method']:<16} {row['ms']:>8.2f} {row['mvl_per_s']:>18.1f}")
+    return OK
+
+
+def _run_on_files(args, output):
+    if args.save_as and len(args.files) > 1:
+        _Output.error("--save-as takes one file; use --save to write several back")
+        return BAD_INPUT
+    if args.save and not args.files and not bpy.data.filepath:
+        _Output.error("--save needs a file that was opened or saved before; use --save-as")
+        return BAD_INPUT
+    if args.command == 'compare' and args.methods:
+        try:
+            args.specs = parse_method_specs(args.methods)
+        except ValueError as error:
+            _Output.error(str(error))
+            return BAD_INPUT
+    files = args.files or [None]
+    quiet = open(os.devnull, 'w') if args.quiet else None
+    try:
+        with _blender_prints_to(quiet or (sys.stderr if args.json else None)):
+            summary = _process(args, output, files)
+    finally:
+        if quiet:
+            quiet.close()
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    return summary['exit']
+
+
+def _process(args, output, files):
+    summary = {'command': args.command, 'files': []}
+    for number, path in enumerate(files, 1):
+        name = path or bpy.data.filepath or "(the open file)"
+        output.progress(f"[{number}/{len(files)}] {name}: {args.command}")
+        record = {'file': name}
+        try:
+            if path is not None:
+                _open(path)
+            record.update(_work(args, output))
+            record['saved'] = _save(args)
+            record['exit'] = OK
+        except (UsageError, BakeError) as error:
+            record.update(exit=BAD_INPUT, error=str(error))
+            _Output.error(f"{name}: {error}")
+        except Exception as error:  # noqa: BLE001  a failure in one file must not stop the others
+            record.update(exit=FAILURE, error=f"{type(error).__name__}: {error}")
+            _Output.error(f"{name}: failed: {type(error).__name__}: {error}")
+        summary['files'].append(record)
+    failed = [record for record in summary['files'] if record['exit'] != OK]
+    summary['exit'] = max((record['exit'] for record in summary['files']), default=OK)
+    if len(files) > 1:
+        output.progress(f"{len(files) - len(failed)} of {len(files)} file(s) done"
+                        + (f", {len(failed)} failed: " + ", ".join(r['file'] for r in failed) if failed else ""))
+    return summary
+
+
+def _open(path):
+    if not os.path.isfile(path):
+        raise UsageError(f"no such file: {path}")
+    bpy.ops.wm.open_mainfile(filepath=os.path.abspath(path))
+
+
+def _save(args):
+    if args.save_as:
+        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(args.save_as))
+        return args.save_as
+    if args.save:
+        bpy.ops.wm.save_mainfile()
+        return bpy.data.filepath
+    return None
+
+
+def _scope(args):
+    """The mesh objects and light names the arguments name, checked against the file."""
+    view_layer = bpy.context.view_layer
+    if args.objects == 'all':
+        objects = [obj for obj in view_layer.objects if obj.type == 'MESH']
+    else:
+        names = [name.strip() for name in args.objects.split(',') if name.strip()]
+        unknown = [name for name in names if name not in bpy.data.objects]
+        if unknown:
+            raise UsageError(f"unknown object(s): {', '.join(unknown)}")
+        objects = [bpy.data.objects[name] for name in names]
+    light_names = None
+    if args.lights != 'all':
+        light_names = {name.strip() for name in args.lights.split(',') if name.strip()}
+        unknown = sorted(name for name in light_names if bpy.data.objects.get(name) is None
+                         or bpy.data.objects[name].type != 'LIGHT')
+        if unknown:
+            raise UsageError(f"unknown light(s): {', '.join(unknown)}")
+    return objects, light_names
+
+
+def _work(args, output):
+    from .operators.pipeline import bake
+    objects, light_names = _scope(args)
+
+    def progress(done, total):
+        if total and done % max(1, total // 10) == 0:
+            output.progress(f"  {done}/{total}")
+    if args.command == 'bake':
+        settings = BakeSettings(method=args.method, table_size=args.table_size, rounding=args.rounding,
+                                domain=args.domain, color_type=args.color_type, attribute_name=args.attribute,
+                                intensity=args.intensity, ambient=args.ambient, threads=args.threads,
+                                replace=args.replace)
+        result = bake(bpy.context, settings, objects, progress, light_names)
+        for warning in result.warnings:
+            output.info(f"  warning: {warning}")
+        output.info(f"  {result.summary(settings)}")
+        return {'objects': result.objects, 'elements': result.elements, 'lights': result.lights,
+                'milliseconds': result.milliseconds, 'warnings': result.warnings}
+    return _compare(args, output, objects, light_names, progress)
+
+
+def _compare(args, output, objects, light_names, progress):
+    from .operators.comparison import compare
+    from .operators.compare import store_results
+    from .operators.scene_settings import compare_specs
+    scene_settings = bpy.context.scene.lambert_bake
+    specs = args.specs if args.methods else compare_specs(scene_settings)
+    settings = BakeSettings.from_properties(scene_settings)
+    if args.domain:
+        settings = dataclasses.replace(settings, domain=args.domain)
+    folder, report = compare(bpy.context, settings, specs, args.out, not args.drop_attributes,
+                             progress=progress, objects=objects, light_names=light_names)
+    scene_settings.last_compare_report = str(folder / "report.json")
+    store_results(scene_settings, report)
+    output.info(f"  compared {len(report['methods'])} methods: wrote {folder}")
+    return {'folder': str(folder), 'report': str(folder / "report.json"),
+            'methods': [{key: entry[key] for key in ('method', 'table_size', 'rounding', 'kernel_ms_median',
+                                                     'mvl_per_s', 'image_eq6_percent', 'vertex_mean_abs_error')}
+                        for entry in report['methods']]}

@@ -1,0 +1,152 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The command line, run in subprocesses on saved .blend files through the PyPI-bpy runner."""
+
+import json
+import math
+import subprocess
+import sys
+
+import bpy
+import numpy as np
+import pytest
+
+from conftest import REPO
+from helpers import add_light, add_sphere, read_colors, world_vertices
+
+RUNNER = REPO / 'scripts' / 'lambert_bake.py'
+
+
+def run(*arguments, timeout=600):
+    return subprocess.run([sys.executable, str(RUNNER), *map(str, arguments)], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def summary(done):
+    return json.loads(done.stdout)
+
+
+@pytest.fixture
+def shot(scene, tmp_path):
+    """A saved file: two spheres, a sun and a point light."""
+    add_sphere("Left", location=(-1.5, 0.0, 0.0))
+    add_sphere("Right", location=(1.5, 0.0, 0.0))
+    add_light('SUN', "Sun", target=(0.0, 0.3, -1.0), energy=2.0)
+    add_light('POINT', "Lamp", location=(0.0, -3.0, 2.0), energy=300.0)
+    path = tmp_path / "shot.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    return path
+
+
+def test_methods_lists_the_registry():
+    done = run('methods', '--json')
+    assert done.returncode == 0, done.stderr
+    assert [row['identifier'] for row in summary(done)['methods']] == ['REFERENCE', 'SQRT_TABLE', 'INTEGRATED',
+                                                                       'FAST_RSQRT']
+    assert "eq. 5" in run('methods').stdout
+
+
+@pytest.mark.parametrize('command', ['bake', 'compare', 'bench', 'methods'])
+def test_every_subcommand_has_help(command):
+    done = run(command, '--help')
+    assert done.returncode == 0 and "usage: lambert_bake" in done.stdout
+
+
+def test_bake_saves_and_the_reopened_file_holds_the_values(shot):
+    done = run('bake', shot, '--lights', 'Sun', '--attribute', 'Baked', '--method', 'INTEGRATED',
+               '--table-size', '201', '--save', '--json')
+    assert done.returncode == 0, done.stderr
+    report = summary(done)
+    assert report['exit'] == 0 and report['command'] == 'bake'
+    (record,) = report['files']
+    assert sorted(record['objects']) == ["Left", "Right"] and record['lights'] == 1
+    assert record['elements'] == 2 * 482 and record['saved'] == str(shot) and record['milliseconds'] > 0
+    bpy.ops.wm.open_mainfile(filepath=str(shot))
+    sun = bpy.data.objects["Sun"]
+    direction = np.array(sun.matrix_world.to_3x3().col[2])
+    for name in ("Left", "Right"):
+        obj = bpy.data.objects[name]
+        _, normals = world_vertices(obj)
+        expected = 2.0 * np.maximum(normals @ (direction / np.linalg.norm(direction)), 0.0) / math.pi
+        np.testing.assert_allclose(read_colors(obj.data, "Baked")[:, 0], expected, rtol=0.004, atol=1e-6)
+
+
+def test_save_as_and_objects(shot, tmp_path):
+    target = tmp_path / "out.blend"
+    done = run('bake', shot, '--objects', 'Right', '--save-as', target, '--quiet')
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == ""       # --quiet: nothing, not even Blender's own messages
+    bpy.ops.wm.open_mainfile(filepath=str(target))
+    assert "LambertBake" in bpy.data.objects["Right"].data.color_attributes
+    assert "LambertBake" not in bpy.data.objects["Left"].data.color_attributes
+
+
+@pytest.mark.parametrize('arguments,message', [
+    (['bake', 'missing.blend'], "no such file: missing.blend"),
+    (['bake', '{shot}', '--objects', 'Nobody'], "unknown object(s): Nobody"),
+    (['bake', '{shot}', '--lights', 'Lamp,Ghost'], "unknown light(s): Ghost"),
+    (['bake', '{shot}', '--lights', 'Left'], "unknown light(s): Left"),
+    (['bake', '{shot}', '--table-size', '1', '--method', 'SQRT_TABLE'], "Table size 1 is out of range"),
+    (['compare', '{shot}', '--methods', 'REFERENCE,INTEGRATED:abc', '--out', '{tmp}'], "Bad method spec"),
+    (['compare', '{shot}', '--methods', 'NOPE', '--out', '{tmp}'], "Unknown method 'NOPE'"),
+    (['bake', '{shot}', '{shot}', '--save-as', '{tmp}/x.blend'], "--save-as takes one file"),
+    (['bake', '--method', 'WRONG'], "invalid choice"),
+    (['frobnicate'], "invalid choice"),
+])
+def test_bad_input_exits_1_with_a_message(shot, tmp_path, arguments, message):
+    done = run(*[argument.format(shot=shot, tmp=tmp_path) for argument in arguments])
+    assert done.returncode == 1, (done.returncode, done.stderr)
+    assert message in done.stderr
+
+
+def test_no_lights_is_bad_input(scene, tmp_path):
+    add_sphere()
+    path = tmp_path / "dark.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    done = run('bake', path, '--json')
+    assert done.returncode == 1 and "No lights" in done.stderr
+    assert summary(done)['files'][0]['exit'] == 1
+
+
+def test_a_broken_file_does_not_stop_the_batch(shot, tmp_path):
+    copies = []
+    for number in range(2):
+        copy = tmp_path / f"shot{number}.blend"
+        copy.write_bytes(shot.read_bytes())
+        copies.append(copy)
+    broken = tmp_path / "broken.blend"
+    broken.write_bytes(b"BLENDER-not really a blend file" * 10)
+    done = run('bake', copies[0], broken, copies[1], '--save', '--json')
+    assert done.returncode == 2, done.stderr
+    report = summary(done)
+    assert [record['exit'] for record in report['files']] == [0, 2, 0]
+    assert "1 failed: " in done.stderr and str(broken) in done.stderr
+    for copy in copies:
+        bpy.ops.wm.open_mainfile(filepath=str(copy))
+        assert "LambertBake" in bpy.data.objects["Left"].data.color_attributes
+
+
+def test_bench_prints_throughput():
+    done = run('bench', '--vertices', '20000', '--json')
+    assert done.returncode == 0, done.stderr
+    results = summary(done)['results']
+    assert len(results) == 8 and all(row['mvl_per_s'] > 0 for row in results)
+
+
+@pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'), reason="comparing needs OpenImageIO")
+def test_compare_writes_its_report(shot, tmp_path):
+    scene = bpy.context.scene
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    scene.collection.objects.link(camera)
+    camera.location, camera.rotation_euler = (0.0, -8.0, 1.0), (1.45, 0.0, 0.0)
+    scene.camera = camera
+    bpy.ops.wm.save_as_mainfile(filepath=str(shot))
+    done = run('compare', shot, '--methods', 'REFERENCE,INTEGRATED:21,INTEGRATED:2001', '--out', tmp_path / 'runs',
+               '--save', '--json')
+    assert done.returncode == 0, done.stderr
+    (record,) = summary(done)['files']
+    assert [entry['method'] for entry in record['methods']] == ['REFERENCE', 'INTEGRATED', 'INTEGRATED']
+    report = json.loads(open(record['report']).read())
+    assert report['methods'][1]['image_eq6_percent'] > report['methods'][2]['image_eq6_percent']
+    bpy.ops.wm.open_mainfile(filepath=str(shot))
+    assert "LambertBake_INTEGRATED_21" in bpy.data.objects["Left"].data.color_attributes
+    assert len(bpy.context.scene.lambert_bake.compare_results) == 3
