@@ -68,10 +68,6 @@ def evaluated_mesh(obj, depsgraph):
     return evaluated, mesh, shape
 
 
-def domain_size(mesh, domain):
-    return len(mesh.vertices) if domain == 'POINT' else len(mesh.loops)
-
-
 def topology(mesh):
     return len(mesh.vertices), len(mesh.edges), len(mesh.polygons), len(mesh.loops)
 
