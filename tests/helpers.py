@@ -83,3 +83,13 @@ def analytic_sun(normals, direction_to_light, strength, color=(1.0, 1.0, 1.0)):
     d = np.asarray(direction_to_light, dtype=np.float64)
     d = d / np.linalg.norm(d)
     return (strength * np.maximum(normals @ d, 0.0) / math.pi)[:, None] * np.asarray(color)
+
+
+def set_method_list(scene, entries):
+    """Make the scene's comparison list exactly ``entries``: (method, table size) pairs."""
+    settings = scene.lambert_bake
+    settings.compare_methods_filled = True
+    settings.compare_methods.clear()
+    for method, size in entries:
+        item = settings.compare_methods.add()
+        item.method, item.table_size = method, size

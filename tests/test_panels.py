@@ -6,7 +6,7 @@ import types
 import bpy
 import pytest
 
-from helpers import add_light, add_sphere, select_only
+from helpers import add_light, add_sphere, select_only, set_method_list
 from lambert_bake.operators.live import LIVE
 from lambert_bake.operators.options import BakeSettings
 from lambert_bake.panels import sidebar
@@ -102,11 +102,7 @@ def compared_scene(scene, tmp_path):
     camera.location, camera.rotation_euler = (0.0, -7.0, 1.0), (1.45, 0.0, 0.0)
     scene.camera = camera
     select_only(sphere)
-    settings = scene.lambert_bake
-    settings.compare_methods_filled = True
-    for method, size in (('REFERENCE', 2001), ('INTEGRATED', 21), ('SQRT_TABLE', 201)):
-        item = settings.compare_methods.add()
-        item.method, item.table_size = method, size
+    set_method_list(scene, (('REFERENCE', 2001), ('INTEGRATED', 21), ('SQRT_TABLE', 201)))
     bpy.ops.lambert_bake.compare(directory=str(tmp_path))
     return sphere
 

@@ -5,7 +5,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, add_sphere, read_colors, select_only
+from helpers import add_light, add_sphere, read_colors, select_only, set_method_list
 from lambert_bake.operators import live as live_module
 from lambert_bake.operators.live import LIVE
 
@@ -37,11 +37,7 @@ def compared(scene, tmp_path):
     add_light('POINT', location=(2.0, -3.0, 2.0), energy=400.0)
     add_light('SUN', target=(-0.5, 0.3, -1.0), energy=1.0)
     select_only(sphere)
-    settings = scene.lambert_bake
-    settings.compare_methods_filled = True
-    for method, size in (('REFERENCE', 2001), ('INTEGRATED', 21), ('SQRT_TABLE', 201)):
-        item = settings.compare_methods.add()
-        item.method, item.table_size = method, size
+    set_method_list(scene, (('REFERENCE', 2001), ('INTEGRATED', 21), ('SQRT_TABLE', 201)))
     assert bpy.ops.lambert_bake.compare(directory=str(tmp_path)) == {'FINISHED'}
     return sphere
 
