@@ -181,7 +181,7 @@ def _list_methods(args, output):
 def _bench(args, output):
     from .kernels.geometry import WorldArrays
     from .kernels.lights import Light
-    from .kernels.methods import MethodSpec
+    from .kernels.methods import benchmark_comparison
     from .kernels.shading import Shader
     import numpy as np
     if args.vertices < 1 or args.lights < 1:
@@ -193,10 +193,8 @@ def _bench(args, output):
     source = WorldArrays(rng.uniform(-1, 1, (3, args.vertices)).astype(np.float32), normals.astype(np.float32))
     lights = [Light(f"Point {n}", 'POINT', (100.0,) * 3, tuple(rng.uniform(-4, 4, 3))) for n in range(args.lights)]
     out = np.empty((args.vertices, 4), np.float32)
-    specs = [MethodSpec('REFERENCE')] + [MethodSpec(m, size) for m in ('SQRT_TABLE', 'INTEGRATED')
-                                         for size in (21, 201, 2001)] + [MethodSpec('FAST_RSQRT')]
     rows = []
-    for spec in specs:
+    for spec in benchmark_comparison():
         shader = Shader(spec.build(), lights, threads=args.threads)
         shader.shade(source, out)
         times = []

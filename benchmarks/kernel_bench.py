@@ -18,8 +18,7 @@ from lambert_bake.kernels.lights import Light
 from lambert_bake.kernels.methods import MethodSpec
 from lambert_bake.kernels.shading import DEFAULT_CHUNK_SIZE, Shader, available_threads
 
-SPECS = [MethodSpec('REFERENCE')] + [MethodSpec(method, size) for method in ('SQRT_TABLE', 'INTEGRATED')
-                                     for size in (21, 201, 2001)] + [MethodSpec('FAST_RSQRT')]
+SPECS = methods.benchmark_comparison()
 LIGHT_COUNTS = (1, 4, 16)
 KINDS = ('POINT', 'SUN')
 

@@ -11,7 +11,6 @@ scale keeps them perpendicular to the surface, and come out unit length: the pap
 ``INTEGRATED`` method takes the normal as unit, the way a model stores it.
 """
 
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -117,20 +116,6 @@ class MeshPieces:
                                         normals[:, low - start:high - start], buffers.rows)
         normalize_columns(normals, buffers.scratch[:count])
         return positions, normals
-
-
-def world_arrays(source, chunk_size=131072):
-    """The whole source in world space, as WorldArrays: for work that shades the same
-    geometry many times (a comparison), paying the transform once."""
-    positions = np.empty((3, source.size), np.float32)
-    normals = np.empty((3, source.size), np.float32)
-    size = max(1, min(chunk_size, source.size))
-    buffers = SimpleNamespace(rows=np.empty((size, 3), np.float32), scratch=np.empty(size, np.float32))
-    for start in range(0, source.size, chunk_size):
-        stop = min(start + chunk_size, source.size)
-        buffers.p, buffers.n = positions[:, start:stop], normals[:, start:stop]
-        source.fill(start, stop, buffers)
-    return WorldArrays(positions, normals)
 
 
 class WorldArrays:

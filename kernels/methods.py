@@ -306,6 +306,11 @@ def paper_comparison():
                                         for size in PAPER_TABLE_SIZES]
 
 
+def benchmark_comparison():
+    """The paper's set and FAST_RSQRT, the table-free root a float32 kernel can also take."""
+    return paper_comparison() + [MethodSpec('FAST_RSQRT')]
+
+
 def get_method(identifier):
     try:
         return METHODS[identifier]

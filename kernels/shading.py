@@ -39,6 +39,20 @@ def available_threads():
         return os.cpu_count() or 1
 
 
+def world_arrays(source, chunk_size=DEFAULT_CHUNK_SIZE):
+    """The whole source in world space, as WorldArrays: for work that shades the same
+    geometry many times (a comparison), paying the transform once."""
+    positions = np.empty((3, source.size), np.float32)
+    normals = np.empty((3, source.size), np.float32)
+    size = max(1, min(chunk_size, source.size))
+    buffers = SimpleNamespace(rows=np.empty((size, 3), np.float32), scratch=np.empty(size, np.float32))
+    for start in range(0, source.size, chunk_size):
+        stop = min(start + chunk_size, source.size)
+        buffers.p, buffers.n = positions[:, start:stop], normals[:, start:stop]
+        source.fill(start, stop, buffers)
+    return WorldArrays(positions, normals)
+
+
 class _Buffers:
     def __init__(self, layout, size, dtype):
         self.dtype = dtype

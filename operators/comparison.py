@@ -20,11 +20,11 @@ import time
 import bpy
 import numpy as np
 
-from ..kernels.geometry import world_arrays
 from ..kernels.methods import MethodSpec, ground_truth_kernel
-from ..kernels.shading import Shader
+from ..kernels.shading import Shader, world_arrays
 from . import image_files, report_files, report_images
 from .errors import BakeError
+from .geometry_cache import CACHE
 from .pipeline import Progress, build_checked_kernel, plan_bake, read_geometry_batch, write_color_batch
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
 
@@ -212,6 +212,7 @@ def _scene_state(context, targets, names, keep_attributes):
             # Names that no longer exist (an empty active name) restore as nothing active.
             mesh.color_attributes.active_color_name = active_name
             mesh.color_attributes.default_color_name = default_name
+            CACHE.expect_own_write(mesh)  # colors only: the kept geometry stays valid
             mesh.update()
         for obj in view_layer.objects:
             obj.select_set(obj in selected)
