@@ -1,23 +1,40 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Lambert Bake: direct diffuse lighting baked into color attributes with numpy kernels."""
+"""Lambert Bake: direct diffuse lighting baked into color attributes with numpy kernels.
+
+Registration only: the scene's settings, the engine's handlers, the operators, the panels
+and the ``lambert_bake`` command line.  Both functions can run any number of times.
+"""
 
 import bpy
+from bpy.props import PointerProperty
 
-from . import cli, operators, panels
+from . import cli, panels
+from .operators import bake, baking, compare, method_list, settings, view
+
+classes = settings.classes + bake.classes + compare.classes + method_list.classes + view.classes + panels.classes
 
 _cli_command = None
 
 
 def register():
     global _cli_command
-    operators.register()
-    panels.register()
-    _cli_command = bpy.utils.register_cli_command("lambert_bake", cli.main)
+    for cls in classes:
+        if not cls.is_registered:
+            bpy.utils.register_class(cls)
+    bpy.types.Scene.lambert_bake = PointerProperty(type=settings.LAMBERT_BAKE_PG_settings)
+    baking.register()
+    if _cli_command is None:
+        _cli_command = bpy.utils.register_cli_command("lambert_bake", cli.main)
 
 
 def unregister():
     global _cli_command
-    bpy.utils.unregister_cli_command(_cli_command)
-    _cli_command = None
-    panels.unregister()
-    operators.unregister()
+    if _cli_command is not None:
+        bpy.utils.unregister_cli_command(_cli_command)
+        _cli_command = None
+    baking.unregister()
+    if hasattr(bpy.types.Scene, 'lambert_bake'):
+        del bpy.types.Scene.lambert_bake
+    for cls in reversed(classes):
+        if cls.is_registered:
+            bpy.utils.unregister_class(cls)

@@ -15,13 +15,14 @@ import dataclasses
 import json
 import os
 import sys
-import time
 
 import bpy
 
-from .kernels.methods import METHODS, ROUNDING, TABLE_SIZE, parse_method_specs
-from .operators.errors import BakeError
-from .operators.options import COLOR_TYPE_ITEMS, DOMAIN_ITEMS, BakeSettings
+from .kernels.benchmark import kernel_throughput
+from .kernels.methods import METHODS, ROUNDING, TABLE_SIZE, benchmark_comparison, parse_method_specs
+from .operators.baking import BakeError, BakeSettings, bake
+from .operators.baking.settings import COLOR_TYPES, DOMAINS
+from .operators.comparison import compare, listed_specs, record_results
 
 OK, BAD_INPUT, FAILURE = 0, 1, 2
 
@@ -53,7 +54,7 @@ def _parser():
                          help="comma-separated METHOD[:TABLE_SIZE[:ROUNDING]], e.g. REFERENCE,INTEGRATED:21 "
                               "(default: the file's list, or the paper's)")
     compare.add_argument('--out', required=True, metavar='DIR', help="folder that receives the run's subfolder")
-    compare.add_argument('--domain', choices=[item[0] for item in DOMAIN_ITEMS], default=None,
+    compare.add_argument('--domain', choices=list(DOMAINS), default=None,
                          help="POINT or CORNER (default: the file's setting)")
     compare.add_argument('--drop-attributes', action='store_true',
                          help="remove the compared attributes afterwards (default: keep them)")
@@ -90,8 +91,8 @@ def _add_bake_options(parser):
     parser.add_argument('--table-size', type=int, default=TABLE_SIZE.default,
                         help=f"{TABLE_SIZE.minimum} to {TABLE_SIZE.maximum:,} (default {TABLE_SIZE.default})")
     parser.add_argument('--rounding', type=str.upper, choices=list(ROUNDING.choices), default=defaults.rounding)
-    parser.add_argument('--domain', choices=[item[0] for item in DOMAIN_ITEMS], default=defaults.domain)
-    parser.add_argument('--color-type', choices=[item[0] for item in COLOR_TYPE_ITEMS], default=defaults.color_type)
+    parser.add_argument('--domain', choices=list(DOMAINS), default=defaults.domain)
+    parser.add_argument('--color-type', choices=list(COLOR_TYPES), default=defaults.color_type)
     parser.add_argument('--attribute', default=defaults.attribute_name, help="color attribute name")
     parser.add_argument('--intensity', type=float, default=defaults.intensity)
     parser.add_argument('--ambient', type=_color, default=defaults.ambient, metavar='R,G,B')
@@ -179,40 +180,19 @@ def _list_methods(args, output):
 
 
 def _bench(args, output):
-    from .kernels.geometry import WorldArrays
-    from .kernels.lights import Light
-    from .kernels.methods import benchmark_comparison
-    from .kernels.shading import Shader
-    import numpy as np
     if args.vertices < 1 or args.lights < 1:
         _Output.error("--vertices and --lights must be at least 1")
         return BAD_INPUT
-    rng = np.random.default_rng(1)
-    normals = rng.normal(size=(3, args.vertices))
-    normals /= np.linalg.norm(normals, axis=0)
-    source = WorldArrays(rng.uniform(-1, 1, (3, args.vertices)).astype(np.float32), normals.astype(np.float32))
-    lights = [Light(f"Point {n}", 'POINT', (100.0,) * 3, tuple(rng.uniform(-4, 4, 3))) for n in range(args.lights)]
-    out = np.empty((args.vertices, 4), np.float32)
-    rows = []
-    for spec in benchmark_comparison():
-        shader = Shader(spec.build(), lights, threads=args.threads)
-        shader.shade(source, out)
-        times = []
-        for _ in range(5):
-            start = time.perf_counter()
-            shader.shade(source, out)
-            times.append(time.perf_counter() - start)
-        best = sorted(times)[len(times) // 2]
-        rows.append({'method': spec.label, 'ms': best * 1000.0,
-                     'mvl_per_s': args.vertices * args.lights / best / 1e6})
-        output.progress(f"  {spec.label}: {rows[-1]['mvl_per_s']:.1f} M vertex-lights/s")
+    rows = kernel_throughput(benchmark_comparison(), args.vertices, args.lights, args.threads)
+    for row in rows:
+        output.progress(f"  {row['method']}: {row['mvl_per_s']:.1f} M vertex-lights/s")
     if args.json:
         print(json.dumps({'command': 'bench', 'vertices': args.vertices, 'lights': args.lights,
                           'threads': args.threads, 'results': rows}, indent=2))
     else:
-        print(f"{'method':<16} {'ms':>8} {'M vertex-lights/s':>18}")
+        print(f"{'method':<16} {'median ms':>10} {'M vertex-lights/s':>18}")
         for row in rows:
-            print(f"{row['method']:<16} {row['ms']:>8.2f} {row['mvl_per_s']:>18.1f}")
+            print(f"{row['method']:<16} {row['median_ms']:>10.2f} {row['mvl_per_s']:>18.1f}")
     return OK
 
 
@@ -307,7 +287,6 @@ def _scope(args):
 
 
 def _work(args, output):
-    from .operators.pipeline import bake
     objects, light_names = _scope(args)
 
     def progress(done, total):
@@ -328,20 +307,16 @@ def _work(args, output):
 
 
 def _compare(args, output, objects, light_names, progress):
-    from .operators.comparison import compare
-    from .operators.compare import store_results
-    from .operators.scene_settings import compare_specs
     scene_settings = bpy.context.scene.lambert_bake
-    specs = args.specs if args.methods else compare_specs(scene_settings)
+    specs = args.specs if args.methods else listed_specs(scene_settings)
     settings = BakeSettings.from_properties(scene_settings)
     if args.domain:
         settings = dataclasses.replace(settings, domain=args.domain)
     folder, report = compare(bpy.context, settings, specs, args.out, not args.drop_attributes,
                              progress=progress, objects=objects, light_names=light_names)
-    scene_settings.last_compare_report = str(folder / "report.json")
-    store_results(scene_settings, report)
+    record_results(scene_settings, folder, report)
     output.info(f"  compared {len(report['methods'])} methods: wrote {folder}")
-    return {'folder': str(folder), 'report': str(folder / "report.json"),
+    return {'folder': str(folder), 'report': scene_settings.last_compare_report,
             'methods': [{key: entry[key] for key in ('method', 'table_size', 'rounding', 'kernel_ms_median',
                                                      'mvl_per_s', 'image_eq6_percent', 'vertex_mean_abs_error')}
                         for entry in report['methods']]}

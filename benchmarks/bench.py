@@ -71,7 +71,7 @@ def _scene(report, name):
 
 def machine():
     import numpy as np
-    from lambert_bake.operators.report_files import cpu_name
+    from lambert_bake.operators.comparison.reports import cpu_name
     from lambert_bake.kernels.shading import available_threads
     import bpy
     return {'cpu': cpu_name(), 'threads': available_threads(), 'python': platform.python_version(),

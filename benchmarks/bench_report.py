@@ -3,8 +3,8 @@
 
 import json
 
-from lambert_bake.operators.image_files import write_image
-from lambert_bake.operators.report_images import log_log_plot
+from lambert_bake.operators.comparison.images import write_image
+from plot import log_log_plot
 
 
 def write(report, folder):
@@ -15,18 +15,18 @@ def write(report, folder):
 
 def scaling_plot(report):
     """Lines for the generated grids; the real meshes (many objects, or one) as marked points."""
-    series, markers = {"FIRST BAKE": [], "BLENDER I/O FLOOR": []}, []
+    series, markers = {"First bake": [], "Blender I/O floor": []}, []
     for row in report['end_to_end']:
-        values = [("FIRST BAKE", row['first_bake_ms']), ("BLENDER I/O FLOOR", row['floor_ms'])]
-        values += [(f"RE-BAKE {label}", milliseconds) for label, milliseconds in row['rebake_ms'].items()]
+        values = [("First bake", row['first_bake_ms']), ("Blender I/O floor", row['floor_ms'])]
+        values += [(f"Re-bake {label}", milliseconds) for label, milliseconds in row['rebake_ms'].items()]
         for label, milliseconds in values:
             series.setdefault(label, [])
             if row['mesh'].startswith("grid"):
                 series[label].append((row['vertices'], milliseconds))
-            elif label in ("FIRST BAKE", "RE-BAKE REFERENCE"):
-                markers.append((row['mesh'].upper(), row['vertices'], milliseconds, label))
-    return log_log_plot(series, "END-TO-END BAKE TIME, 3 LIGHTS: GRIDS (LINES), REAL MESHES (SQUARES)",
-                        "VERTICES", "MS", markers)
+            elif label in ("First bake", "Re-bake REFERENCE"):
+                markers.append((row['mesh'], row['vertices'], milliseconds, label))
+    return log_log_plot(series, "End-to-end bake time, 3 lights: grids (lines), real meshes (squares)",
+                        "vertices", "ms", markers)
 
 
 def _table(header, rows):

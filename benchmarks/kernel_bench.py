@@ -1,47 +1,25 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Kernel throughput, the numpy floor, and per-pass profiles (numpy only, no Blender).
 
-Every figure is a median over rounds in which each configuration runs once in turn, so
-that a slow spell of this shared machine falls on all of them alike.
+Every figure is a median over rounds in which each configuration runs once in turn
+(``kernels.benchmark.round_robin``, which ``lambert_bake bench`` uses too).
 """
 
 import collections
 import linecache
-import statistics
 import sys
 import time
 
 import numpy as np
 
 from lambert_bake.kernels import geometry, lights, methods, shading, tables, vectors
-from lambert_bake.kernels.lights import Light
+from lambert_bake.kernels.benchmark import random_lights, random_vertices, round_robin_medians
 from lambert_bake.kernels.methods import MethodSpec
 from lambert_bake.kernels.shading import DEFAULT_CHUNK_SIZE, Shader, available_threads
 
 SPECS = methods.benchmark_comparison()
 LIGHT_COUNTS = (1, 4, 16)
 KINDS = ('POINT', 'SUN')
-
-
-def random_vertices(count, seed=1):
-    rng = np.random.default_rng(seed)
-    normals = rng.normal(size=(3, count))
-    normals /= np.linalg.norm(normals, axis=0)
-    positions = rng.uniform(-1.0, 1.0, size=(3, count))
-    return positions.astype(np.float32), normals.astype(np.float32)
-
-
-def random_lights(kind, count, seed=2):
-    rng = np.random.default_rng(seed)
-    result = []
-    for number in range(count):
-        if kind == 'SUN':
-            axis = rng.normal(size=3)
-            frame = np.linalg.qr(np.column_stack([rng.normal(size=3), rng.normal(size=3), axis]))[0]
-            result.append(Light(f"Sun {number}", 'SUN', (2.0, 2.0, 2.0), axes=tuple(map(tuple, frame))))
-        else:
-            result.append(Light(f"Point {number}", 'POINT', (100.0, 90.0, 80.0), tuple(rng.uniform(-4, 4, 3))))
-    return result
 
 
 class Floor:
@@ -70,19 +48,6 @@ class Floor:
         return out
 
 
-def round_robin(runs, rounds):
-    """{key: median seconds} for ``runs`` {key: callable}, each called once per round."""
-    for function in runs.values():
-        function()
-    times = {key: [] for key in runs}
-    for _ in range(rounds):
-        for key, function in runs.items():
-            start = time.perf_counter()
-            function()
-            times[key].append(time.perf_counter() - start)
-    return {key: statistics.median(values) for key, values in times.items()}
-
-
 def kernel_figures(count, rounds, progress=print):
     source = geometry.WorldArrays(*random_vertices(count))
     out = np.empty((count, 4), np.float32)
@@ -98,7 +63,7 @@ def kernel_figures(count, rounds, progress=print):
                 for threads in thread_counts:
                     shader = Shader(spec.build(), scene_lights, threads=threads)
                     runs[(spec.label, threads)] = lambda shader=shader: shader.shade(source, out)
-            seconds = round_robin(runs, rounds)
+            seconds = round_robin_medians(runs, rounds)
             for spec in SPECS:
                 for threads in thread_counts:
                     rows.append(_row(spec, kind, light_count, threads, count, seconds))

@@ -6,14 +6,7 @@
 - ``tables``: the square-root tables and their hash function.
 - ``shading``: the chunked, threaded driver that shades a geometry source.
 - ``geometry``: geometry sources: world-space arrays, or meshes as Blender gives them.
+- ``vectors``: dot products on the (3, N) layout.
+- ``benchmark``: synthetic vertices and lights, and round-robin timing, for the kernel
+  benchmark and the command line's ``bench``.
 """
-
-from .geometry import MeshPiece, MeshPieces, WorldArrays
-from .lights import LIGHT_KINDS, Light
-from .methods import METHODS, MethodSpec, build_kernel, get_method, ground_truth_kernel
-from .shading import Shader, shade
-from .tables import PAPER_TABLE_SIZES, ROUNDING_MODES, TABLE_SIZE_MAX, TABLE_SIZE_MIN
-
-__all__ = ['MeshPiece', 'MeshPieces', 'WorldArrays', 'LIGHT_KINDS', 'Light', 'METHODS', 'MethodSpec',
-           'build_kernel', 'get_method', 'ground_truth_kernel', 'Shader', 'shade', 'PAPER_TABLE_SIZES',
-           'ROUNDING_MODES', 'TABLE_SIZE_MAX', 'TABLE_SIZE_MIN']

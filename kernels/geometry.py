@@ -75,7 +75,6 @@ class MeshPiece:
 
     def set_matrix(self, matrix):
         matrix = np.asarray(matrix, dtype=np.float64)
-        self.matrix = matrix.copy()
         self.linear = matrix[:3, :3].astype(np.float32)
         self.translation = matrix[:3, 3].astype(np.float32).reshape(3, 1)
         self.normal_linear = normal_matrix(matrix).astype(np.float32)

@@ -27,7 +27,7 @@ DEFAULT_CHUNK_SIZE = 131072
 _FILL_BUFFERS = {'p': 3, 'n': 3, 'scratch': 0}
 _CAST_BUFFERS = {'p': 3, 'n': 3}
 _VERTEX_BUFFERS = {'n_unit': 3, 'acc': 3, 'weighted': 3,
-                   'len_n': 0, 'key_n': 0, 'root_n': 0, 'value': 0, 'tmp': 0, 'tmp2': 0}
+                   'len_n': 0, 'key_n': 0, 'root_n': 0, 'value': 0, 'tmp': 0}
 _LIGHT_BUFFERS = {'r': 3, 'r_scaled': 3, 'cone': 3,
                   'rr': 0, 'key': 0, 'root': 0, 'falloff': 0, 'mask': 0, 'cone_len': 0, 'tmp': 0}
 

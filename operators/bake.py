@@ -3,11 +3,10 @@
 
 import bpy
 
-from ..panels.bake_options import draw_bake_options
-from .errors import BakeError
-from .operator_support import ObjectModeOperator, window_progress
-from .options import BakeOptions, BakeSettings, BakeTargetOptions, take_unset_options
-from .pipeline import bake
+from .baking import BakeError, BakeSettings, bake
+from .baking.progress import window_progress
+from .options import BakeOptions, BakeTargetOptions, draw_bake_options, take_unset_options
+from .poll import ObjectModeOperator
 
 
 class LAMBERT_BAKE_OT_bake(ObjectModeOperator, BakeOptions, BakeTargetOptions, bpy.types.Operator):
@@ -35,3 +34,6 @@ of the selected meshes"""
     def draw(self, context):
         draw_bake_options(self.layout, self)
         self.layout.prop(self, "replace")
+
+
+classes = (LAMBERT_BAKE_OT_bake,)

@@ -4,21 +4,10 @@
 import bpy
 from bpy.props import BoolProperty, StringProperty
 
-from .comparison import compare
-from .errors import BakeError
-from .operator_support import ObjectModeOperator, window_progress
-from .options import BakeSettings
-from .scene_settings import compare_specs
-
-
-def store_results(scene_settings, report):
-    """Keep the figures the panel and the side-by-side labels show."""
-    scene_settings.compare_results.clear()
-    for entry in report['methods']:
-        result = scene_settings.compare_results.add()
-        result.label, result.attribute = entry['label'], entry['attribute']
-        result.kernel_ms, result.mvl_per_s = entry['kernel_ms_median'], entry['mvl_per_s']
-        result.eq6_percent, result.mean_error = entry['image_eq6_percent'], entry['vertex_mean_abs_error']
+from .baking import BakeError, BakeSettings
+from .baking.progress import window_progress
+from .comparison import compare, listed_specs, record_results
+from .poll import ObjectModeOperator
 
 
 class LAMBERT_BAKE_OT_compare(ObjectModeOperator, bpy.types.Operator):
@@ -44,12 +33,14 @@ and error, and write renders, difference masks, a chart and a report into a new 
         try:
             with window_progress(context) as progress:
                 folder, report = compare(context, BakeSettings.from_properties(scene_settings),
-                                         compare_specs(scene_settings), directory, keep, progress=progress)
+                                         listed_specs(scene_settings), directory, keep, progress=progress)
         except BakeError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
-        scene_settings.last_compare_report = str(folder / "report.json")
-        store_results(scene_settings, report)
+        record_results(scene_settings, folder, report)
         self.report({'INFO'}, f"Compared {len(report['methods'])} methods on {report['scene']['vertices']:,} "
                               f"elements: wrote {folder}")
         return {'FINISHED'}
+
+
+classes = (LAMBERT_BAKE_OT_compare,)

@@ -1,52 +1,27 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The bake options: their values as a plain record, and as Blender properties.
+"""The bake options as Blender properties, declared once, and their drawing.
 
-Both are declared here once; the properties take their defaults from the record.
+The bake operator and the scene's settings both take ``BakeOptions``; each entry of the
+comparison's method list takes ``MethodOptions``.  Defaults come from the engine's
+``BakeSettings``.  ``draw_bake_options`` draws them, in the operator's redo panel and in
+the sidebar.
 """
-
-from dataclasses import dataclass
 
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
-from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE
-
+from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE, get_method
+from .baking.settings import COLOR_TYPES, DOMAINS, BakeSettings
 
 METHOD_ITEMS = [(method.identifier, method.label, method.description) for method in METHODS.values()]
 ROUNDING_ITEMS = [(mode, mode.title(), description) for mode, description in ROUNDING.choices.items()]
-DOMAIN_ITEMS = [
-    ('POINT', "Vertex", "One color per vertex, from the smooth vertex normals"),
-    ('CORNER', "Face Corner", "One color per face corner, from the corner normals: sharp edges "
-                              "and custom normals show"),
-]
-COLOR_TYPE_ITEMS = [
-    ('FLOAT_COLOR', "Float", "Linear 32-bit float color, unclamped: values above 1 are kept"),
-    ('BYTE_COLOR', "Byte", "8-bit sRGB color: values are clamped to 0..1 and stored gamma encoded"),
-]
 
 
-@dataclass(frozen=True)
-class BakeSettings:
-    method: str = 'REFERENCE'
-    table_size: int = TABLE_SIZE.default
-    rounding: str = ROUNDING.default
-    domain: str = 'POINT'
-    color_type: str = 'FLOAT_COLOR'
-    attribute_name: str = "LambertBake"
-    intensity: float = 1.0
-    ambient: tuple = (0.0, 0.0, 0.0)
-    threads: int = 0
-    replace: bool = False
-
-    @classmethod
-    def from_properties(cls, owner):
-        """Settings from any property owner built on BakeOptions."""
-        values = {name: getattr(owner, name) for name in cls.__dataclass_fields__ if hasattr(owner, name)}
-        values['ambient'] = tuple(values.get('ambient', cls.ambient))
-        return cls(**values)
+def _items(choices):
+    return [(identifier, label, description) for identifier, (label, description) in choices.items()]
 
 
-class BakeOptions:
-    """Mixin with the options shared by the bake operator and, later, the scene settings."""
+class MethodOptions:
+    """Mixin: how the Lambert cosine is computed, with the table's size and rounding."""
     method: EnumProperty(name="Method", description="How the Lambert cosine is computed",
                          items=METHOD_ITEMS, default=BakeSettings.method)
     # Soft limits only: an out-of-range size must reach the kernel's check and be
@@ -56,10 +31,14 @@ class BakeOptions:
                             soft_max=TABLE_SIZE.maximum)
     rounding: EnumProperty(name=ROUNDING.label, description=ROUNDING.description,
                            items=ROUNDING_ITEMS, default=BakeSettings.rounding)
+
+
+class BakeOptions(MethodOptions):
+    """Mixin: every bake option; the bake operator's properties and the scene's settings."""
     domain: EnumProperty(name="Domain", description="Where the colors are stored",
-                         items=DOMAIN_ITEMS, default=BakeSettings.domain)
+                         items=_items(DOMAINS), default=BakeSettings.domain)
     color_type: EnumProperty(name="Color Type", description="How the colors are stored",
-                             items=COLOR_TYPE_ITEMS, default=BakeSettings.color_type)
+                             items=_items(COLOR_TYPES), default=BakeSettings.color_type)
     attribute_name: StringProperty(name="Attribute", description="Color attribute to bake into; "
                                    "created when missing", default=BakeSettings.attribute_name)
     intensity: FloatProperty(name="Intensity", description="Scale applied to the lights' contribution",
@@ -70,15 +49,41 @@ class BakeOptions:
                          default=BakeSettings.threads, min=0, soft_max=64)
 
 
+class BakeTargetOptions:
+    """Mixin: the bake operator's own option, not kept in the scene's settings."""
+    replace: BoolProperty(name="Replace", default=BakeSettings.replace,
+                          description="Replace an existing attribute of that name that is not a color "
+                                      "attribute of this domain and type")
+
+
+def bake_option_names():
+    """The names of every option of BakeOptions, its own and inherited."""
+    return [name for cls in reversed(BakeOptions.__mro__) for name in getattr(cls, '__annotations__', {})]
+
+
 def take_unset_options(operator, scene_settings):
     """The scene's settings are the operator's defaults: copy them into every option the
     caller did not set."""
-    for name in BakeOptions.__annotations__:
+    for name in bake_option_names():
         if not operator.properties.is_property_set(name):
             setattr(operator, name, getattr(scene_settings, name))
 
 
-class BakeTargetOptions:
-    replace: BoolProperty(name="Replace", default=BakeSettings.replace,
-                          description="Replace an existing attribute of that name that is not a color "
-                                      "attribute of this domain and type")
+def draw_bake_options(layout, options):
+    """The bake options of ``options`` (the operator, or the scene's settings)."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    layout.prop(options, "method")
+    table = layout.column()
+    # Table size and rounding mean nothing to a method without a table.
+    table.enabled = get_method(options.method).uses_table
+    table.prop(options, "table_size")
+    table.prop(options, "rounding")
+    layout.prop(options, "domain")
+    layout.prop(options, "color_type")
+    if options.color_type == 'BYTE_COLOR':
+        layout.label(text="Byte colors are sRGB and clamped to 0..1", icon='INFO')
+    layout.prop(options, "attribute_name")
+    layout.prop(options, "intensity")
+    layout.prop(options, "ambient")
+    layout.prop(options, "threads")

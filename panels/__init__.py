@@ -1,8 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Drawing only: panels read properties and call operators, and change nothing themselves."""
 
-import bpy
-
 from . import sidebar
 
 classes = (
@@ -12,5 +10,3 @@ classes = (
     sidebar.VIEW3D_PT_lambert_bake_compare,
     sidebar.VIEW3D_PT_lambert_bake_view,
 )
-
-register, unregister = bpy.utils.register_classes_factory(classes)

@@ -5,10 +5,11 @@ import os
 
 import bpy
 
-from ..kernels.methods import get_method, paper_comparison
-from ..operators.live import LIVE
-from ..operators.side_by_side import compared_attributes, method_label
-from .bake_options import draw_bake_options
+from ..kernels.methods import get_method
+from ..operators.baking.live import LIVE
+from ..operators.comparison import listed_specs
+from ..operators.comparison.side_by_side import compared_attributes, method_label
+from ..operators.options import draw_bake_options
 
 
 class _LambertBakePanel:
@@ -61,13 +62,13 @@ class VIEW3D_PT_lambert_bake_compare(_LambertBakePanel, bpy.types.Panel):
             # Never edited: the paper's list is what Compare will use.
             column = row.column(align=True)
             column.label(text="The paper's methods:")
-            for spec in paper_comparison():
+            for spec in listed_specs(settings):
                 column.label(text=spec.label, icon='DOT')
         buttons = row.column(align=True)
         buttons.operator("lambert_bake.method_add", icon='ADD', text="")
         buttons.operator("lambert_bake.method_remove", icon='REMOVE', text="")
-        buttons.operator("lambert_bake.method_move", icon='TRIA_UP', text="").direction = 'UP'
-        buttons.operator("lambert_bake.method_move", icon='TRIA_DOWN', text="").direction = 'DOWN'
+        buttons.operator("lambert_bake.method_move_up", icon='TRIA_UP', text="")
+        buttons.operator("lambert_bake.method_move_down", icon='TRIA_DOWN', text="")
         if settings.compare_methods_filled and 0 <= settings.compare_method_index < len(settings.compare_methods):
             item = settings.compare_methods[settings.compare_method_index]
             entry = layout.column()

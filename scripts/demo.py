@@ -10,6 +10,7 @@ DIR/side_by_side.png (the methods laid out beside the monkey).
 """
 
 import argparse
+import os
 import pathlib
 import subprocess
 import sys
@@ -25,7 +26,8 @@ RUNNER = REPO / 'scripts' / 'lambert_bake.py'
 
 def lambert_bake(*arguments):
     """The command line, as a pipeline runs it (``blender -b -c lambert_bake ...``)."""
-    subprocess.run([sys.executable, str(RUNNER), *map(str, arguments)], check=True)
+    # As from a shell: os.environ lacks the $OCIO that bpy set in this process's C environment.
+    subprocess.run([sys.executable, str(RUNNER), *map(str, arguments)], check=True, env=dict(os.environ))
 
 
 def main(argv=None):
@@ -35,9 +37,9 @@ def main(argv=None):
     args.out.mkdir(parents=True, exist_ok=True)
     blend = args.out / 'demo.blend'
     load_lambert_bake(register=True)
-    from lambert_bake.operators.errors import BakeError
-    from lambert_bake.operators.image_files import openimageio
-    from lambert_bake.operators.renders import framed_camera, render_to, setup_attribute_render
+    from lambert_bake.operators.baking import BakeError
+    from lambert_bake.operators.comparison.images import openimageio
+    from lambert_bake.operators.comparison.renders import framed_camera, render_to, setup_attribute_render
     build_demo_scene()
     bpy.context.scene.lambert_bake.domain = 'CORNER'
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
@@ -60,7 +62,7 @@ def main(argv=None):
         bpy.context.view_layer.objects.active = monkey
         bpy.ops.lambert_bake.side_by_side()
         row = [monkey] + list(scene.lambert_bake.side_by_side.objects)
-        with framed_camera(scene, row, direction=(0.0, -1.0, 0.35), wide=True):
+        with framed_camera(scene, row, direction=(0.0, -1.0, 0.35)):
             render_to(scene, args.out / 'side_by_side.png')
         print(f"Comparison: {pathlib.Path(scene.lambert_bake.last_compare_report).parent} (see report.md)")
     bpy.ops.wm.save_mainfile()

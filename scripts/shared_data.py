@@ -1,8 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The third-party test meshes of ``../shared/data``, read in place (never copied here).
-
-``LAMBERT_BAKE_DATA`` points elsewhere; a clone outside the workplace (under ``/tmp``,
-say) falls back to the workplace's ``/work/shared/data``.
+"""The third-party test meshes, read in place (never copied here): from the folder that
+``LAMBERT_BAKE_DATA`` names, or else from ``../shared/data`` beside the repository.
 """
 
 import gzip
@@ -19,8 +17,7 @@ DRAGON = 'stanford_dragon/dragon_vrip_res2.ply.gz'
 def data_directory():
     if 'LAMBERT_BAKE_DATA' in os.environ:
         return pathlib.Path(os.environ['LAMBERT_BAKE_DATA'])
-    candidates = [REPO.parent / 'shared' / 'data', pathlib.Path('/work/shared/data')]
-    return next((path for path in candidates if path.is_dir()), candidates[0])
+    return REPO.parent / 'shared' / 'data'
 
 
 def import_mesh_file(path, scratch):

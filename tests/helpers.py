@@ -79,6 +79,18 @@ def analytic_point(positions, normals, location, power, color=(1.0, 1.0, 1.0)):
     return (power * cos / (4.0 * math.pi ** 2 * d2))[:, None] * np.asarray(color)
 
 
+def analytic_spot(positions, normals, spot, color=(1.0, 1.0, 1.0)):
+    """A point light's value times Cycles' smoothstep cone, for a spot object of unit scale."""
+    location = np.array(spot.matrix_world.translation)
+    beam = -np.array(spot.matrix_world.to_3x3().col[2])
+    beam /= np.linalg.norm(beam)
+    r = location - positions
+    cos_cone = -(r @ beam) / np.linalg.norm(r, axis=1)
+    cos_half = math.cos(spot.data.spot_size / 2.0)
+    t = np.clip((cos_cone - cos_half) / ((1.0 - cos_half) * spot.data.spot_blend), 0.0, 1.0)
+    return analytic_point(positions, normals, location, spot.data.energy, color) * (t * t * (3.0 - 2.0 * t))[:, None]
+
+
 def analytic_sun(normals, direction_to_light, strength, color=(1.0, 1.0, 1.0)):
     d = np.asarray(direction_to_light, dtype=np.float64)
     d = d / np.linalg.norm(d)

@@ -3,6 +3,7 @@
 
 import json
 import math
+import os
 import subprocess
 import sys
 
@@ -17,8 +18,10 @@ RUNNER = REPO / 'scripts' / 'lambert_bake.py'
 
 
 def run(*arguments, timeout=600):
+    # Started as from a shell: bpy sets $OCIO in this process's own C environment, which a
+    # child would inherit (and announce on stdout at start-up); os.environ does not hold it.
     return subprocess.run([sys.executable, str(RUNNER), *map(str, arguments)], capture_output=True, text=True,
-                          timeout=timeout)
+                          timeout=timeout, env=dict(os.environ))
 
 
 def summary(done):

@@ -9,11 +9,11 @@ import pytest
 
 from helpers import add_light, add_sphere, select_only
 from lambert_bake.kernels.methods import MethodSpec
-from lambert_bake.operators import comparison, image_files
+from lambert_bake.operators.comparison import images, run
 
 if not hasattr(bpy.utils, 'expose_bundled_modules'):
     pytest.skip("this bpy module (before 4.4) has no OpenImageIO to expose", allow_module_level=True)
-oiio = image_files.openimageio()
+oiio = images.openimageio()
 
 METHOD_KEYS = ['method', 'table_size', 'rounding', 'kernel_ms_median', 'end_to_end_ms_median', 'mvl_per_s',
                'speed_vs_reference', 'vertex_mean_abs_error', 'vertex_max_abs_error', 'image_eq6_percent',
@@ -30,7 +30,7 @@ def image(pixels):
 
 
 def read_png(path):
-    return image_files.to_array(image_files.read_image(path)).astype(np.int64)
+    return images.to_array(images.read_image(path)).astype(np.int64)
 
 
 # --- eq. 6 on synthetic images ------------------------------------------------------
@@ -40,7 +40,7 @@ def test_one_level_on_one_pixel(width, height):
     reference = np.full((height, width, 3), 100, np.uint8)
     method = reference.copy()
     method[2, 3, 1] += 1
-    difference = image_files.compare_images(image(method), image(reference))
+    difference = images.compare_images(image(method), image(reference))
     assert difference.eq6_percent == pytest.approx(100.0 / (255 * 3 * width * height), rel=1e-6)
     assert difference.differing_fraction == pytest.approx(1.0 / (width * height))
     assert difference.max_abs_diff == 1
@@ -49,7 +49,7 @@ def test_one_level_on_one_pixel(width, height):
 
 def test_identical_images_give_zero():
     pixels = np.random.default_rng(1).integers(0, 256, (30, 40, 3), dtype=np.uint8)
-    difference = image_files.compare_images(image(pixels), image(pixels.copy()))
+    difference = images.compare_images(image(pixels), image(pixels.copy()))
     assert (difference.eq6_percent, difference.differing_fraction, difference.max_abs_diff) == (0.0, 0.0, 0)
     assert difference.psnr_db is None
 
@@ -59,7 +59,7 @@ def test_eq6_sums_every_channel():
     reference = rng.integers(0, 256, (20, 30, 3), dtype=np.uint8)
     method = np.clip(reference.astype(int) + rng.integers(-3, 4, reference.shape), 0, 255).astype(np.uint8)
     expected = np.abs(method.astype(int) - reference).sum() / (3 * 20 * 30) / 255 * 100
-    assert image_files.compare_images(image(method), image(reference)).eq6_percent == pytest.approx(expected)
+    assert images.compare_images(image(method), image(reference)).eq6_percent == pytest.approx(expected)
 
 
 def test_mask_is_white_exactly_where_any_channel_differs():
@@ -69,7 +69,7 @@ def test_mask_is_white_exactly_where_any_channel_differs():
     spots = [(0, 0, 0), (5, 7, 2), (15, 23, 1), (8, 8, 0)]
     for y, x, channel in spots:
         method[y, x, channel] += 1 + channel
-    mask = image_files.to_array(image_files.difference_mask(image(method), image(reference)))
+    mask = images.to_array(images.difference_mask(image(method), image(reference)))
     expected = np.zeros((16, 24), bool)
     for y, x, _ in spots:
         expected[y, x] = True
@@ -134,10 +134,10 @@ def test_every_file_is_written_and_reads_back(compared):
     folder, report, _, _ = compared
     for entry in report['methods']:
         for key in ('render_file', 'absdiff_file', 'mask_file'):
-            buffer = image_files.read_image(folder / entry[key])
+            buffer = images.read_image(folder / entry[key])
             assert (buffer.spec().width, buffer.spec().height, buffer.spec().nchannels) == (960, 540, 3)
     for name in ("contact_sheet.png", "chart.png"):
-        buffer = image_files.read_image(folder / name)
+        buffer = images.read_image(folder / name)
         assert buffer.spec().width > 500 and buffer.spec().height > 200
     assert (folder / "report.md").read_text().startswith("# Lambert Bake comparison")
     assert not list(folder.glob(".*")), "a temporary file was left behind"
@@ -288,8 +288,8 @@ def test_a_failure_midway_leaves_nothing_half_written(small_scene, tmp_path, mon
             raise RuntimeError("render failed")
         comparison_render(scene, path)
 
-    comparison_render = comparison.render_to
-    monkeypatch.setattr(comparison, 'render_to', failing_render)
+    comparison_render = run.render_to
+    monkeypatch.setattr(run, 'render_to', failing_render)
     before = scene_state(bpy.context.scene)
     with pytest.raises(RuntimeError, match="render failed"):
         bpy.ops.lambert_bake.compare(directory=str(tmp_path))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from helpers import add_light, add_sphere, analytic_point, read_colors, select_only, world_vertices
-from lambert_bake.operators.geometry_cache import CACHE
+from lambert_bake.operators.baking.geometry_cache import CACHE
 
 
 @pytest.fixture

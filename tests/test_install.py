@@ -68,8 +68,7 @@ def test_installed_copy_bakes_and_registers_cleanly(built_zip, tmp_path):
     assert report['bake'][0] == ['FINISHED'] and report['bake'][1] > 0.0
     assert report['bake_after_cycles'] == report['bake']
     enabled = report['first_enabled']
-    expected = {cls.__name__ for cls in lambert_bake.operators.classes + lambert_bake.panels.classes
-                + lambert_bake.operators.scene_settings.classes}
+    expected = {cls.__name__ for cls in lambert_bake.classes}
     assert set(enabled['types']) == expected
     assert enabled['properties'] == ['Scene.lambert_bake']
     assert enabled['handlers']['depsgraph_update_post'] == report['before']['handlers']['depsgraph_update_post'] + 1

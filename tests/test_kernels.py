@@ -300,7 +300,7 @@ def test_temporary_memory_is_bounded_by_the_chunk():
 
 def test_kernels_never_import_blender():
     code = ("import sys; sys.modules['bpy'] = None; sys.modules['mathutils'] = None; "
-            f"sys.path.insert(0, {str(REPO)!r}); import kernels; print(sorted(kernels.METHODS))")
+            f"sys.path.insert(0, {str(REPO)!r}); import kernels.methods; print(sorted(kernels.methods.METHODS))")
     done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert 'REFERENCE' in done.stdout

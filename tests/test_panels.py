@@ -7,10 +7,10 @@ import bpy
 import pytest
 
 from helpers import add_light, add_sphere, select_only, set_method_list
-from lambert_bake.operators.live import LIVE
-from lambert_bake.operators.options import BakeSettings
+from lambert_bake.operators.baking import BakeSettings
+from lambert_bake.operators.baking.live import LIVE
+from lambert_bake.operators.options import draw_bake_options
 from lambert_bake.panels import sidebar
-from lambert_bake.panels.bake_options import draw_bake_options
 
 
 class LayoutDouble:
@@ -137,10 +137,9 @@ def test_every_panel_after_a_comparison_with_layout_and_live(compared_scene):
 
 def test_every_property_has_a_tooltip(addon):
     """Every property of the add-on's operators and settings says what it does."""
-    from lambert_bake import operators
-    from lambert_bake.operators import scene_settings
-    owners = [getattr(bpy.ops.lambert_bake, cls.bl_idname.split('.')[1]).get_rna_type() for cls in operators.classes]
-    owners += [cls.bl_rna for cls in scene_settings.classes]
+    owners = [getattr(bpy.ops.lambert_bake, cls.bl_idname.split('.')[1]).get_rna_type()
+              for cls in addon.classes if issubclass(cls, bpy.types.Operator)]
+    owners += [cls.bl_rna for cls in addon.classes if issubclass(cls, bpy.types.PropertyGroup)]
     missing = [f"{owner.identifier}.{prop.identifier}" for owner in owners for prop in owner.properties
                if prop.identifier not in ('rna_type', 'name') and not prop.description]
     assert not missing, missing

@@ -5,9 +5,10 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, add_sphere, read_colors, select_only, set_method_list
-from lambert_bake.operators import live as live_module
-from lambert_bake.operators.live import LIVE
+from helpers import (add_light, add_sphere, analytic_point, analytic_spot, read_colors, select_only, set_method_list,
+                     world_vertices)
+from lambert_bake.operators.baking import live as live_module
+from lambert_bake.operators.baking.live import LIVE
 
 needs_oiio = pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'),
                                 reason="comparing needs OpenImageIO, which this bpy module does not expose")
@@ -74,8 +75,8 @@ def test_side_by_side_is_laid_out_and_removed_without_a_trace(compared):
 def test_side_by_side_render_shows_the_methods_differ(compared, tmp_path):
     """A front orthographic view with one copy every 160 pixels: the copies' slots can be compared
     pixel for pixel, and the original, soloed to REFERENCE, matches the REFERENCE copy exactly."""
-    from lambert_bake.operators import image_files
-    from lambert_bake.operators.renders import render_to, setup_attribute_render
+    from lambert_bake.operators.comparison import images
+    from lambert_bake.operators.comparison.renders import render_to, setup_attribute_render
     bpy.ops.lambert_bake.solo(attribute="LambertBake_REFERENCE")
     bpy.ops.lambert_bake.side_by_side()
     scene = bpy.context.scene
@@ -90,7 +91,7 @@ def test_side_by_side_render_shows_the_methods_differ(compared, tmp_path):
     scene.camera = camera
     setup_attribute_render(scene, (640, 200), anti_aliasing='OFF')
     render_to(scene, tmp_path / "layout.png")
-    pixels = image_files.to_array(image_files.read_image(tmp_path / "layout.png")).astype(int)
+    pixels = images.to_array(images.read_image(tmp_path / "layout.png")).astype(int)
     slots = [pixels[:, 160 * number:160 * (number + 1)] for number in range(4)]
     lit = slots[0].max(axis=2) > 20
     assert lit.mean() > 0.2
@@ -129,15 +130,34 @@ def live(scene):
     light = add_light('POINT', location=(2.0, -2.0, 3.0), energy=300.0)
     select_only(sphere)
     assert bpy.ops.lambert_bake.live_toggle() == {'FINISHED'}
-    assert LIVE.running and scene.lambert_bake.live
+    assert LIVE.running
     yield sphere, light
-    LIVE.stop(bpy.data.scenes)
+    LIVE.stop()
     LIVE.rates.clear()
 
 
 def settle():
     """Let the depsgraph evaluate, as a redraw would; the handler notes what changed."""
     bpy.context.evaluated_depsgraph_get()
+
+
+def expected_light(sphere, lights):
+    """The analytic bake of ``sphere`` under its point and spot lights of radius 0."""
+    positions, normals = world_vertices(sphere)
+    total = 0.0
+    for light in lights:
+        color = tuple(light.data.color)
+        if light.data.type == 'SPOT':
+            total = total + analytic_spot(positions, normals, light, color)
+        else:
+            total = total + analytic_point(positions, normals, tuple(light.location), light.data.energy, color)
+    return total
+
+
+def assert_live_colors(sphere):
+    lights = [obj for obj in bpy.context.scene.objects if obj.type == 'LIGHT']
+    np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected_light(sphere, lights),
+                               rtol=2e-5, atol=1e-7)
 
 
 def test_live_rebakes_after_a_light_moves_and_does_not_loop(live):
@@ -153,8 +173,8 @@ def test_live_rebakes_after_a_light_moves_and_does_not_loop(live):
     settle()
     live_module.run_pending()         # ... makes one re-bake when the timer fires
     assert LIVE.rebakes == rebakes + 1 and not LIVE.pending
-    after = read_colors(sphere.data, "LambertBake")
-    assert not np.array_equal(before, after)
+    assert not np.array_equal(before, read_colors(sphere.data, "LambertBake"))
+    assert_live_colors(sphere)
     settle()
     assert not LIVE.pending          # its own writes are not a change
     assert LIVE.rates["REFERENCE"][-1] > 0
@@ -175,6 +195,7 @@ def test_live_sees_power_color_and_moved_objects(live, change):
     settle()
     assert LIVE.pending
     live_module.run_pending()
+    assert_live_colors(sphere)
     settle()
     assert not LIVE.pending
 
@@ -182,7 +203,7 @@ def test_live_sees_power_color_and_moved_objects(live, change):
 def test_live_is_gone_after_stop_unregister_and_file_load(live, tmp_path, addon):
     sphere, light = live
     bpy.ops.lambert_bake.live_toggle()
-    assert not LIVE.running and not bpy.context.scene.lambert_bake.live
+    assert not LIVE.running
     bpy.ops.lambert_bake.live_toggle()
     assert LIVE.running
     addon.unregister()
@@ -195,4 +216,4 @@ def test_live_is_gone_after_stop_unregister_and_file_load(live, tmp_path, addon)
     assert LIVE.running
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "live.blend"))
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "live.blend"))
-    assert not LIVE.running and not bpy.context.scene.lambert_bake.live
+    assert not LIVE.running

@@ -16,8 +16,8 @@ import bpy
 from bpy.app.handlers import persistent
 import numpy as np
 
-from ..kernels.geometry import MeshPiece
-from .scene_data import read_piece
+from ...kernels.geometry import MeshPiece
+from .scene import read_piece
 
 
 @dataclass
@@ -25,7 +25,8 @@ class _Entry:
     piece: MeshPiece
     mesh: int        # session_uid of the object's mesh when it was read
     topology: tuple
-    matrix: object   # the mathutils matrix the piece's numpy matrix came from
+    matrix: object   # the mathutils matrix the piece's world transform came from
+
 
 class GeometryCache:
     def __init__(self):
@@ -93,7 +94,8 @@ CACHE = GeometryCache()
 
 @persistent
 def _on_depsgraph_update(scene, depsgraph):
-    CACHE.note_updates(depsgraph.updates)
+    if len(CACHE):  # nothing kept, nothing to forget: an unused add-on costs a scene nothing
+        CACHE.note_updates(depsgraph.updates)
 
 
 @persistent
@@ -109,7 +111,8 @@ _HANDLERS = ((bpy.app.handlers.depsgraph_update_post, _on_depsgraph_update),
 
 def register():
     for handlers, handler in _HANDLERS:
-        handlers.append(handler)
+        if handler not in handlers:
+            handlers.append(handler)
 
 
 def unregister():

@@ -6,12 +6,11 @@ view transform, so that a pixel is the attribute's color and nothing else.
 """
 
 from contextlib import contextmanager
-import math
-
 import bpy
 from mathutils import Vector
 
 RESOLUTION = (960, 540)
+FRAME_MARGIN = 0.05  # of the image, on each side, around framed objects
 
 # (path from the scene, value) for an attribute render; every path is restored afterwards.
 _ATTRIBUTE_RENDER = (
@@ -74,16 +73,15 @@ def scene_camera(scene, objects):
 
 
 @contextmanager
-def framed_camera(scene, objects, direction=(1.0, -1.6, 1.0), wide=False):
+def framed_camera(scene, objects, direction=(1.0, -1.6, 1.0)):
     """A temporary scene camera framed on ``objects``, looking back along ``direction``; the
-    scene's own camera comes back after.  ``wide`` fits their bounding sphere to the image's
-    width rather than its height (a row of objects seen from the front)."""
+    scene's own camera comes back after."""
     previous = scene.camera
     data = bpy.data.cameras.new("LambertBake Framing")
     camera = bpy.data.objects.new("LambertBake Framing", data)
     scene.collection.objects.link(camera)
     try:
-        _frame(camera, objects, Vector(direction).normalized(), wide)
+        _frame(camera, objects, Vector(direction).normalized())
         scene.camera = camera
         yield camera
     finally:
@@ -92,20 +90,21 @@ def framed_camera(scene, objects, direction=(1.0, -1.6, 1.0), wide=False):
         bpy.data.cameras.remove(data)
 
 
-def _frame(camera, objects, direction, wide):
-    """Look at the objects' bounding sphere from ``direction``, filling the view."""
+def _frame(camera, objects, direction):
+    """Look along -``direction`` at the objects' bounding boxes, fitted to the image at the
+    scene's resolution less a margin on each side, by Blender's own ``camera_fit_coords``."""
     corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
-    low = Vector(tuple(min(c[i] for c in corners) for i in range(3)))
-    high = Vector(tuple(max(c[i] for c in corners) for i in range(3)))
-    centre, radius = (low + high) / 2.0, max((high - low).length / 2.0, 1e-3)
-    # The lens angle spans the image's longer side; fit the sphere in the shorter one unless wide.
-    half_angle = camera.data.angle / 2.0 if wide else \
-        math.atan(math.tan(camera.data.angle / 2.0) * min(RESOLUTION) / max(RESOLUTION))
-    distance = radius / math.sin(half_angle)
-    camera.location = centre + direction * distance
     camera.rotation_euler = (-direction).to_track_quat('-Z', 'Y').to_euler()
-    camera.data.clip_start = max(distance - radius * 2.0, distance * 1e-3)
-    camera.data.clip_end = distance + radius * 2.0
+    lens = camera.data.lens
+    # A longer lens fits the corners into the middle (1 - 2 margin) of the frame.
+    camera.data.lens = lens / (1.0 - 2.0 * FRAME_MARGIN)
+    location, _ = camera.camera_fit_coords(bpy.context.evaluated_depsgraph_get(),
+                                           [value for corner in corners for value in corner])
+    camera.data.lens = lens
+    camera.location = location
+    depths = [(corner - location).dot(-direction) for corner in corners]
+    camera.data.clip_start = max(min(depths) * 0.5, max(depths) * 1e-4)
+    camera.data.clip_end = max(depths) * 1.5
     bpy.context.view_layer.update()
 
 

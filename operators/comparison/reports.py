@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The comparison's files: their names, ``report.json``, ``report.md`` and the chart."""
+"""The comparison's reports: ``report.json``, ``report.md`` and the chart."""
 
 import json
 import os
@@ -10,31 +10,10 @@ import statistics
 import bpy
 import numpy as np
 
-from . import image_files, report_images
+from . import figures, images
+from .files import CHART, CONTACT_SHEET, REPORT_JSON, REPORT_MD, absdiff_file, mask_file, render_file, write_text
 
-CONTACT_SHEET = "contact_sheet.png"
-CHART = "chart.png"
-REPORT_JSON = "report.json"
-REPORT_MD = "report.md"
 END_TO_END = "geometry read and moved to world space (once, shared by every method) + kernel + attribute write"
-
-
-def render_file(spec):
-    return f"{spec.key}.png"
-
-
-def absdiff_file(spec):
-    return f"{spec.key}_absdiff.png"
-
-
-def mask_file(spec):
-    return f"{spec.key}_mask.png"
-
-
-def absdiff_factor(largest_difference):
-    """One scale for every absolute-difference image of a run: the largest difference
-    becomes bright, and one 8-bit level stays visible (at most 64 times)."""
-    return int(min(64, max(1, 255 // max(largest_difference, 1))))
 
 
 def scene_facts(plan, geometry, settings, resolution, anti_aliasing, camera):
@@ -103,7 +82,7 @@ def chart(entries):
     """Speed (million vertex-lights per second) and eq. 6 error per method, as two bar charts."""
     rows = [(entry['label'], entry['method'], entry['mvl_per_s'], f"{entry['mvl_per_s']:.1f}",
              entry['image_eq6_percent'], f"{entry['image_eq6_percent']:.4f}%") for entry in entries]
-    return report_images.bar_chart(rows, "M VERTEX-LIGHTS/S (KERNEL)", "IMAGE ERROR, PAPER EQ. 6 (%)")
+    return figures.bar_chart(rows, "M vertex-lights/s (kernel)", "Image error, paper eq. 6 (%)")
 
 
 def write_reports(folder, scene, measured, read_ms, runs, factor, openimageio_version):
@@ -120,16 +99,10 @@ def write_reports(folder, scene, measured, read_ms, runs, factor, openimageio_ve
         'methods': method_entries(measured, vertex_lights),
         'files': {'contact_sheet': CONTACT_SHEET, 'chart': CHART, 'markdown': REPORT_MD},
     }
-    image_files.write_image(chart(report['methods']), folder / CHART)
-    _write_text(folder / REPORT_JSON, json.dumps(report, indent=2))
-    _write_text(folder / REPORT_MD, markdown(report))
+    images.write_image(chart(report['methods']), folder / CHART)
+    write_text(folder / REPORT_JSON, json.dumps(report, indent=2))
+    write_text(folder / REPORT_MD, markdown(report))
     return report
-
-
-def _write_text(path, text):
-    partial = path.with_name(f".{path.name}.partial")
-    partial.write_text(text + "\n", encoding='utf-8')
-    os.replace(partial, path)
 
 
 def _number(value, digits):

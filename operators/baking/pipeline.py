@@ -2,8 +2,8 @@
 """The bake, from scene to attributes: check everything, then read, shade and write.
 
 Every check runs before the first write, so bad input leaves the file untouched.
-This is the one bake procedure; the operator, and later comparison, live update and
-the command line, call it.
+This is the one bake procedure: the bake operator, live relighting and the command line
+call ``bake``; the comparison uses its planning, reading and writing steps.
 """
 
 from dataclasses import dataclass, field
@@ -11,13 +11,14 @@ import time
 
 import numpy as np
 
-from ..kernels.geometry import MeshPieces
-from ..kernels.methods import build_kernel
-from ..kernels.shading import Shader
+from ...kernels.geometry import MeshPieces
+from ...kernels.methods import build_kernel
+from ...kernels.shading import Shader
 from .attributes import check_target, write_colors
 from .errors import BakeError
 from .geometry_cache import CACHE
-from .scene_data import evaluated_mesh, scene_lights
+from .progress import Progress
+from .scene import evaluated_mesh, scene_lights
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
 BATCH_ELEMENTS = 1 << 20
@@ -151,18 +152,6 @@ def write_color_batch(geometry, rgba, settings, name, advance=None):
                      target.replace[name])
         if advance:
             advance()
-
-
-class Progress:
-    """Counts steps towards ``total`` and reports each to an optional callback."""
-
-    def __init__(self, callback, total):
-        self.callback, self.total, self.done = callback, total, 0
-
-    def advance(self):
-        self.done += 1
-        if self.callback:
-            self.callback(self.done, self.total)
 
 
 def _mesh_objects(context, objects, warnings):

@@ -1,19 +1,19 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""What every Lambert Bake operator shares: Object Mode, progress in the status bar."""
+"""Progress of long work: counted steps, shown in the status bar or on the command line."""
 
 from contextlib import contextmanager
 
 
-class ObjectModeOperator:
-    """Mixin: the operator runs in Object Mode only; ``action`` names it in the message."""
-    action = "run"
+class Progress:
+    """Counts steps towards ``total`` and reports each to an optional ``callback(done, total)``."""
 
-    @classmethod
-    def poll(cls, context):
-        if context.mode != 'OBJECT':
-            cls.poll_message_set(f"Switch to Object Mode to {cls.action}")
-            return False
-        return True
+    def __init__(self, callback, total):
+        self.callback, self.total, self.done = callback, total, 0
+
+    def advance(self):
+        self.done += 1
+        if self.callback:
+            self.callback(self.done, self.total)
 
 
 @contextmanager

@@ -2,18 +2,17 @@
 """Images through the OpenImageIO that Blender bundles: read, compare, difference, write.
 
 Every file is written under a temporary name beside its destination and moved into
-place, so a reader never sees half an image.
+place (``files.written_atomically``), so a reader never sees half an image.
 """
 
 from dataclasses import dataclass
 import math
-import os
-import pathlib
 
 import bpy
 import numpy as np
 
-from .errors import BakeError
+from ..baking import BakeError
+from .files import written_atomically
 
 
 def openimageio():
@@ -51,12 +50,9 @@ def write_image(pixels, path):
         image.set_pixels(oiio.ROI(0, width, 0, height, 0, 1, 0, channels), np.ascontiguousarray(pixels))
     else:
         image = pixels
-    path = pathlib.Path(path)
-    partial = path.with_name(f".{path.stem}.partial{path.suffix}")
-    if not image.write(str(partial), oiio.UINT8):
-        partial.unlink(missing_ok=True)
-        raise BakeError(f"Could not write {path}: {image.geterror()}")
-    os.replace(partial, path)
+    with written_atomically(path) as partial:
+        if not image.write(str(partial), oiio.UINT8):
+            raise BakeError(f"Could not write {path}: {image.geterror()}")
 
 
 @dataclass(frozen=True)
@@ -93,3 +89,9 @@ def difference_mask(image, reference):
     largest = algo.maxchan(algo.absdiff(image, reference))
     white = algo.clamp(algo.mul(largest, 255.0 * 255.0), 0.0, 1.0)
     return algo.channels(white, (0, 0, 0))
+
+
+def absdiff_factor(largest_difference):
+    """One scale for every absolute-difference image of a run: the largest difference
+    becomes bright, and one 8-bit level stays visible (at most 64 times)."""
+    return int(min(64, max(1, 255 // max(largest_difference, 1))))

@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
+"""The engine's one error: bad input, raised before anything is changed."""
 
 
 class BakeError(Exception):

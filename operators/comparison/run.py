@@ -11,21 +11,20 @@ a new folder: the renders, difference images and masks, a contact sheet, a chart
 
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
-import datetime
-import os
-import pathlib
 import shutil
 import time
 
 import bpy
 import numpy as np
 
-from ..kernels.methods import MethodSpec, ground_truth_kernel
-from ..kernels.shading import Shader, world_arrays
-from . import image_files, report_files, report_images
-from .errors import BakeError
-from .geometry_cache import CACHE
-from .pipeline import Progress, build_checked_kernel, plan_bake, read_geometry_batch, write_color_batch
+from ...kernels.benchmark import round_robin
+from ...kernels.methods import MethodSpec, ground_truth_kernel
+from ...kernels.shading import Shader, world_arrays
+from ..baking import BakeError
+from ..baking.geometry_cache import CACHE
+from ..baking.pipeline import build_checked_kernel, plan_bake, read_geometry_batch, write_color_batch
+from ..baking.progress import Progress
+from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
 
 ATTRIBUTE_PREFIX = "LambertBake_"
@@ -47,7 +46,7 @@ class MethodRun:
     end_to_end_ms: list
     vertex_mean_abs_error: float
     vertex_max_abs_error: float
-    difference: image_files.ImageDifference = None
+    difference: images.ImageDifference = None
 
 
 def checked_specs(specs):
@@ -63,26 +62,6 @@ def checked_specs(specs):
     return list({spec.key: spec for spec in [MethodSpec('REFERENCE')] + list(specs)}.values())
 
 
-def new_run_folder(directory):
-    """Create ``directory/compare-<date>-<time>[-n]``: a clear error if it cannot be written."""
-    if not directory or (directory.startswith('//') and not bpy.data.filepath):
-        raise BakeError("Choose an output folder (a relative '//' folder needs a saved file)")
-    base = pathlib.Path(bpy.path.abspath(directory))
-    stamp = datetime.datetime.now().strftime("compare-%Y%m%d-%H%M%S")
-    try:
-        base.mkdir(parents=True, exist_ok=True)
-        for number in range(1, 1000):
-            folder = base / (stamp if number == 1 else f"{stamp}-{number}")
-            try:
-                folder.mkdir()
-                return folder
-            except FileExistsError:
-                continue
-    except OSError as error:
-        raise BakeError(f"Cannot write to the output folder {base}: {error.strerror or error}") from None
-    raise BakeError(f"Cannot find a new folder name in {base}")
-
-
 def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMING_RUNS, progress=None,
             objects=None, light_names=None):
     """Run the comparison on ``objects`` (default: the selected ones); returns (folder, report).
@@ -93,8 +72,8 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
     plan = plan_bake(context, settings, objects, attribute_names=names, light_names=light_names)
     if not plan.targets:
         raise BakeError("The selected meshes have no vertices to compare")
-    image_files.openimageio()
-    folder = new_run_folder(directory)
+    images.openimageio()
+    folder = files.new_run_folder(directory)
     steps = Progress(progress, 2 * len(specs) + 1)
     try:
         with _scene_state(context, plan.targets, names, keep_attributes):
@@ -122,35 +101,27 @@ def _run(context, settings, plan, specs, folder, runs, steps):
         steps.advance()
     scene = context.scene
     camera_name = scene.camera.name if scene.camera else None
+    setup_attribute_render(scene, RESOLUTION, ANTI_ALIASING)   # before framing: the fit takes its aspect
     with scene_camera(scene, [target.obj for target in plan.targets]):
-        setup_attribute_render(scene, RESOLUTION, ANTI_ALIASING)
         for spec in specs:
             for target in plan.targets:
                 target.obj.data.color_attributes.active_color_name = attribute_name(spec)
-            partial = folder / f".{spec.key}.partial.png"
-            render_to(scene, partial)
-            os.replace(partial, folder / report_files.render_file(spec))
+            with files.written_atomically(folder / files.render_file(spec)) as partial:
+                render_to(scene, partial)
             steps.advance()
     factor = _write_difference_images(folder, measured)
     steps.advance()
-    scene_facts = report_files.scene_facts(plan, geometry, settings, RESOLUTION, ANTI_ALIASING, camera_name)
-    return report_files.write_reports(folder, scene_facts, measured, read_ms, runs, factor,
-                                      image_files.openimageio().__version__)
+    scene_facts = reports.scene_facts(plan, geometry, settings, RESOLUTION, ANTI_ALIASING, camera_name)
+    return reports.write_reports(folder, scene_facts, measured, read_ms, runs, factor,
+                                 images.openimageio().__version__)
 
 
 def _kernel_times(shaders, source, rounds):
-    """Kernel times in ms, per shader: round-robin, so that a slow spell of the machine
-    falls on every method alike rather than on one."""
+    """Kernel times in ms, per shader, the shaders timed in turn round after round."""
     rgba = np.empty((source.size, 4), np.float32)
-    for shader in shaders:
-        shader.shade(source, rgba)  # warm-up: allocations, caches
-    times = [[] for _ in shaders]
-    for _ in range(rounds):
-        for shader, record in zip(shaders, times):
-            start = time.perf_counter()
-            shader.shade(source, rgba)
-            record.append((time.perf_counter() - start) * 1000.0)
-    return times
+    seconds = round_robin({number: (lambda shader=shader: shader.shade(source, rgba))
+                           for number, shader in enumerate(shaders)}, rounds)
+    return [[value * 1000.0 for value in seconds[number]] for number in range(len(shaders))]
 
 
 def _measure(spec, shader, kernel_ms, source, geometry, truth, settings, read_ms, runs):
@@ -170,21 +141,21 @@ def _measure(spec, shader, kernel_ms, source, geometry, truth, settings, read_ms
 def _write_difference_images(folder, measured):
     """Compare each render with the reference's; write the masks, absolute differences
     (one scale for the whole run, stated in the report), the contact sheet and the chart."""
-    reference = image_files.read_image(folder / report_files.render_file(measured[0].spec))
-    renders = {run.spec: image_files.read_image(folder / report_files.render_file(run.spec)) for run in measured}
+    reference = images.read_image(folder / files.render_file(measured[0].spec))
+    renders = {run.spec: images.read_image(folder / files.render_file(run.spec)) for run in measured}
     for run in measured:
-        run.difference = image_files.compare_images(renders[run.spec], reference)
+        run.difference = images.compare_images(renders[run.spec], reference)
     largest = max(run.difference.max_abs_diff for run in measured)
-    factor = report_files.absdiff_factor(largest)
+    factor = images.absdiff_factor(largest)
     cells = []
     for run in measured:
-        mask = image_files.difference_mask(renders[run.spec], reference)
-        image_files.write_image(mask, folder / report_files.mask_file(run.spec))
-        image_files.write_image(image_files.absolute_difference(renders[run.spec], reference, factor),
-                                folder / report_files.absdiff_file(run.spec))
-        cells.append((run.spec.label, image_files.to_array(renders[run.spec]), False))
-        cells.append((f"{run.spec.label} MASK", image_files.to_array(mask), True))
-    image_files.write_image(report_images.contact_sheet(cells), folder / report_files.CONTACT_SHEET)
+        mask = images.difference_mask(renders[run.spec], reference)
+        images.write_image(mask, folder / files.mask_file(run.spec))
+        images.write_image(images.absolute_difference(renders[run.spec], reference, factor),
+                           folder / files.absdiff_file(run.spec))
+        cells.append((run.spec.label, images.to_array(renders[run.spec]), False))
+        cells.append((f"{run.spec.label} mask", images.to_array(mask), True))
+    images.write_image(figures.contact_sheet(cells), folder / files.CONTACT_SHEET)
     return factor
 
 
@@ -196,7 +167,7 @@ def _scene_state(context, targets, names, keep_attributes):
     view_layer = context.view_layer
     selected = [obj for obj in view_layer.objects if obj.select_get()]
     active = view_layer.objects.active
-    images = set(bpy.data.images)
+    images_before = set(bpy.data.images)
     colors = {target.obj.data: (target.obj.data.color_attributes.active_color_name,
                                 target.obj.data.color_attributes.default_color_name) for target in targets}
     existing = {mesh: {name for name in names if name in mesh.attributes} for mesh in colors}
@@ -217,5 +188,5 @@ def _scene_state(context, targets, names, keep_attributes):
         for obj in view_layer.objects:
             obj.select_set(obj in selected)
         view_layer.objects.active = active
-        for image in set(bpy.data.images) - images:  # the Render Result the renders made
+        for image in set(bpy.data.images) - images_before:  # the Render Result the renders made
             bpy.data.images.remove(image)

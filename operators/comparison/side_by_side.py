@@ -1,5 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Side by side: one copy of the active object per compared method, in a row, with labels."""
+"""Side by side: one copy of an object per compared method, in a row, with labels; solo.
+
+The layout lives in a collection of its own (``scene.lambert_bake.side_by_side``), which
+survives saving the file; removing it deletes everything it added and restores the
+viewport shading it changed.
+"""
 
 import json
 import math
@@ -7,8 +12,7 @@ import math
 import bpy
 from mathutils import Matrix, Vector
 
-from .comparison import ATTRIBUTE_PREFIX
-from .operator_support import ObjectModeOperator
+from .run import ATTRIBUTE_PREFIX
 
 COLLECTION_NAME = "LambertBake Side by Side"
 
@@ -45,43 +49,33 @@ def viewports(context):
                 yield area.spaces.active
 
 
-class LAMBERT_BAKE_OT_side_by_side(ObjectModeOperator, bpy.types.Operator):
-    """Lay out, beside the active object, one copy per compared method with its attribute and a \
-label, and show attribute colors in Solid shading"""
-    bl_idname = "lambert_bake.side_by_side"
-    bl_label = "Side by Side"
-    bl_options = {'REGISTER', 'UNDO'}
-    action = "lay out the methods"
-
-    def execute(self, context):
-        settings = context.scene.lambert_bake
-        obj = context.active_object
-        if settings.side_by_side is not None:
-            self.report({'ERROR'}, "A side-by-side layout is already shown: remove it first")
-            return {'CANCELLED'}
-        if obj is None or obj.type != 'MESH':
-            self.report({'ERROR'}, "Make a mesh the active object")
-            return {'CANCELLED'}
-        names = compared_attributes(obj.data, settings.compare_results)
-        if not names:
-            self.report({'ERROR'}, f"'{obj.name}' has no compared attributes: run Compare first")
-            return {'CANCELLED'}
-        fonts = set(bpy.data.fonts)
-        collection = bpy.data.collections.new(COLLECTION_NAME)
-        context.scene.collection.children.link(collection)
-        settings.side_by_side = collection
-        _lay_out(obj, names, settings.compare_results, collection)
-        settings.layout_state = json.dumps({
-            'shading': [[space.shading.type, space.shading.color_type] for space in viewports(context)],
-            'fonts': [font.name for font in set(bpy.data.fonts) - fonts]})
-        for space in viewports(context):
-            space.shading.type = 'SOLID'
-            space.shading.color_type = 'VERTEX'
-        self.report({'INFO'}, f"Laid out {len(names)} methods beside '{obj.name}'")
-        return {'FINISHED'}
+def show(mesh, name):
+    """Make ``name`` the mesh's displayed (active and render) color attribute."""
+    colors = mesh.color_attributes
+    colors.active_color_name = name
+    colors.default_color_name = name
 
 
-def _lay_out(obj, names, results, collection):
+def lay_out(context, obj):
+    """Lay out the copies of ``obj`` and switch the viewports to attribute colors; returns
+    how many methods were laid out."""
+    settings = context.scene.lambert_bake
+    names = compared_attributes(obj.data, settings.compare_results)
+    fonts = set(bpy.data.fonts)
+    collection = bpy.data.collections.new(COLLECTION_NAME)
+    context.scene.collection.children.link(collection)
+    settings.side_by_side = collection
+    _add_copies(obj, names, settings.compare_results, collection)
+    settings.layout_state = json.dumps({
+        'shading': [[space.shading.type, space.shading.color_type] for space in viewports(context)],
+        'fonts': [font.name for font in set(bpy.data.fonts) - fonts]})
+    for space in viewports(context):
+        space.shading.type = 'SOLID'
+        space.shading.color_type = 'VERTEX'
+    return len(names)
+
+
+def _add_copies(obj, names, results, collection):
     """Copies in a row along X, one object width and a quarter apart, labels in front, below."""
     corners = [obj.matrix_world @ Vector(corner) for corner in obj.bound_box]
     width = max(max(c.x for c in corners) - min(c.x for c in corners), 1e-3)
@@ -94,8 +88,7 @@ def _lay_out(obj, names, results, collection):
         copy.name = copy.data.name = f"{obj.name} {name.removeprefix(ATTRIBUTE_PREFIX)}"
         copy.parent = None
         copy.matrix_world = shift @ obj.matrix_world
-        copy.data.color_attributes.active_color_name = name
-        copy.data.color_attributes.default_color_name = name
+        show(copy.data, name)
         collection.objects.link(copy)
         text = bpy.data.curves.new(f"{copy.name} label", 'FONT')
         text.body = label_text(name, results)
@@ -106,3 +99,26 @@ def _lay_out(obj, names, results, collection):
         label.location = (centre_x, front - 0.05 * width, bottom - 0.05 * width)
         label.rotation_euler = (math.pi / 2, 0.0, 0.0)
         collection.objects.link(label)
+
+
+def remove(context):
+    """Delete the layout's collection, copies, meshes, labels, curves and fonts, and restore
+    the viewport shading."""
+    settings = context.scene.lambert_bake
+    collection = settings.side_by_side
+    for obj in list(collection.objects):
+        data = obj.data
+        bpy.data.objects.remove(obj)
+        if data is not None and data.users == 0:
+            (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.curves).remove(data)
+    bpy.data.collections.remove(collection)
+    settings.side_by_side = None
+    state = json.loads(settings.layout_state or '{}')
+    for name in state.get('fonts', ()):
+        font = bpy.data.fonts.get(name)
+        if font is not None and font.users == 0:
+            bpy.data.fonts.remove(font)
+    for space, (shading, color) in zip(viewports(context), state.get('shading', ())):
+        space.shading.type = shading
+        space.shading.color_type = color
+    settings.layout_state = ""

@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 
-from ..kernels.geometry import MeshPiece
-from ..kernels.lights import LIGHT_KINDS, Light
+from ...kernels.geometry import MeshPiece
+from ...kernels.lights import LIGHT_KINDS, Light
 from .errors import BakeError
 
 

@@ -15,9 +15,9 @@ import time
 import bpy
 from bpy.app.handlers import persistent
 
-from ..kernels.methods import MethodSpec
+from ...kernels.methods import MethodSpec
 from .errors import BakeError
-from .options import BakeSettings
+from .settings import BakeSettings
 from .pipeline import bake
 
 HISTORY = 12  # re-bake rates kept per method, for the panel
@@ -35,21 +35,18 @@ class LiveRelight:
     def running(self):
         return _on_depsgraph_update in bpy.app.handlers.depsgraph_update_post
 
-    def start(self, scene, objects):
+    def start(self, objects):
         self.objects = [obj.name for obj in objects]
         self.error = ""
         if not self.running:
             bpy.app.handlers.depsgraph_update_post.append(_on_depsgraph_update)
-        scene.lambert_bake.live = True
 
-    def stop(self, scenes=()):
+    def stop(self):
         if self.running:
             bpy.app.handlers.depsgraph_update_post.remove(_on_depsgraph_update)
         if bpy.app.timers.is_registered(run_pending):
             bpy.app.timers.unregister(run_pending)
         self.pending = False
-        for scene in scenes:
-            scene.lambert_bake.live = False
 
     def note_updates(self, depsgraph):
         """Ask for a re-bake when a light changed or a live object moved."""
@@ -77,7 +74,7 @@ class LiveRelight:
             bake(context, settings, objects)
         except BakeError as error:
             self.error = str(error)
-            self.stop([context.scene])
+            self.stop()
             return
         label = MethodSpec(settings.method, settings.table_size, settings.rounding).label
         self.rates[label].append(1.0 / max(time.perf_counter() - start, 1e-9))
@@ -101,11 +98,12 @@ def _on_depsgraph_update(scene, depsgraph):
 
 @persistent
 def _on_load(*_):
-    LIVE.stop(bpy.data.scenes)
+    LIVE.stop()
 
 
 def register():
-    bpy.app.handlers.load_post.append(_on_load)
+    if _on_load not in bpy.app.handlers.load_post:
+        bpy.app.handlers.load_post.append(_on_load)
 
 
 def unregister():

@@ -1,0 +1,43 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The bake's settings as a plain record: what every entry point hands to the engine.
+
+The operator, the scene's settings, live relighting and the command line all build a
+``BakeSettings`` and give it to ``pipeline.bake``; the Blender properties that edit it
+(``operators/options.py``) take their defaults from here.
+"""
+
+from dataclasses import dataclass
+
+from ...kernels.methods import ROUNDING, TABLE_SIZE
+
+# identifier -> (label, description), for the properties and the command line's choices.
+DOMAINS = {
+    'POINT': ("Vertex", "One color per vertex, from the smooth vertex normals"),
+    'CORNER': ("Face Corner", "One color per face corner, from the corner normals: sharp edges and custom "
+                              "normals show"),
+}
+COLOR_TYPES = {
+    'FLOAT_COLOR': ("Float", "Linear 32-bit float color, unclamped: values above 1 are kept"),
+    'BYTE_COLOR': ("Byte", "8-bit sRGB color: values are clamped to 0..1 and stored gamma encoded"),
+}
+
+
+@dataclass(frozen=True)
+class BakeSettings:
+    method: str = 'REFERENCE'
+    table_size: int = TABLE_SIZE.default
+    rounding: str = ROUNDING.default
+    domain: str = 'POINT'
+    color_type: str = 'FLOAT_COLOR'
+    attribute_name: str = "LambertBake"
+    intensity: float = 1.0
+    ambient: tuple = (0.0, 0.0, 0.0)
+    threads: int = 0
+    replace: bool = False
+
+    @classmethod
+    def from_properties(cls, owner):
+        """Settings from any property owner that has (some of) these names as properties."""
+        values = {name: getattr(owner, name) for name in cls.__dataclass_fields__ if hasattr(owner, name)}
+        values['ambient'] = tuple(values.get('ambient', cls.ambient))
+        return cls(**values)

@@ -1,0 +1,68 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The comparison's folder and files: their names, a new folder per run, and writes that no
+reader sees half done."""
+
+from contextlib import contextmanager
+import datetime
+import os
+import pathlib
+
+import bpy
+
+from ..baking import BakeError
+
+CONTACT_SHEET = "contact_sheet.png"
+CHART = "chart.png"
+REPORT_JSON = "report.json"
+REPORT_MD = "report.md"
+
+
+def render_file(spec):
+    return f"{spec.key}.png"
+
+
+def absdiff_file(spec):
+    return f"{spec.key}_absdiff.png"
+
+
+def mask_file(spec):
+    return f"{spec.key}_mask.png"
+
+
+@contextmanager
+def written_atomically(path):
+    """Yield a hidden temporary path beside ``path`` to write; it is moved into place when
+    the block succeeds and removed when it fails."""
+    path = pathlib.Path(path)
+    partial = path.with_name(f".{path.stem}.partial{path.suffix}")
+    try:
+        yield partial
+    except BaseException:
+        partial.unlink(missing_ok=True)
+        raise
+    os.replace(partial, path)
+
+
+def write_text(path, text):
+    with written_atomically(path) as partial:
+        partial.write_text(text + "\n", encoding='utf-8')
+
+
+def new_run_folder(directory):
+    """Create ``directory/compare-<date>-<time>[-n]``: a clear error if it cannot be written."""
+    if not directory or (directory.startswith('//') and not bpy.data.filepath):
+        raise BakeError("Choose an output folder (a relative '//' folder needs a saved file)")
+    base = pathlib.Path(bpy.path.abspath(directory))
+    stamp = datetime.datetime.now().strftime("compare-%Y%m%d-%H%M%S")
+    try:
+        base.mkdir(parents=True, exist_ok=True)
+        for number in range(1, 1000):
+            folder = base / (stamp if number == 1 else f"{stamp}-{number}")
+            try:
+                folder.mkdir()
+                return folder
+            except FileExistsError:
+                continue
+    except OSError as error:
+        raise BakeError(f"Cannot write to the output folder {base}: {error.strerror or error}") from None
+    raise BakeError(f"Cannot find a new folder name in {base}")

@@ -1,0 +1,29 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The operators' preconditions, for their ``poll()``.
+
+Each helper says why it fails with ``poll_message_set``, as Blender's own operators do:
+the button greys out and the message is its tooltip, and a script's call raises it.
+"""
+
+
+def refuse(cls, message):
+    cls.poll_message_set(message)
+    return False
+
+
+def in_object_mode(cls, context, action):
+    return context.mode == 'OBJECT' or refuse(cls, f"Switch to Object Mode to {action}")
+
+
+def active_mesh(cls, context):
+    obj = context.active_object
+    return (obj is not None and obj.type == 'MESH') or refuse(cls, "Make a mesh the active object")
+
+
+class ObjectModeOperator:
+    """Mixin: the operator runs in Object Mode only; ``action`` names it in the message."""
+    action = "run"
+
+    @classmethod
+    def poll(cls, context):
+        return in_object_mode(cls, context, cls.action)

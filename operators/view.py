@@ -1,0 +1,109 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The View panel's operators: side by side and its removal, solo, and live relighting."""
+
+import bpy
+from bpy.props import StringProperty
+
+from .baking import BakeError, BakeSettings, bake
+from .baking.live import LIVE
+from .comparison import side_by_side
+from .poll import ObjectModeOperator, active_mesh, in_object_mode, refuse
+
+
+def _has_compared_attributes(cls, context):
+    obj = context.active_object
+    if not side_by_side.compared_attributes(obj.data, context.scene.lambert_bake.compare_results):
+        return refuse(cls, f"'{obj.name}' has no compared attributes: run Compare first")
+    return True
+
+
+class LAMBERT_BAKE_OT_side_by_side(bpy.types.Operator):
+    """Lay out, beside the active object, one copy per compared method with its attribute and a \
+label, and show attribute colors in Solid shading"""
+    bl_idname = "lambert_bake.side_by_side"
+    bl_label = "Side by Side"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        if context.scene.lambert_bake.side_by_side is not None:
+            return refuse(cls, "A side-by-side layout is already shown: remove it first")
+        return (in_object_mode(cls, context, "lay out the methods") and active_mesh(cls, context)
+                and _has_compared_attributes(cls, context))
+
+    def execute(self, context):
+        obj = context.active_object
+        count = side_by_side.lay_out(context, obj)
+        self.report({'INFO'}, f"Laid out {count} methods beside '{obj.name}'")
+        return {'FINISHED'}
+
+
+class LAMBERT_BAKE_OT_side_by_side_clear(bpy.types.Operator):
+    """Remove the side-by-side copies, their meshes and labels, and restore the viewport shading"""
+    bl_idname = "lambert_bake.side_by_side_clear"
+    bl_label = "Remove Side by Side"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    @classmethod
+    def poll(cls, context):
+        return context.scene.lambert_bake.side_by_side is not None or refuse(cls, "No side-by-side layout to remove")
+
+    def execute(self, context):
+        side_by_side.remove(context)
+        return {'FINISHED'}
+
+
+class LAMBERT_BAKE_OT_solo(bpy.types.Operator):
+    """Show this color attribute on the active object (its active and render color)"""
+    bl_idname = "lambert_bake.solo"
+    bl_label = "Solo"
+    bl_options = {'REGISTER', 'UNDO'}
+
+    attribute: StringProperty(name="Attribute", description="The color attribute to show")
+
+    @classmethod
+    def poll(cls, context):
+        return (in_object_mode(cls, context, "solo a method") and active_mesh(cls, context)
+                and _has_compared_attributes(cls, context))
+
+    def execute(self, context):
+        mesh = context.active_object.data
+        if self.attribute not in mesh.color_attributes:
+            self.report({'ERROR'}, f"The active object has no color attribute '{self.attribute}'")
+            return {'CANCELLED'}
+        side_by_side.show(mesh, self.attribute)
+        return {'FINISHED'}
+
+
+class LAMBERT_BAKE_OT_live_toggle(ObjectModeOperator, bpy.types.Operator):
+    """Start or stop live relighting: while it runs, the selected meshes are re-baked with the \
+scene's bake settings whenever a light changes or one of them moves"""
+    bl_idname = "lambert_bake.live_toggle"
+    bl_label = "Live Relighting"
+    bl_options = {'REGISTER'}
+    action = "relight live"
+
+    @classmethod
+    def poll(cls, context):
+        return LIVE.running or super().poll(context)   # stopping is always possible
+
+    def execute(self, context):
+        if LIVE.running:
+            LIVE.stop()
+            self.report({'INFO'}, "Live relighting stopped")
+            return {'FINISHED'}
+        settings = BakeSettings.from_properties(context.scene.lambert_bake)
+        objects = [obj for obj in context.selected_objects if obj.type == 'MESH']
+        try:
+            # A first bake checks everything once and fills the geometry cache.
+            result = bake(context, settings, objects)
+        except BakeError as error:
+            self.report({'ERROR'}, str(error))
+            return {'CANCELLED'}
+        LIVE.start(objects)
+        self.report({'INFO'}, f"Live relighting of {len(result.objects)} object(s)")
+        return {'FINISHED'}
+
+
+classes = (LAMBERT_BAKE_OT_side_by_side, LAMBERT_BAKE_OT_side_by_side_clear, LAMBERT_BAKE_OT_solo,
+           LAMBERT_BAKE_OT_live_toggle)
