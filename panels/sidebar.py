@@ -104,12 +104,11 @@ class VIEW3D_PT_lambert_bake_view(_LambertBakePanel, bpy.types.Panel):
         settings = context.scene.lambert_bake
         obj = context.active_object
         names = compared_attributes(obj.data, settings.compare_results) if obj and obj.type == 'MESH' else []
-        row = layout.row(align=True)
+        # Each button greys out through its operator's poll, with the reason as its tooltip.
         if settings.side_by_side is None:
-            row.enabled = bool(names)
-            row.operator("lambert_bake.side_by_side", icon='SEQ_STRIP_DUPLICATE')
+            layout.operator("lambert_bake.side_by_side", icon='SEQ_STRIP_DUPLICATE')
         else:
-            row.operator("lambert_bake.side_by_side_clear", icon='X')
+            layout.operator("lambert_bake.side_by_side_clear", icon='X')
         solo = layout.column(align=True)
         solo.label(text="Solo:" if names else "Solo: run Compare first")
         for name in names:

@@ -157,6 +157,35 @@ def test_report_has_every_key(compared):
         assert len(entry['kernel_ms_runs']) >= 5
 
 
+def test_report_values_agree_with_a_recomputation(compared):
+    """The scene facts from the scene, each method's vertex errors from its attribute read back
+    against the analytic light (mathutils geometry, float64), the timings from their runs."""
+    import statistics
+    from helpers import analytic_point, analytic_sun, read_colors, world_vertices
+    _, report, _, spheres = compared
+    scene = report['scene']
+    assert sorted(scene['objects']) == sorted(sphere.name for sphere in spheres)
+    assert sorted((light['name'], light['type']) for light in scene['lights']) == [('Point', 'POINT'), ('Sun', 'SUN')]
+    assert scene['camera'] == "Camera" and scene['domain'] == 'POINT'
+    assert report['environment']['numpy'] == np.__version__ and report['environment']['openimageio'] == oiio.__version__
+    point, sun = bpy.data.objects["Point"], bpy.data.objects["Sun"]
+    expected = []
+    for sphere in spheres:
+        positions, normals = world_vertices(sphere)
+        expected.append(analytic_point(positions, normals, tuple(point.location), 400.0, (1.0, 0.8, 0.6))
+                        + analytic_sun(normals, np.array(sun.matrix_world.to_3x3().col[2]), 1.5))
+    expected = np.concatenate(expected)
+    scale = expected.max()
+    for entry in report['methods']:
+        baked = np.concatenate([read_colors(sphere.data, entry['attribute'])[:, :3] for sphere in spheres])
+        error = np.abs(baked - expected)
+        assert entry['vertex_mean_abs_error'] == pytest.approx(error.mean(), rel=0.01, abs=1e-6 * scale)
+        assert entry['vertex_max_abs_error'] == pytest.approx(error.max(), rel=0.01, abs=1e-6 * scale)
+        assert entry['kernel_ms_median'] == pytest.approx(statistics.median(entry['kernel_ms_runs']))
+    assert report['measurement']['absdiff_scale'] == images.absdiff_factor(
+        max(entry['image_max_abs_diff'] for entry in report['methods']))
+
+
 def test_figures_agree_with_the_written_pngs(compared):
     folder, report, _, _ = compared
     reference = read_png(folder / "REFERENCE.png")
@@ -301,3 +330,4 @@ def test_default_relative_folder_needs_a_saved_file(small_scene):
     assert bpy.context.scene.lambert_bake.compare_directory == "//lambert_bake_compare"
     with pytest.raises(RuntimeError, match="needs a saved file"):
         bpy.ops.lambert_bake.compare()
+

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lambert_bake.kernels.geometry import MeshPiece, MeshPieces, normal_matrix
-from lambert_bake.kernels.shading import Workspace
+from lambert_bake.kernels.shading import Workspace, world_arrays
 
 
 def world(source, chunk_size=4096):
@@ -109,3 +109,26 @@ def test_tiny_meshes(count):
     if count:
         _, normals = world(source)
         np.testing.assert_allclose(normals, 1 / np.sqrt(3), rtol=1e-6)
+
+
+def test_world_arrays_moves_every_chunk_once():
+    """The comparison's geometry: the whole source in world space, against float64 products."""
+    rng = np.random.default_rng(5)
+    pieces, expected_positions, expected_normals = [], [], []
+    for count in (3, 1, 700, 41):
+        matrix = np.eye(4)
+        matrix[:3, :3] = rng.normal(size=(3, 3))
+        matrix[:3, 3] = rng.normal(size=3) * 5
+        points = rng.normal(size=(count, 3)).astype(np.float32)
+        normals = sphere_points(count, seed=count + 1)
+        pieces.append(MeshPiece(points, normals, matrix))
+        expected_positions.append(points.astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3])
+        world_normals = normals.astype(np.float64) @ np.linalg.inv(matrix[:3, :3])
+        expected_normals.append(world_normals / np.linalg.norm(world_normals, axis=1)[:, None])
+    for chunk_size in (1, 64, 10_000):
+        arrays = world_arrays(MeshPieces(pieces), chunk_size)
+        assert arrays.positions.shape == arrays.normals.shape == (3, 745)
+        np.testing.assert_allclose(arrays.positions.T, np.concatenate(expected_positions), rtol=1e-5, atol=1e-5)
+        np.testing.assert_allclose(arrays.normals.T, np.concatenate(expected_normals), atol=2e-5)
+        again = arrays.fill(10, 20, None)
+        np.testing.assert_array_equal(again[0], arrays.positions[:, 10:20])

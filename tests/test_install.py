@@ -78,3 +78,11 @@ def test_installed_copy_bakes_and_registers_cleanly(built_zip, tmp_path):
         assert cycle['disabled']['handlers'] == report['before']['handlers']
         assert cycle['disabled']['operators'] == []
         assert cycle['enabled'] == enabled
+
+
+def test_shared_data_lives_beside_the_repository_or_where_the_environment_says(monkeypatch, tmp_path):
+    from shared_data import data_directory
+    monkeypatch.delenv('LAMBERT_BAKE_DATA', raising=False)
+    assert data_directory() == REPO.parent / 'shared' / 'data'
+    monkeypatch.setenv('LAMBERT_BAKE_DATA', str(tmp_path))
+    assert data_directory() == tmp_path

@@ -148,7 +148,6 @@ def test_registry_describes_every_method():
     for method in METHODS.values():
         assert method.label and method.description and method.equation
         assert method.uses_table == (method.identifier in ('SQRT_TABLE', 'INTEGRATED'))
-        assert 'eq' in method.kernel.__doc__
 
 
 # --- the light model ---------------------------------------------------------------

@@ -7,54 +7,114 @@ import bpy
 import pytest
 
 from helpers import add_light, add_sphere, select_only, set_method_list
-from lambert_bake.operators.baking import BakeSettings
 from lambert_bake.operators.baking.live import LIVE
 from lambert_bake.operators.options import draw_bake_options
 from lambert_bake.panels import sidebar
 
 
+UI = bpy.types.UILayout.bl_rna
+ICONS = set(UI.functions['label'].parameters['icon'].enum_items.keys())
+
+
+def check_call(function, args, kwargs):
+    """Fail as Blender would on a call of UILayout.``function`` with these arguments: every
+    keyword must be one of its RNA parameters, every icon one of Blender's icons."""
+    parameters = {parameter.identifier: parameter for parameter in UI.functions[function].parameters
+                  if not parameter.is_output}
+    assert len(args) <= len(parameters), (function, args)
+    for name, value in list(zip(parameters, args)) + list(kwargs.items()):
+        assert name in parameters, f"UILayout.{function}() has no argument {name!r}"
+        if parameters[name].type == 'ENUM':
+            assert value in parameters[name].enum_items.keys(), f"UILayout.{function}({name}={value!r})"
+
+
+class OperatorProperties:
+    """What ``layout.operator`` returns: only the operator's own properties can be set."""
+
+    def __init__(self, idname):
+        module, name = idname.split('.')
+        object.__setattr__(self, 'rna', getattr(getattr(bpy.ops, module), name).get_rna_type())
+
+    def __setattr__(self, name, value):
+        assert name in self.rna.properties, f"{self.rna.identifier} has no property {name!r}"
+
+
 class LayoutDouble:
     """Stands in for bpy.types.UILayout: records props, operators and labels, and whether
-    they were drawn enabled; checks that every drawn property exists."""
+    they are drawn enabled (the layout enabled and, for an operator, its poll passing, as
+    Blender greys it out); checks every call's arguments and icons against UILayout's RNA,
+    every drawn property and operator against Blender's."""
 
     def __init__(self, log=None, parent=None):
-        self.log = [] if log is None else log
-        self.parent = parent
+        object.__setattr__(self, 'log', [] if log is None else log)
+        object.__setattr__(self, 'parent', parent)
         self.enabled = True
-        self.use_property_split = self.use_property_decorate = False
 
-    def _child(self, *_, **__):
+    def __setattr__(self, name, value):
+        assert name in UI.properties, f"UILayout has no attribute {name!r}"
+        object.__setattr__(self, name, value)
+
+    def _child(self, function, *args, **kwargs):
+        check_call(function, args, kwargs)
         return LayoutDouble(self.log, self)
 
-    row = column = box = grid_flow = _child
+    def row(self, *args, **kwargs):
+        return self._child('row', *args, **kwargs)
+
+    def column(self, *args, **kwargs):
+        return self._child('column', *args, **kwargs)
+
+    def box(self, *args, **kwargs):
+        return self._child('box', *args, **kwargs)
+
+    def grid_flow(self, *args, **kwargs):
+        return self._child('grid_flow', *args, **kwargs)
 
     def _is_enabled(self):
         return self.enabled and (self.parent is None or self.parent._is_enabled())
 
-    def prop(self, owner, name, **_):
-        assert hasattr(owner, name), name
+    def prop(self, owner, name, **kwargs):
+        check_call('prop', (owner, name), kwargs)
+        assert name in owner.bl_rna.properties, name
         self.log.append(('prop', name, self._is_enabled()))
 
-    def operator(self, idname, **options):
+    def operator(self, idname, **kwargs):
+        check_call('operator', (idname,), kwargs)
         module, name = idname.split('.')
         assert hasattr(getattr(bpy.ops, module), name), idname
-        self.log.append(('operator', idname, self._is_enabled(), options.get('text')))
-        return types.SimpleNamespace()
+        polls = getattr(getattr(bpy.ops, module), name).poll()
+        self.log.append(('operator', idname, self._is_enabled() and polls, kwargs.get('text')))
+        return OperatorProperties(idname)
 
-    def label(self, text="", **_):
-        self.log.append(('label', text, self._is_enabled()))
+    def label(self, **kwargs):
+        check_call('label', (), kwargs)
+        self.log.append(('label', kwargs.get('text', ""), self._is_enabled()))
 
-    def template_list(self, list_type, list_id, owner, collection, active_owner, active, **_):
-        assert getattr(bpy.types, list_type, None) or list_type in {c.__name__ for c in bpy.types.UIList.__subclasses__()}
-        items = getattr(owner, collection)
-        assert isinstance(getattr(active_owner, active), int)
+    def template_list(self, list_type, list_id, owner, collection, active_owner, active, **kwargs):
+        check_call('template_list', (list_type, list_id, owner, collection, active_owner, active), kwargs)
         drawer = next(c for c in bpy.types.UIList.__subclasses__() if c.__name__ == list_type)
+        assert drawer.is_registered
+        assert collection in owner.bl_rna.properties and isinstance(getattr(active_owner, active), int)
+        items = getattr(owner, collection)
         for index, item in enumerate(items):
             drawer.draw_item(None, None, self, owner, item, 0, active_owner, active, index)
         self.log.append(('list', collection, len(items)))
 
     def names(self, kind):
         return [entry[1] for entry in self.log if entry[0] == kind]
+
+
+def test_the_double_fails_where_blender_would(addon):
+    layout = LayoutDouble()
+    settings = bpy.context.scene.lambert_bake
+    with pytest.raises(AssertionError, match="no argument 'txt'"):
+        layout.prop(settings, "method", txt="Method")
+    with pytest.raises(AssertionError, match="icon='NO_SUCH_ICON'"):
+        layout.label(text="x", icon='NO_SUCH_ICON')
+    with pytest.raises(AssertionError, match="has no attribute 'enable'"):
+        layout.enable = False
+    with pytest.raises(AssertionError, match="has no property 'atribute'"):
+        layout.operator("lambert_bake.solo").atribute = "x"
 
 
 def draw(panel_class, context):
@@ -70,9 +130,11 @@ def context_for(scene):
 
 @pytest.mark.parametrize('method', ['REFERENCE', 'SQRT_TABLE', 'INTEGRATED', 'FAST_RSQRT'])
 @pytest.mark.parametrize('color_type', ['FLOAT_COLOR', 'BYTE_COLOR'])
-def test_bake_options_grey_out_what_does_not_apply(addon, method, color_type):
+def test_bake_options_grey_out_what_does_not_apply(scene, method, color_type):
+    settings = scene.lambert_bake
+    settings.method, settings.color_type = method, color_type
     layout = LayoutDouble()
-    draw_bake_options(layout, BakeSettings(method=method, color_type=color_type))
+    draw_bake_options(layout, settings)
     drawn = {name: enabled for kind, name, enabled, *_ in layout.log if kind == 'prop'}
     assert set(drawn) == {'method', 'table_size', 'rounding', 'domain', 'color_type', 'attribute_name',
                           'intensity', 'ambient', 'threads'}

@@ -26,7 +26,11 @@ def test_reproduction_writes_the_papers_figures(tmp_path):
     by_label = {entry['label']: entry for entry in report['methods']}
     for method in ('SQRT_TABLE', 'INTEGRATED'):
         errors = [by_label[f"{method} {size}"]['image_eq6_percent'] for size in (21, 201, 2001)]
+        # The paper's finding: the error falls with each tenfold table, by 108x from 21 to 2001.
         assert errors[0] > errors[1] > errors[2] > 0.0, errors
-    assert "| INTEGRATED 2001 | 0.0066 % |" in done.stdout
+        assert errors[0] > 50.0 * errors[2], errors
+        assert by_label[f"{method} 2001"]['image_max_abs_diff'] <= 1
+        assert by_label[f"{method} 21"]['image_max_abs_diff'] > 1
+    assert f"| INTEGRATED 2001 | 0.0066 % | {by_label['INTEGRATED 2001']['image_eq6_percent']:.4f} % |" in done.stdout
     for name in ('contact_sheet.png', 'chart.png', 'INTEGRATED_21_mask.png', 'paper_table.md'):
         assert (tmp_path / 'docs' / name).exists(), name
