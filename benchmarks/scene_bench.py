@@ -100,7 +100,6 @@ def io_floor(objects):
         mesh.vertex_normals.foreach_get('vector', normals)
         colors = obj.data.color_attributes.get("Floor") or obj.data.color_attributes.new("Floor", 'FLOAT_COLOR', 'POINT')
         colors.data.foreach_set('color', np.ones(count * 4, np.float32))
-        CACHE.expect_own_write(obj.data)
         obj.data.update()
 
 

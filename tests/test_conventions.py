@@ -6,9 +6,6 @@ import bpy
 import pytest
 
 from helpers import add_light, add_sphere, select_only, set_method_list
-from lambert_bake.operators.baking import geometry_cache
-from lambert_bake.operators.baking.geometry_cache import CACHE
-from lambert_bake.operators.baking.live import LIVE
 
 
 def refused(operator, message):
@@ -68,31 +65,34 @@ def test_editing_a_list_never_filled_starts_from_the_papers(scene):
     assert labels[:2] == [('SQRT_TABLE', 21), ('REFERENCE', 2001)] and len(labels) == 7
 
 
+def our_handlers():
+    return [handler for name in dir(bpy.app.handlers) if isinstance(getattr(bpy.app.handlers, name), list)
+            for handler in getattr(bpy.app.handlers, name) if handler.__module__.startswith('lambert_bake')]
+
+
 def test_register_and_unregister_run_twice(addon):
     addon.unregister()
     addon.unregister()
     assert not hasattr(bpy.types.Scene, 'lambert_bake') and not any(cls.is_registered for cls in addon.classes)
+    assert our_handlers() == []
     addon.register()
+    handlers = our_handlers()
     addon.register()
     assert hasattr(bpy.types.Scene, 'lambert_bake') and all(cls.is_registered for cls in addon.classes)
-    handlers = bpy.app.handlers.depsgraph_update_post
-    assert handlers.count(geometry_cache._on_depsgraph_update) == 1
+    assert our_handlers() == handlers
 
 
-def test_the_depsgraph_handler_does_nothing_while_nothing_is_kept(scene, monkeypatch):
-    calls = []
-    monkeypatch.setattr(CACHE, 'note_updates', lambda updates: calls.append(len(updates)))
-    CACHE.clear()
+def test_no_depsgraph_handler_until_live_relighting_starts(scene):
+    """Enabling the add-on, and even baking, costs a scene's updates nothing."""
+    from lambert_bake.operators.baking import live
     sphere = add_sphere()
-    sphere.location.x += 1.0
-    bpy.context.evaluated_depsgraph_get()
-    assert calls == []
-    assert not LIVE.running   # live relighting installs its handler only when it starts
-    monkeypatch.undo()
     add_light('SUN')
     select_only(sphere)
     bpy.ops.lambert_bake.bake()
-    monkeypatch.setattr(CACHE, 'note_updates', lambda updates: calls.append(len(updates)))
-    sphere.location.x += 1.0
-    bpy.context.evaluated_depsgraph_get()
-    assert calls                                        # something is kept: updates are looked at
+    assert not [handler for handler in our_handlers() if handler in bpy.app.handlers.depsgraph_update_post]
+    bpy.ops.lambert_bake.live_toggle()
+    try:
+        assert live._on_depsgraph_update in bpy.app.handlers.depsgraph_update_post
+    finally:
+        bpy.ops.lambert_bake.live_toggle()
+    assert live._on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post

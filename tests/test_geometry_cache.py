@@ -1,5 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Geometry kept between bakes: read once, dropped when the mesh changes, kept when it moves."""
+"""Geometry kept between bakes: read once, never served stale, kept when the object moves.
+
+Every test edits the mesh in the way the cache once missed, then checks the bake against
+the analytic value computed from the mesh as it now is (mathutils, float64).
+"""
 
 import bpy
 import numpy as np
@@ -22,10 +26,16 @@ def baked(scene):
     return sphere, light
 
 
-def assert_matches_analytic(sphere, light):
-    positions, normals = world_vertices(sphere)
+def assert_matches_analytic(sphere, light, domain='POINT', name="LambertBake"):
+    positions, normals = world_vertices(sphere, domain)
     expected = analytic_point(positions, normals, tuple(light.location), light.data.energy)
-    np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-7)
+    np.testing.assert_allclose(read_colors(sphere.data, name)[:, :3], expected, rtol=2e-5, atol=1e-7)
+
+
+def move_top_vertex(sphere, dz=0.5):
+    top = max(sphere.data.vertices, key=lambda v: v.co.z)
+    top.co.z += dz
+    sphere.data.update()
 
 
 def test_rebake_after_a_light_change_reads_nothing(baked):
@@ -77,15 +87,98 @@ def test_domains_are_kept_apart(baked):
     assert CACHE.reads == 1 and len(CACHE) == 2
 
 
-def test_undo_and_file_load_empty_the_cache(baked, tmp_path):
-    assert len(CACHE) == 1
+def test_undo_keeps_only_what_is_still_there_and_file_load_empties_the_cache(baked, tmp_path):
+    sphere, light = baked
     bpy.ops.ed.undo_push(message="baked")
-    bpy.ops.lambert_bake.bake('EXEC_DEFAULT', True, intensity=2.0)
+    other = add_sphere("Other", location=(3.0, 0.0, 0.0))
+    select_only(other)
+    bpy.ops.lambert_bake.bake('EXEC_DEFAULT', True)
+    assert len(CACHE) == 2
     bpy.ops.ed.undo()
-    assert len(CACHE) == 0
+    assert len(CACHE) == 1 and "Other" not in bpy.data.objects
     select_only(bpy.data.objects["Sphere"])
     bpy.ops.lambert_bake.bake()
-    assert len(CACHE) == 1
+    assert_matches_analytic(bpy.data.objects["Sphere"], bpy.data.objects["Point"])
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "saved.blend"))
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "saved.blend"))
     assert len(CACHE) == 0
+
+
+# --- the sequences that once served stale geometry -------------------------------------
+
+@pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'), reason="comparing needs OpenImageIO")
+def test_compare_then_edit_then_bake(baked, tmp_path):
+    from helpers import set_method_list
+    sphere, light = baked
+    set_method_list(bpy.context.scene, (('REFERENCE', 2001), ('INTEGRATED', 21)))
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    bpy.context.scene.collection.objects.link(camera)
+    camera.location, camera.rotation_euler = (0.0, -7.0, 1.0), (1.45, 0.0, 0.0)
+    bpy.context.scene.camera = camera
+    assert bpy.ops.lambert_bake.compare(directory=str(tmp_path)) == {'FINISHED'}
+    for step in range(3):
+        move_top_vertex(sphere, 0.3)
+        bpy.ops.lambert_bake.bake()
+        assert_matches_analytic(sphere, light)
+
+
+def test_two_bakes_and_an_edit_between_two_evaluations(baked):
+    """Scripted bakes: the second bake's write and the edit reach Blender's next evaluation together."""
+    from lambert_bake.operators.baking import BakeSettings, bake
+    sphere, light = baked
+    bake(bpy.context, BakeSettings())
+    bake(bpy.context, BakeSettings())
+    top = max(sphere.data.vertices, key=lambda v: v.co.z)
+    top.co.z += 0.5
+    bake(bpy.context, BakeSettings())
+    assert_matches_analytic(sphere, light)
+
+
+def test_live_relighting_then_edit(baked):
+    from lambert_bake.operators.baking import live
+    sphere, light = baked
+    assert bpy.ops.lambert_bake.live_toggle() == {'FINISHED'}
+    try:
+        light.location.x += 0.5
+        bpy.context.evaluated_depsgraph_get()
+        live.run_pending()
+        move_top_vertex(sphere)
+        light.location.x -= 0.25
+        bpy.context.evaluated_depsgraph_get()
+        live.run_pending()
+        assert_matches_analytic(sphere, light)
+    finally:
+        live.LIVE.stop()
+
+
+def test_bake_undo_edit_bake(baked):
+    sphere, light = baked
+    light_name = light.name
+    bpy.ops.ed.undo_push(message="baked")
+    bpy.ops.lambert_bake.bake('EXEC_DEFAULT', True, intensity=1.0)
+    bpy.ops.ed.undo()
+    sphere = bpy.data.objects["Sphere"]
+    move_top_vertex(sphere)
+    select_only(sphere)
+    bpy.ops.lambert_bake.bake()
+    assert_matches_analytic(sphere, bpy.data.objects[light_name])
+
+
+def test_flipped_faces_with_the_same_counts(baked):
+    """Flipping every face keeps the positions and the counts; the vertex normals turn round."""
+    sphere, light = baked
+    sphere.data.flip_normals()
+    sphere.data.update()
+    bpy.ops.lambert_bake.bake()
+    assert_matches_analytic(sphere, light)
+
+
+def test_sharp_edges_change_the_corner_normals(baked):
+    sphere, light = baked
+    bpy.ops.lambert_bake.bake(domain='CORNER', attribute_name="Corners")
+    sharp = sphere.data.attributes.new("sharp_face", 'BOOLEAN', 'FACE') if "sharp_face" not in sphere.data.attributes \
+        else sphere.data.attributes["sharp_face"]
+    sharp.data.foreach_set('value', np.ones(len(sphere.data.polygons), bool))
+    sphere.data.update()
+    bpy.ops.lambert_bake.bake(domain='CORNER', attribute_name="Corners")
+    assert_matches_analytic(sphere, light, 'CORNER', "Corners")

@@ -4,7 +4,6 @@
 import numpy as np
 
 from .errors import BakeError
-from .geometry_cache import CACHE
 
 COLOR_TYPES = ('FLOAT_COLOR', 'BYTE_COLOR')
 
@@ -51,5 +50,4 @@ def write_colors(mesh, name, domain, color_type, rgba, replace):
         colors.active_color_name = name
     if colors.default_color_name != name:
         colors.default_color_name = name
-    CACHE.expect_own_write(mesh)
     mesh.update()

@@ -1,48 +1,85 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Geometry read once and kept between bakes, dropped when Blender says it changed.
+"""Geometry read once and kept between bakes, checked against Blender on every use.
 
-Reading normals is the dear part of a bake (Blender computes them on demand, and a
-color attribute written by the previous bake has dropped them), so the meshes a bake
-reads stay here, as Blender gave them.  A depsgraph handler forgets an object's
-geometry when its mesh, modifiers or shape keys change; an object that only moves
-keeps it and gets a new matrix.  The bake's own attribute writes also reach the
-handler as geometry updates: each write is announced beforehand and its update is
-then ignored.  Undo, redo and loading a file empty the cache.
+Reading normals is the dear part of a bake: Blender computes them on demand, and a color
+attribute written by the previous bake has dropped them.  So the meshes a bake reads stay
+here as Blender gave them, and every later bake first reads what the normals are made of,
+which is cheap (a copy of arrays Blender already holds), and compares:
+
+- the positions, element for element, with the kept ones;
+- the topology: the counts, and a SHA-1 digest of the face corners' vertices and edges and
+  of the edges' vertices (together they fix every face and its winding);
+- for face-corner normals also the sharp faces, sharp edges and custom normals.
+
+Equal, the kept normals are what a fresh read would give; different, the mesh is read
+again.  Nothing depends on which depsgraph updates arrived or on counting them, so no
+sequence of bakes, edits, undo steps or file loads can serve stale geometry.  (Blender 4.2
+keeps custom normals where Python cannot read them: such a mesh's corner normals are read
+afresh every time.)  An object that only moved keeps its arrays and gets a new matrix.
+Loading a file empties the cache, and an undo step drops the objects that are gone.
 """
 
 from dataclasses import dataclass
+import hashlib
 
 import bpy
 from bpy.app.handlers import persistent
 import numpy as np
 
 from ...kernels.geometry import MeshPiece
-from .scene import read_piece
+from .scene import read_array, read_piece
+
+# Per-face and per-edge attributes that, with the positions and topology, make a mesh's
+# corner normals.
+_CORNER_NORMAL_INPUTS = ('sharp_face', 'sharp_edge', 'custom_normal')
+_FIELDS = {'BOOLEAN': ('value', 1, bool), 'INT16_2D': ('value', 2, np.int32),
+           'FLOAT_VECTOR': ('vector', 3, np.float32)}
+
+
+def topology_digest(mesh, domain):
+    """What the normals depend on besides the positions, as a digest; None when a part of it
+    cannot be read (custom normals in Blender 4.2)."""
+    if domain == 'CORNER' and mesh.has_custom_normals and 'custom_normal' not in mesh.attributes:
+        return None
+    digest = hashlib.sha1(repr((len(mesh.vertices), len(mesh.edges), len(mesh.polygons), len(mesh.loops)))
+                          .encode())
+    parts = [('.corner_vert', 'value', 1, np.int32), ('.corner_edge', 'value', 1, np.int32),
+             ('.edge_verts', 'value', 2, np.int32)]
+    if domain == 'CORNER':
+        parts += [(name, *_FIELDS[mesh.attributes[name].data_type]) for name in _CORNER_NORMAL_INPUTS
+                  if name in mesh.attributes]
+    for name, field, width, dtype in parts:
+        attribute = mesh.attributes.get(name)
+        digest.update(name.encode())
+        if attribute is not None:
+            digest.update(read_array(attribute.data, field, len(attribute.data), width, dtype))
+    return digest.digest()
 
 
 @dataclass
 class _Entry:
     piece: MeshPiece
-    mesh: int        # session_uid of the object's mesh when it was read
-    topology: tuple
+    digest: bytes
     matrix: object   # the mathutils matrix the piece's world transform came from
 
 
 class GeometryCache:
     def __init__(self):
         self._entries = {}
-        self._own_writes = {}
         self.reads = 0
 
-    def piece(self, obj, evaluated_object, evaluated_mesh, domain, shape):
-        """The object's MeshPiece for ``domain``, read from Blender only when not kept;
-        ``shape`` is the evaluated mesh's topology."""
+    def piece(self, obj, evaluated_object, evaluated_mesh, domain):
+        """The object's MeshPiece for ``domain``: the kept one when Blender's mesh still has
+        the same positions and topology, else read again."""
         key = (obj.session_uid, domain)
         entry = self._entries.get(key)
+        positions = read_array(evaluated_mesh.attributes['position'].data, 'vector', len(evaluated_mesh.vertices),
+                               3, np.float32)
+        digest = topology_digest(evaluated_mesh, domain)
         matrix = evaluated_object.matrix_world
-        if entry is None or entry.mesh != obj.data.session_uid or entry.topology != shape:
-            entry = _Entry(read_piece(evaluated_object, evaluated_mesh, domain), obj.data.session_uid, shape,
-                           matrix.copy())
+        if (entry is None or digest is None or entry.digest != digest
+                or not np.array_equal(entry.piece.positions, positions)):
+            entry = _Entry(read_piece(evaluated_object, evaluated_mesh, domain, positions), digest, matrix.copy())
             self._entries[key] = entry
             self.reads += 1
         elif matrix != entry.matrix:
@@ -50,30 +87,10 @@ class GeometryCache:
             entry.matrix = matrix.copy()
         return entry.piece
 
-    def expect_own_write(self, mesh):
-        """Announce a write of this mesh's attributes, whose depsgraph update is not a change."""
-        self._own_writes[mesh.session_uid] = self._own_writes.get(mesh.session_uid, 0) + 1
-
-    def note_updates(self, updates):
-        """Forget the geometry of every object whose mesh, modifiers or shape keys changed."""
-        changed_meshes, changed_objects = set(), set()
-        for update in updates:
-            if not update.is_updated_geometry:
-                continue
-            original = update.id.original
-            if isinstance(original, bpy.types.Object):
-                changed_objects.add(original.session_uid)
-                if original.type == 'MESH':
-                    changed_meshes.add(original.data.session_uid)
-            elif isinstance(original, bpy.types.Mesh):
-                changed_meshes.add(original.session_uid)
-        own = {mesh for mesh in changed_meshes if self._own_writes.get(mesh, 0) > 0}
-        for mesh in own:
-            self._own_writes[mesh] -= 1
-        stale = changed_meshes - own
-        for key, entry in list(self._entries.items()):
-            if entry.mesh in stale or (key[0] in changed_objects and entry.mesh not in own):
-                del self._entries[key]
+    def keep_only(self, session_uids):
+        """Forget the objects that no longer exist."""
+        for key in [key for key in self._entries if key[0] not in session_uids]:
+            del self._entries[key]
 
     def nbytes(self):
         """Memory the kept geometry holds."""
@@ -83,7 +100,6 @@ class GeometryCache:
 
     def clear(self):
         self._entries.clear()
-        self._own_writes.clear()
 
     def __len__(self):
         return len(self._entries)
@@ -93,20 +109,18 @@ CACHE = GeometryCache()
 
 
 @persistent
-def _on_depsgraph_update(scene, depsgraph):
-    if len(CACHE):  # nothing kept, nothing to forget: an unused add-on costs a scene nothing
-        CACHE.note_updates(depsgraph.updates)
+def _on_undo(*_):
+    CACHE.keep_only({obj.session_uid for obj in bpy.data.objects})
 
 
 @persistent
-def _on_data_replaced(*_):
+def _on_load(*_):
     CACHE.clear()
 
 
-_HANDLERS = ((bpy.app.handlers.depsgraph_update_post, _on_depsgraph_update),
-             (bpy.app.handlers.undo_post, _on_data_replaced),
-             (bpy.app.handlers.redo_post, _on_data_replaced),
-             (bpy.app.handlers.load_post, _on_data_replaced))
+_HANDLERS = ((bpy.app.handlers.undo_post, _on_undo),
+             (bpy.app.handlers.redo_post, _on_undo),
+             (bpy.app.handlers.load_post, _on_load))
 
 
 def register():

@@ -48,7 +48,6 @@ class Target:
     obj: object
     evaluated_object: object
     evaluated_mesh: object
-    topology: tuple
     size: int
     replace: dict  # attribute name -> whether it replaces an attribute of another kind
 
@@ -138,8 +137,7 @@ def read_geometry_batch(targets, domain, advance=None):
     """The targets' geometry, read from Blender once and then kept (see geometry_cache)."""
     pieces = []
     for target in targets:
-        pieces.append(CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain,
-                                  target.topology))
+        pieces.append(CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain))
         if advance:
             advance()
     return Geometry(targets, MeshPieces(pieces))
@@ -181,4 +179,4 @@ def _check(obj, depsgraph, settings, attribute_names):
     replace = {name: check_target(mesh, name, settings.domain, settings.color_type, settings.replace)
                for name in attribute_names}
     size = shape[0] if settings.domain == 'POINT' else shape[3]
-    return Target(obj, evaluated_object, evaluated_data, shape, size, replace)
+    return Target(obj, evaluated_object, evaluated_data, size, replace)

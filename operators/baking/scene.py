@@ -72,22 +72,23 @@ def topology(mesh):
     return len(mesh.vertices), len(mesh.edges), len(mesh.polygons), len(mesh.loops)
 
 
-def read_piece(evaluated, mesh, domain):
-    """The mesh's positions and POINT or CORNER normals as Blender stores them, in a MeshPiece.
+def read_piece(evaluated, mesh, domain, positions):
+    """The mesh's POINT or CORNER normals as Blender stores them, with its ``positions``
+    (already read), in a MeshPiece.
 
     Each array is read once: reading normals makes Blender compute them when they are
-    not cached, and writing a color attribute later drops that cache.
+    not cached, and writing a color attribute drops that cache.
     """
-    positions = _read(mesh.attributes['position'].data, 'vector', len(mesh.vertices), 3, np.float32)
     if domain == 'POINT':
-        normals = _read(mesh.vertex_normals, 'vector', len(mesh.vertices), 3, np.float32)
+        normals = read_array(mesh.vertex_normals, 'vector', len(mesh.vertices), 3, np.float32)
         return MeshPiece(positions, normals, np.array(evaluated.matrix_world))
-    normals = _read(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
-    corner_vertices = _read(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
+    normals = read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
+    corner_vertices = read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
     return MeshPiece(positions, normals, np.array(evaluated.matrix_world), corner_vertices)
 
 
-def _read(collection, name, count, width, dtype):
+def read_array(collection, name, count, width, dtype):
+    """``collection.foreach_get(name)`` into a new (count, width) array, or (count,) for width 1."""
     buffer = np.empty(count * width, dtype)
     collection.foreach_get(name, buffer)
     return buffer.reshape(count, width) if width > 1 else buffer

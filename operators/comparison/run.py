@@ -21,7 +21,6 @@ from ...kernels.benchmark import round_robin
 from ...kernels.methods import MethodSpec, ground_truth_kernel
 from ...kernels.shading import Shader, world_arrays
 from ..baking import BakeError
-from ..baking.geometry_cache import CACHE
 from ..baking.pipeline import build_checked_kernel, plan_bake, read_geometry_batch, write_color_batch
 from ..baking.progress import Progress
 from . import figures, files, images, reports
@@ -183,7 +182,6 @@ def _scene_state(context, targets, names, keep_attributes):
             # Names that no longer exist (an empty active name) restore as nothing active.
             mesh.color_attributes.active_color_name = active_name
             mesh.color_attributes.default_color_name = default_name
-            CACHE.expect_own_write(mesh)  # colors only: the kept geometry stays valid
             mesh.update()
         for obj in view_layer.objects:
             obj.select_set(obj in selected)
