@@ -12,7 +12,6 @@ stop the others, and the run exits with the worst code.
 import argparse
 from contextlib import contextmanager
 import dataclasses
-import json
 import os
 import sys
 
@@ -20,9 +19,9 @@ import bpy
 
 from .kernels.benchmark import kernel_throughput
 from .kernels.methods import METHODS, ROUNDING, TABLE_SIZE, benchmark_comparison, parse_method_specs
-from .operators.baking import BakeError, BakeSettings, bake
+from .operators.baking import BakeError, BakeSettings, bake, kind_with_article
 from .operators.baking.settings import COLOR_TYPES, DOMAINS
-from .operators.comparison import compare, listed_specs, record_results
+from .operators.comparison import compare, listed_specs, record_results, strict_json
 
 OK, BAD_INPUT, FAILURE = 0, 1, 2
 
@@ -171,7 +170,7 @@ def _list_methods(args, output):
              'parameters': [parameter.name for parameter in method.parameters], 'description': method.description}
             for method in METHODS.values()]
     if args.json:
-        print(json.dumps({'command': 'methods', 'methods': rows}, indent=2))
+        print(strict_json({'command': 'methods', 'methods': rows}))
     else:
         for row in rows:
             parameters = f" [{', '.join(row['parameters'])}]" if row['parameters'] else ""
@@ -187,8 +186,8 @@ def _bench(args, output):
     for row in rows:
         output.progress(f"  {row['method']}: {row['mvl_per_s']:.1f} M vertex-lights/s")
     if args.json:
-        print(json.dumps({'command': 'bench', 'vertices': args.vertices, 'lights': args.lights,
-                          'threads': args.threads, 'results': rows}, indent=2))
+        print(strict_json({'command': 'bench', 'vertices': args.vertices, 'lights': args.lights,
+                           'threads': args.threads, 'results': rows}))
     else:
         print(f"{'method':<16} {'median ms':>10} {'M vertex-lights/s':>18}")
         for row in rows:
@@ -203,9 +202,10 @@ def _run_on_files(args, output):
     if args.save and not args.files and not bpy.data.filepath:
         _Output.error("--save needs a file that was opened or saved before; use --save-as")
         return BAD_INPUT
-    if args.command == 'compare' and args.methods:
+    if args.command == 'compare' and args.methods is not None:
         try:
-            args.specs = parse_method_specs(args.methods)
+            # An empty spec is an empty list, which the comparison refuses as the panel's would be.
+            args.specs = parse_method_specs(args.methods) if args.methods.strip() else []
         except ValueError as error:
             _Output.error(str(error))
             return BAD_INPUT
@@ -218,7 +218,7 @@ def _run_on_files(args, output):
         if quiet:
             quiet.close()
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print(strict_json(summary))
     return summary['exit']
 
 
@@ -250,6 +250,8 @@ def _process(args, output, files):
 
 
 def _open(path):
+    if os.path.isdir(path):
+        raise UsageError(f"{path} is a directory, not a .blend file")
     if not os.path.isfile(path):
         raise UsageError(f"no such file: {path}")
     bpy.ops.wm.open_mainfile(filepath=os.path.abspath(path))
@@ -276,6 +278,9 @@ def _scope(args):
         if unknown:
             raise UsageError(f"unknown object(s): {', '.join(unknown)}")
         objects = [bpy.data.objects[name] for name in names]
+        for obj in objects:
+            if obj.type != 'MESH':
+                raise UsageError(f"'{obj.name}' is {kind_with_article(obj.type)}, not a mesh")
     light_names = None
     if args.lights != 'all':
         light_names = {name.strip() for name in args.lights.split(',') if name.strip()}
@@ -308,7 +313,7 @@ def _work(args, output):
 
 def _compare(args, output, objects, light_names, progress):
     scene_settings = bpy.context.scene.lambert_bake
-    specs = args.specs if args.methods else listed_specs(scene_settings)
+    specs = args.specs if args.methods is not None else listed_specs(scene_settings)
     settings = BakeSettings.from_properties(scene_settings)
     if args.domain:
         settings = dataclasses.replace(settings, domain=args.domain)

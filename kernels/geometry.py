@@ -1,9 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Geometry sources for the shading driver: arrays of points and normals, chunk by chunk.
 
-Blender hands out (N, 3) rows in object space; the kernels want world space as (3, N)
-rows.  A ``MeshPieces`` source keeps the rows as they were read and moves each chunk to
-world space only when it is shaded, so no array of the mesh's size is ever made beyond
+Blender hands out (N, 3) rows in object space; the kernels want (3, N) rows in the bake's
+``Frame``.  A ``MeshPieces`` source keeps the rows as they were read and moves each chunk
+into the frame only when it is shaded, so no array of the mesh's size is ever made beyond
 the ones Blender filled; an object that moves needs a new matrix, not a new read.
 
 Normals go through the inverse transpose of the object matrix, so that non-uniform
@@ -11,8 +11,75 @@ scale keeps them perpendicular to the surface, and come out unit length: the pap
 ``INTEGRATED`` method takes the normal as unit, the way a model stores it.
 """
 
+from dataclasses import dataclass
+import math
 
 import numpy as np
+
+# Beyond this magnitude float32 products overflow: scene data past it is refused.
+MAX_MAGNITUDE = 1e30
+# What Blender stores when the limit itself is typed: float32(1e30) is a little above 1e30.
+MAGNITUDE_LIMIT = float(np.float32(MAX_MAGNITUDE))
+
+
+@dataclass(frozen=True)
+class Frame:
+    """The space the kernels compute in: world space moved by ``-origin`` and scaled by
+    ``2 ** -exponent``, around baked meshes whose bounding box is centred on ``centre``.
+
+    Scaled so that the meshes span about 1, a squared distance neither overflows nor
+    underflows float32, whatever the scene's size (objects of 1e30 or 1e-30); a power of two
+    scales exactly, and the light model puts the scale back into its ``1 / d^2``.  Meshes far
+    from the world's origin for their size (coordinates of 1e30 +- 1) are also moved to it,
+    so that float32 resolves them; otherwise the origin stays, and the frame is exactly as
+    precise as float32 world space.
+    """
+    origin: tuple = (0.0, 0.0, 0.0)
+    exponent: int = 0
+    centre: tuple = (0.0, 0.0, 0.0)
+
+    # How far from the origin, in sizes of the meshes, they are moved to it.
+    RECENTRE = 4096.0
+
+    @classmethod
+    def around(cls, low, high):
+        """The frame of meshes whose world-space bounding box is [low, high]."""
+        low, high = np.asarray(low, np.float64), np.asarray(high, np.float64)
+        extent = float(np.max(high - low))
+        centre = (low + high) / 2.0
+        exponent = math.frexp(extent)[1] if extent > 0.0 else 0
+        moved = float(np.max(np.abs(centre))) > cls.RECENTRE * extent
+        return cls(tuple(centre) if moved else (0.0, 0.0, 0.0), exponent, tuple(centre))
+
+    @property
+    def scale(self):
+        return math.ldexp(1.0, -self.exponent)
+
+    def point(self, position):
+        """A world-space point in the frame, float64."""
+        return (np.asarray(position, np.float64) - np.asarray(self.origin)) * self.scale
+
+    def from_centre(self, position):
+        """A world-space point relative to the meshes' centre, in frame units, float64."""
+        return (np.asarray(position, np.float64) - np.asarray(self.centre)) * self.scale
+
+    def transform(self, matrix):
+        """An object matrix's (linear, translation (3, 1), normal linear) in the frame, float32.
+
+        The normal matrix is scaled to a largest entry of 1 (normals are made unit length
+        afterwards), so that an object scaled by 1e30 or 1e-30 keeps its normals.
+        """
+        matrix = np.asarray(matrix, np.float64)
+        normals = normal_matrix(matrix)
+        largest = np.max(np.abs(normals))
+        if largest > 0.0:
+            normals = normals / largest
+        return ((matrix[:3, :3] * self.scale).astype(np.float32),
+                self.point(matrix[:3, 3]).astype(np.float32).reshape(3, 1), normals.astype(np.float32))
+
+
+IDENTITY = Frame()
+_BOX_CORNERS = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], bool)
 
 
 def normal_matrix(matrix):
@@ -71,34 +138,55 @@ class MeshPiece:
         self.normals = np.ascontiguousarray(normals, np.float32)
         self.element_vertices = element_vertices
         self.size = len(self.normals)
+        # The bounding box's corners, float64: the frame is made from them.
+        self._corners = (np.where(_BOX_CORNERS, self.positions.max(axis=0), self.positions.min(axis=0))
+                         .astype(np.float64) if len(self.positions) else None)
         self.set_matrix(matrix)
 
     def set_matrix(self, matrix):
-        matrix = np.asarray(matrix, dtype=np.float64)
-        self.linear = matrix[:3, :3].astype(np.float32)
-        self.translation = matrix[:3, 3].astype(np.float32).reshape(3, 1)
-        self.normal_linear = normal_matrix(matrix).astype(np.float32)
+        self.matrix = np.array(matrix, dtype=np.float64)
+        self._framed = None
 
-    def fill(self, start, stop, positions_out, normals_out, gathered):
-        """World positions and (not yet unit) normals of elements [start, stop)."""
+    def world_bounds(self):
+        """(low, high) of the positions' bounding box moved to world space, float64."""
+        corners = self._corners @ self.matrix[:3, :3].T + self.matrix[:3, 3]
+        return corners.min(axis=0), corners.max(axis=0)
+
+    def transform(self, frame):
+        """The piece's (linear, translation, normal linear) in ``frame``, kept until the
+        matrix or the frame changes."""
+        if self._framed is None or self._framed[0] != frame:
+            self._framed = (frame, frame.transform(self.matrix))
+        return self._framed[1]
+
+    def fill(self, start, stop, positions_out, normals_out, gathered, frame):
+        """Positions and (not yet unit) normals of elements [start, stop) in ``frame``."""
+        linear, translation, normal_linear = self.transform(frame)
         if self.element_vertices is None:
             rows = self.positions[start:stop]
         else:
             rows = np.take(self.positions, self.element_vertices[start:stop], axis=0,
                            out=gathered[:stop - start])
-        _transform_rows(self.linear, rows, positions_out)
-        np.add(positions_out, self.translation, out=positions_out)
-        _transform_rows(self.normal_linear, self.normals[start:stop], normals_out)
+        _transform_rows(linear, rows, positions_out)
+        np.add(positions_out, translation, out=positions_out)
+        _transform_rows(normal_linear, self.normals[start:stop], normals_out)
 
 
 class MeshPieces:
-    """Consecutive mesh pieces seen as one array of elements, moved to world space and
-    normalized a chunk at a time."""
+    """Consecutive mesh pieces seen as one array of elements, moved into the frame of their
+    world bounds and normalized a chunk at a time."""
 
-    def __init__(self, pieces):
+    def __init__(self, pieces, frame=None):
         self.pieces = list(pieces)
         self.offsets = np.concatenate(([0], np.cumsum([piece.size for piece in self.pieces]))).astype(np.int64)
         self.size = int(self.offsets[-1])
+        self.frame = frame or self._frame()
+
+    def _frame(self):
+        bounds = [piece.world_bounds() for piece in self.pieces if piece.size]
+        if not bounds:
+            return IDENTITY
+        return Frame.around(np.min([low for low, _ in bounds], axis=0), np.max([high for _, high in bounds], axis=0))
 
     def fill(self, start, stop, buffers):
         """(positions, normals) of elements [start, stop), (3, k) float32, in ``buffers``."""
@@ -112,18 +200,22 @@ class MeshPieces:
             low, high = max(start, piece_start), min(stop, self.offsets[index + 1])
             if high > low:
                 self.pieces[index].fill(low - piece_start, high - piece_start, positions[:, low - start:high - start],
-                                        normals[:, low - start:high - start], buffers.rows)
+                                        normals[:, low - start:high - start], buffers.rows, self.frame)
         normalize_columns(normals, buffers.scratch[:count])
         return positions, normals
 
+    def element_piece(self, element):
+        """The index of the piece that holds ``element``."""
+        return int(np.searchsorted(self.offsets, element, side='right')) - 1
+
 
 class WorldArrays:
-    """Positions and normals already in world space, (3, N) each, used as they are."""
+    """Positions in ``frame`` (world space by default) and normals, (3, N) each, used as they are."""
 
-    def __init__(self, positions, normals):
+    def __init__(self, positions, normals, frame=IDENTITY):
         if positions.ndim != 2 or positions.shape[0] != 3 or positions.shape != normals.shape:
             raise ValueError(f"positions and normals must both be (3, N), not {positions.shape} and {normals.shape}")
-        self.positions, self.normals = positions, normals
+        self.positions, self.normals, self.frame = positions, normals, frame
         self.size = positions.shape[1]
 
     def fill(self, start, stop, buffers):

@@ -16,16 +16,26 @@ diffuse BSDF's ``1 / pi`` included), in Blender's units:
   far-field limit of a small area light; near a large light it overestimates, and the
   shape, size and spread are ignored.
 
-Contributions never go negative (a back-facing normal gets 0) and add over lights.
-A light closer than ``MIN_DISTANCE`` is taken at that distance, so that a light sitting
-on a vertex gives 0 there (its direction is undefined) and never NaN or infinity.
+A back-facing normal gets 0 from a light, and contributions add over lights; a light of
+negative power (Blender allows it) subtracts its light, as it does in Cycles.
+
+Everything is computed in the bake's ``Frame`` (geometry.py), where the baked meshes span
+about 1, so that float32 holds any scene.  A light on an element gives 0 there (its
+direction is undefined).  An element closer to a light than float32 can tell from "on it"
+(about 1e-19 of the meshes' size), and a light whose value would exceed the largest float32
+colour, are refused (``NotRepresentable``) rather than turned into a wrong number, NaN or
+infinity.  A light further than ``FAR`` frame units away reaches every element from the same
+direction and distance, to float32 precision: it is shaded like a sun, its falloff and cone
+taken once.
 """
 
 from dataclasses import dataclass
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
+from .geometry import IDENTITY, MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from .vectors import dot
 
 
@@ -35,10 +45,17 @@ LIGHT_KINDS = (SUN, POINT, SPOT, AREA)
 SUN_SCALE = 1.0 / math.pi
 POINT_SCALE = 1.0 / (4.0 * math.pi ** 2)
 AREA_SCALE = 1.0 / math.pi ** 2
-MIN_DISTANCE = 1e-6
-# Beyond this, float32 products of light parameters overflow to infinity.
-MAX_MAGNITUDE = 1e30
 _MAX_SPOT_SMOOTH = 1e30
+FAR = 2.0 ** 40   # frame units from the meshes: beyond, their extent is below float32's precision
+
+
+class NotRepresentable(ValueError):
+    """A light's value that float32 cannot hold or compute, raised before anything is written."""
+
+    def __init__(self, light_name, reason, element=None):
+        super().__init__(f"Light {light_name!r}: {reason}")
+        self.light_name = light_name
+        self.element = element   # where it happened: within a chunk, then within the source
 
 
 @dataclass(frozen=True)
@@ -60,14 +77,15 @@ class Light:
     def __post_init__(self):
         if self.kind not in LIGHT_KINDS:
             raise ValueError(f"Light {self.name!r}: unknown type {self.kind!r}")
-        fields = {'colour and power': self.rgb, 'location': self.position,
-                  'rotation and scale': self.axes, 'spot size': self.spot_size,
+        fields = {'colour and power': self.rgb, 'rotation and scale': self.axes, 'spot size': self.spot_size,
                   'spot blend': self.spot_blend}
+        if self.positional:   # a sun shines from where it is turned, wherever it stands
+            fields['location'] = self.position
         for label, value in fields.items():
             values = np.asarray(value, dtype=np.float64)
             if not np.all(np.isfinite(values)):
                 raise ValueError(f"Light {self.name!r}: its {label} is not finite")
-            if np.any(np.abs(values) > MAX_MAGNITUDE):
+            if np.any(np.abs(values) > MAGNITUDE_LIMIT):
                 raise ValueError(f"Light {self.name!r}: its {label} is beyond {MAX_MAGNITUDE:g}")
         if np.shape(self.rgb) != (3,) or np.shape(self.position) != (3,) or np.shape(self.axes) != (3, 3):
             raise ValueError(f"Light {self.name!r}: rgb and position need 3 values, axes 3 x 3")
@@ -76,8 +94,8 @@ class Light:
     def positional(self):
         return self.kind != SUN
 
-    def prepare(self, dtype, intensity=1.0):
-        return PreparedLight(self, dtype, intensity)
+    def prepare(self, dtype, intensity=1.0, frame=IDENTITY):
+        return PreparedLight(self, dtype, intensity, frame)
 
 
 def _unit(vector):
@@ -97,35 +115,60 @@ def smoothstep(t, out, zeros, ones):
 
 
 class PreparedLight:
-    """A light's constants in the kernel's dtype, columns shaped (3, 1) to broadcast.
+    """A light's constants in ``frame`` and the kernel's dtype, columns shaped (3, 1) to broadcast.
 
-    ``scale`` is the light's rgb times its radiometric constant and the bake's intensity.
+    ``scale`` is the light's rgb times its radiometric constant, the bake's intensity and,
+    for a positional light, the frame's scale squared (its ``1 / d^2`` is taken in frame
+    units).  A light beyond ``FAR`` is directional: ``positional`` is False and its falloff
+    and mask are in ``scale``.
     """
 
-    def __init__(self, light, dtype, intensity=1.0):
-        self.positional = light.positional
+    def __init__(self, light, dtype, intensity=1.0, frame=IDENTITY):
+        self.name = light.name
         self.kind = light.kind
+        self.tiny = np.finfo(dtype).tiny
         axes = np.asarray(light.axes, dtype=np.float64)
-        scale = {SUN: SUN_SCALE, POINT: POINT_SCALE, SPOT: POINT_SCALE, AREA: AREA_SCALE}[light.kind]
-        rgb = np.asarray(light.rgb, dtype=np.float64) * (scale * float(intensity))
-        self.scale = rgb.astype(dtype).reshape(3, 1)
-        self.position = np.asarray(light.position, dtype=np.float64).astype(dtype).reshape(3, 1)
-        if light.kind == SUN:
-            self.vector = _unit(axes[:, 2]).astype(dtype).reshape(3, 1)
-            self.vector_squared = np.sum(self.vector * self.vector, axis=0)
+        constant = {SUN: SUN_SCALE, POINT: POINT_SCALE, SPOT: POINT_SCALE, AREA: AREA_SCALE}[light.kind]
+        scale = np.asarray(light.rgb, dtype=np.float64) * (constant * float(intensity))
         if light.kind == AREA:
             self.emission_axis = _unit(-axes[:, 2]).astype(dtype).reshape(3, 1)
         if light.kind == SPOT:
             self._prepare_cone(light, axes, dtype)
-        self.min_distance_squared = float(np.dtype(dtype).type(MIN_DISTANCE ** 2))
-        self.tiny = np.finfo(dtype).tiny
+        position = frame.point(light.position)
+        offset = frame.from_centre(light.position)
+        distance = math.sqrt(float(offset @ offset))
+        self.positional = light.positional and distance <= FAR
+        self.masked = self.positional and light.kind in (SPOT, AREA)
+        if self.positional:
+            self.position = position.astype(dtype).reshape(3, 1)
+            scale = scale * frame.scale ** 2
+        else:
+            direction = _unit(axes[:, 2] if light.kind == SUN else offset)
+            self.vector = direction.astype(dtype).reshape(3, 1)
+            self.vector_squared = np.sum(self.vector * self.vector, axis=0)
+            if light.positional:   # far: one falloff and one mask for every element
+                scale = scale * self._far_factor(direction, distance, frame.scale, dtype)
+        with np.errstate(over='ignore'):
+            self.scale = scale.astype(dtype).reshape(3, 1)
+        if not np.all(np.isfinite(self.scale)):
+            raise NotRepresentable(self.name, "its power over this distance exceeds the largest float32 colour")
+
+    def _far_factor(self, direction, distance, frame_scale, dtype):
+        """A far light's falloff and mask, the same at every element: ``mask / d^2``."""
+        one = SimpleNamespace(cone=np.empty((3, 1), dtype), cone_len=np.empty(1, dtype), mask=np.empty(1, dtype),
+                              constant=lambda value: np.full(1, value, dtype))
+        self.masked = self.kind in (SPOT, AREA)
+        mask = self.mask(np.ones(1, dtype), direction.astype(dtype).reshape(3, 1), np.ones(1, dtype), one)
+        self.masked = False
+        return float(mask[0]) * (frame_scale / distance) ** 2
 
     def _prepare_cone(self, light, axes, dtype):
-        # Cycles' spot frame: each axis divided by its squared length, Z flipped to the beam.
+        # Cycles' spot frame: each axis divided by its squared length, Z flipped to the beam;
+        # scaled to a largest entry of 1, which changes no cone cosine, for float32's range.
         squared = np.maximum(np.sum(axes * axes, axis=0), np.finfo(np.float64).tiny)
         frame = (axes / squared).T
         frame[2] *= -1.0
-        self.cone_frame = frame.astype(dtype)
+        self.cone_frame = (frame / max(np.max(np.abs(frame)), np.finfo(np.float64).tiny)).astype(dtype)
         cos_half = math.cos(light.spot_size / 2.0)
         width = (1.0 - cos_half) * light.spot_blend
         smooth = min(1.0 / width, _MAX_SPOT_SMOOTH) if width > 0.0 else _MAX_SPOT_SMOOTH
@@ -133,23 +176,34 @@ class PreparedLight:
         self.smooth = np.dtype(dtype).type(smooth)
 
     def light_vector(self, positions, lw):
-        """The vector from each point towards the light, and its squared length."""
+        """The vector from each point towards the light, and its squared length; refuses a
+        point closer than float32 can measure, unless it is on the light."""
         if not self.positional:
             return self.vector, self.vector_squared
         r = np.subtract(self.position, positions, out=lw.r)
-        return r, dot(r, r, lw.rr)
+        rr = dot(r, r, lw.rr)
+        if rr.min() < self.tiny:
+            unmeasurable = (rr < self.tiny) & np.any(r != 0.0, axis=0)
+            if unmeasurable.any():
+                raise NotRepresentable(self.name, "it is closer to a vertex than float32 can measure "
+                                                  "(about 1e-19 of the baked meshes' size), but not on it",
+                                       int(np.argmax(unmeasurable)))
+        return r, rr
 
     def falloff(self, rr, lw):
-        """The inverse-square law's denominator, ``max(d^2, MIN_DISTANCE^2)``; None for a sun.
+        """The inverse-square law's denominator, ``d^2`` (at least the smallest normal float,
+        so that a point on the light divides 0 by a number); None for a directional light.
 
         A kernel divides by it along with its own normalization, in one pass.
         """
         if not self.positional:
             return None
-        return np.maximum(rr, lw.constant(self.min_distance_squared), out=lw.falloff)
+        return np.maximum(rr, lw.constant(self.tiny), out=lw.falloff)
 
     def mask(self, value, r, falloff, lw):
         """Multiply ``value`` in place by a spot's cone or an area light's emitter cosine."""
+        if not self.masked:
+            return value
         if self.kind == SPOT:
             np.multiply(value, self._cone_mask(r, lw), out=value)
         elif self.kind == AREA:

@@ -22,12 +22,10 @@ apart).
 """
 
 from dataclasses import dataclass
-import math
 from typing import Callable
 
 import numpy as np
 
-from .lights import MIN_DISTANCE
 from .tables import (PAPER_TABLE_SIZES, ROUNDING_MODES, TABLE_SIZE_MAX, TABLE_SIZE_MIN,
                      SqrtTable)
 from .vectors import dot
@@ -40,6 +38,12 @@ def _clamped(out, falloff, vw):
     return np.maximum(out, vw.constant(0.0), out=out)
 
 
+def _smallest_length(dtype):
+    """The square root of the smallest normal float: a length that, times another at least as
+    long, is still a normal float.  Added to a unit length it changes nothing."""
+    return np.dtype(dtype).type(np.sqrt(np.finfo(dtype).tiny))
+
+
 class ReferenceKernel:
     """Paper eq. 1, exact: ``alpha = (n . r) / (sqrt(n . n) * sqrt(r . r))``.
 
@@ -50,13 +54,13 @@ class ReferenceKernel:
 
     def __init__(self, dtype=np.float32):
         self.dtype = np.dtype(dtype)
-        self.tiny = np.finfo(self.dtype).tiny
+        self.smallest = _smallest_length(self.dtype)
 
     def prepare(self, n, vw):
         length = dot(n, n, vw.len_n)
         np.sqrt(length, out=length)
-        # Adding the smallest float changes no length but 0: a zero normal divides 0 by it.
-        np.add(length, self.tiny, out=length)
+        # A zero normal divides 0 by a length whose product with sqrt(falloff) is no zero.
+        np.add(length, self.smallest, out=length)
 
     def lambert(self, n, r, rr, falloff, vw, lw, out):
         if falloff is None:
@@ -122,9 +126,12 @@ class IntegratedKernel(_TableKernel):
     """
 
     KEY_MIN = 1.0
-    # Below this a component stands for a light closer than the light model's minimum
-    # distance; the floor keeps a^2 finite for a light on the vertex.
-    SMALLEST_COMPONENT = MIN_DISTANCE / math.sqrt(3.0)
+
+    def __init__(self, table_size, rounding='TRUNCATE', dtype=np.float32):
+        super().__init__(table_size, rounding, dtype)
+        # A smaller largest component means r . r below the smallest normal float, which the
+        # light model refuses or has on the light; the floor keeps a^2 finite there.
+        self.smallest_component = self.dtype.type(np.sqrt(np.finfo(self.dtype).tiny / 3.0))
 
     def prepare(self, n, vw):
         pass
@@ -133,7 +140,7 @@ class IntegratedKernel(_TableKernel):
         magnitude = np.abs(r, out=lw.r_scaled)
         largest = np.maximum(magnitude[0], magnitude[1], out=lw.root)
         np.maximum(largest, magnitude[2], out=largest)
-        np.maximum(largest, lw.constant(self.SMALLEST_COMPONENT), out=largest)
+        np.maximum(largest, lw.constant(self.smallest_component), out=largest)
         scale = np.divide(1.0, largest, out=largest)
         key = np.multiply(scale, scale, out=lw.key)
         np.multiply(key, rr, out=key)

@@ -16,6 +16,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from .geometry import WorldArrays
+from .lights import NotRepresentable
 
 # Large enough that the Python between numpy calls, which holds the GIL, is a small share
 # of the work (threads scale better), small enough for the workspaces to stay tens of MB.
@@ -40,7 +41,7 @@ def available_threads():
 
 
 def world_arrays(source, chunk_size=DEFAULT_CHUNK_SIZE):
-    """The whole source in world space, as WorldArrays: for work that shades the same
+    """The whole source in its frame, as WorldArrays: for work that shades the same
     geometry many times (a comparison), paying the transform once."""
     positions = np.empty((3, source.size), np.float32)
     normals = np.empty((3, source.size), np.float32)
@@ -50,7 +51,7 @@ def world_arrays(source, chunk_size=DEFAULT_CHUNK_SIZE):
         stop = min(start + chunk_size, source.size)
         buffers.p, buffers.n = positions[:, start:stop], normals[:, start:stop]
         source.fill(start, stop, buffers)
-    return WorldArrays(positions, normals)
+    return WorldArrays(positions, normals, source.frame)
 
 
 class _Buffers:
@@ -115,7 +116,8 @@ class Shader:
                  chunk_size=DEFAULT_CHUNK_SIZE, threads=1):
         self.kernel = kernel
         self.dtype = kernel.dtype
-        self.lights = [light.prepare(self.dtype, intensity) for light in lights]
+        self.scene_lights, self.intensity = list(lights), intensity
+        self._prepared = (None, [])
         self.ambient = np.asarray(ambient, self.dtype)
         self.has_ambient = bool(np.any(self.ambient))
         self.chunk_size = int(chunk_size)
@@ -130,12 +132,23 @@ class Shader:
             self._workspaces[number] = Workspace(size, self.dtype)
         return self._workspaces[number]
 
+    @property
+    def lights(self):
+        return self._prepared[1]
+
+    def _prepare_lights(self, frame):
+        """The lights' constants in the source's frame, kept while the frame stays."""
+        if self._prepared[0] != frame:
+            self._prepared = (frame, [light.prepare(self.dtype, self.intensity, frame) for light in self.scene_lights])
+
     def shade(self, source, out=None):
         """Lambert lighting of every element of ``source``: RGBA rows (N, 4) in the kernel's dtype.
 
         ``rgb = intensity * sum over lights of (light rgb * falloff * max(alpha, 0)) + ambient``,
-        alpha from the kernel (one of the registry's methods); alpha is 1.
+        alpha from the kernel (one of the registry's methods); alpha is 1.  Raises
+        NotRepresentable, naming the light, where float32 cannot hold or compute a value.
         """
+        self._prepare_lights(source.frame)
         count = source.size
         if out is None:
             out = np.empty((count, 4), self.dtype)
@@ -153,11 +166,35 @@ class Shader:
         return out
 
     def _shade_chunks(self, source, out, starts, workspace):
+        # Overflow is looked for below and refused (np.errstate is per thread: set it here).
+        with np.errstate(over='ignore', invalid='ignore'):
+            self._shade_checked_chunks(source, out, starts, workspace)
+
+    def _shade_checked_chunks(self, source, out, starts, workspace):
         for start in starts:
             stop = min(start + self.chunk_size, source.size)
-            self._shade_chunk(source, start, stop, workspace, out[start:stop])
+            try:
+                self._shade_chunk(source, start, stop, workspace, out[start:stop], self.lights)
+                if not np.isfinite(out[start:stop]).all():
+                    raise self._overflow(source, start, stop, workspace, out[start:stop])
+            except NotRepresentable as error:
+                error.element = start + (error.element or 0)
+                raise
 
-    def _shade_chunk(self, source, start, stop, workspace, out):
+    def _overflow(self, source, start, stop, workspace, shaded):
+        """The error for a chunk whose light overflowed: which light it was."""
+        probe = np.empty((stop - start, 4), self.dtype)
+        for light in self.lights:
+            self._shade_chunk(source, start, stop, workspace, probe, [light])
+            finite = np.isfinite(probe).all(axis=1)
+            if not finite.all():
+                return NotRepresentable(light.name, "its light here exceeds the largest float32 colour (3.4e+38)",
+                                        int(np.argmin(finite)))
+        finite = np.isfinite(shaded).all(axis=1)
+        return NotRepresentable(", ".join(light.name for light in self.lights),
+                                "together they exceed the largest float32 colour (3.4e+38)", int(np.argmin(finite)))
+
+    def _shade_chunk(self, source, start, stop, workspace, out, lights):
         count = stop - start
         positions, normals = source.fill(start, stop, workspace.fill_buffers(count))
         vw = workspace.vertex.head(count)
@@ -167,8 +204,8 @@ class Shader:
             normals = _cast(normals, cast.n)
         kernel = self.kernel
         kernel.prepare(normals, vw)
-        single = len(self.lights) == 1
-        for number, light in enumerate(self.lights):
+        single = len(lights) == 1
+        for number, light in enumerate(lights):
             lw = workspace.positional.head(count) if light.positional else workspace.directional
             r, rr = light.light_vector(positions, lw)
             falloff = light.falloff(rr, lw)
@@ -181,7 +218,7 @@ class Shader:
                 np.multiply(light.scale, value, out=vw.acc)
             else:
                 np.add(vw.acc, np.multiply(light.scale, value, out=vw.weighted), out=vw.acc)
-        self._write(vw.acc if self.lights else None, vw, out)
+        self._write(vw.acc if lights else None, vw, out)
 
     def _write_single(self, value, scale, vw, out):
         """One light: each channel straight from the light's value, with no accumulator."""

@@ -52,6 +52,10 @@ class LAMBERT_BAKE_PG_settings(BakeOptions, bpy.types.PropertyGroup):
     layout_state: StringProperty(name="Layout State", options={'HIDDEN'},
                                  description="What removing the side-by-side layout restores: viewport "
                                              "shading, and the fonts its labels loaded")
+    # Set by the Live Relighting toggle, an undo step: undoing past it stops relighting.
+    live: BoolProperty(name="Live Relighting", default=False, options={'HIDDEN'},
+                       description="Whether live relighting was started in this state of the file "
+                                   "(undo past the toggle stops it)")
 
 
 classes = (LAMBERT_BAKE_PG_method, LAMBERT_BAKE_PG_result, LAMBERT_BAKE_PG_settings)

@@ -4,7 +4,7 @@
 import bpy
 from bpy.props import StringProperty
 
-from .baking import BakeError, BakeSettings, bake
+from .baking import BakeError, BakeSettings
 from .baking.live import LIVE
 from .comparison import side_by_side
 from .poll import ObjectModeOperator, active_mesh, in_object_mode, refuse
@@ -80,7 +80,7 @@ class LAMBERT_BAKE_OT_live_toggle(ObjectModeOperator, bpy.types.Operator):
 scene's bake settings whenever a light changes or one of them moves"""
     bl_idname = "lambert_bake.live_toggle"
     bl_label = "Live Relighting"
-    bl_options = {'REGISTER'}
+    bl_options = {'REGISTER', 'UNDO'}   # an undo step: undoing past it stops relighting
     action = "relight live"
 
     @classmethod
@@ -90,17 +90,18 @@ scene's bake settings whenever a light changes or one of them moves"""
     def execute(self, context):
         if LIVE.running:
             LIVE.stop()
+            context.scene.lambert_bake.live = False
             self.report({'INFO'}, "Live relighting stopped")
             return {'FINISHED'}
         settings = BakeSettings.from_properties(context.scene.lambert_bake)
         objects = [obj for obj in context.selected_objects if obj.type == 'MESH']
+        context.scene.lambert_bake.live = True   # before the bake, whose evaluation takes this update in
         try:
-            # A first bake checks everything once and fills the geometry cache.
-            result = bake(context, settings, objects)
+            result = LIVE.start(context, settings, objects)
         except BakeError as error:
+            context.scene.lambert_bake.live = False
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
-        LIVE.start(objects)
         self.report({'INFO'}, f"Live relighting of {len(result.objects)} object(s)")
         return {'FINISHED'}
 

@@ -122,8 +122,8 @@ def draw_live(layout):
     running = LIVE.running
     layout.operator("lambert_bake.live_toggle", icon='PAUSE' if running else 'PLAY', depress=running,
                     text="Stop Live Relighting" if running else "Live Relighting")
-    if LIVE.error:
-        layout.label(text=LIVE.error, icon='ERROR')
+    if LIVE.message:
+        layout.label(text=LIVE.message, icon='PAUSE' if LIVE.paused else 'INFO')
     for label, rates in LIVE.rates.items():
         column = layout.column(align=True)
         column.label(text=f"{label}: {rates[-1]:.0f} Hz")

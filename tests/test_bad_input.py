@@ -210,3 +210,47 @@ def test_shared_mesh_is_baked_once_with_a_warning(lit_sphere, capfd):
     select_only(lit_sphere, twin)
     bpy.ops.lambert_bake.bake()
     assert "Skipped 'Twin': it shares its mesh with 'Sphere'" in capfd.readouterr().out
+
+
+@pytest.mark.parametrize('option,value', [('intensity', NAN), ('intensity', INF), ('intensity', 1e38),
+                                          ('ambient', (NAN, 0.0, 0.0)), ('ambient', (0.0, INF, 0.0)),
+                                          ('ambient', (0.0, 0.0, 3e38))])
+@pytest.mark.parametrize('where', ['operator', 'scene'])
+def test_non_finite_or_overflowing_intensity_and_ambient(lit_sphere, option, value, where):
+    """Refused like a light's NaN, before anything is written; Blender stores inf as 3.4e38."""
+    label = "intensity" if option == 'intensity' else "ambient colour"
+    before = snapshot(lit_sphere.data)
+    if where == 'scene':
+        setattr(bpy.context.scene.lambert_bake, option, value)
+        assert_error(f"The bake's {label} is (not finite|beyond 1e\\+30)")
+    else:
+        assert_error(f"The bake's {label} is (not finite|beyond 1e\\+30)", **{option: value})
+    assert snapshot(lit_sphere.data) == before
+
+
+def test_the_limit_as_typed_is_a_valid_intensity(lit_sphere):
+    assert bpy.ops.lambert_bake.bake(intensity=1e30) == {'FINISHED'}
+    assert np.all(np.isfinite(read_colors(lit_sphere.data, "LambertBake")))
+
+
+@pytest.mark.parametrize('name,use', [("UVMap", "a UV map"), ("material_index", "material indices"),
+                                      ("sharp_face", "flat shading"), ("sharp_edge", "sharp edges"),
+                                      ("crease_edge", "edge creases")])
+def test_names_blender_uses_are_never_replaced(lit_sphere, name, use):
+    mesh = lit_sphere.data
+    mesh.uv_layers.new(name="UVMap")
+    mesh.attributes.new("material_index", 'INT', 'FACE')
+    mesh.attributes.new("sharp_face", 'BOOLEAN', 'FACE')
+    before = snapshot(mesh)
+    assert_error(f"Attribute name '{name}' is Blender's own \\({use}\\)", attribute_name=name, replace=True)
+    assert snapshot(mesh) == before and name not in mesh.color_attributes
+
+
+@pytest.mark.parametrize('kind,words', [('EMPTY', "an empty"), ('ARMATURE', "an armature"), ('CAMERA', "a camera")])
+def test_skipped_objects_are_named_in_good_english(lit_sphere, capfd, kind, words):
+    data = {'EMPTY': None, 'ARMATURE': bpy.data.armatures.new("Bones"), 'CAMERA': bpy.data.cameras.new("Lens")}[kind]
+    other = bpy.data.objects.new("Other", data)
+    bpy.context.scene.collection.objects.link(other)
+    select_only(lit_sphere, other)
+    assert bpy.ops.lambert_bake.bake() == {'FINISHED'}
+    assert f"Skipped 'Other': it is {words}, not a mesh" in capfd.readouterr().out

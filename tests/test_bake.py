@@ -112,26 +112,59 @@ def test_evaluated_mesh_follows_shape_keys_and_modifiers(scene):
     np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-7)
 
 
-def test_several_objects_and_only_visible_render_lights(scene):
+def test_the_lights_are_those_a_render_uses(scene):
+    """Viewport-hidden lights light the bake, as they light a Cycles render; a light disabled
+    for renders, or in a collection disabled for renders or excluded, does not."""
     a = add_sphere("A", location=(-3.0, 0.0, 0.0))
     b = add_sphere("B", location=(3.0, 0.0, 0.0))
     add_light('POINT', "Visible", location=(0.0, 0.0, 4.0), energy=400.0)
-    add_light('POINT', "HiddenInViewport", location=(0.0, 4.0, 0.0), energy=400.0).hide_set(True)
+    add_light('POINT', "HiddenInViewport", location=(0.0, 4.0, 0.0), energy=300.0).hide_set(True)
+    add_light('POINT', "DisabledInViewports", location=(0.0, -4.0, 1.0), energy=200.0).hide_viewport = True
     add_light('POINT', "NotRendered", location=(0.0, -4.0, 0.0), energy=400.0).hide_render = True
-    excluded = bpy.data.collections.new("Excluded")
-    scene.collection.children.link(excluded)
-    light = add_light('SUN', "InExcludedCollection", energy=5.0)
-    scene.collection.objects.unlink(light)
-    excluded.objects.link(light)
-    bpy.context.view_layer.layer_collection.children["Excluded"].exclude = True
+    for name, flag in (("Excluded", 'exclude'), ("NotRenderedCollection", 'hide_render')):
+        collection = bpy.data.collections.new(name)
+        scene.collection.children.link(collection)
+        light = add_light('SUN', f"In{name}", energy=5.0)
+        scene.collection.objects.unlink(light)
+        collection.objects.link(light)
+        if flag == 'exclude':
+            bpy.context.view_layer.layer_collection.children[name].exclude = True
+        else:
+            collection.hide_render = True
     select_only(a, b)
     result = bake(bpy.context, BakeSettings())
-    assert result.lights == 1 and sorted(result.objects) == ["A", "B"]
+    assert result.lights == 3 and sorted(result.objects) == ["A", "B"]
     assert result.elements == len(a.data.vertices) + len(b.data.vertices)
     for obj in (a, b):
         positions, normals = world_vertices(obj)
-        expected = analytic_point(positions, normals, (0.0, 0.0, 4.0), 400.0)
+        expected = sum(analytic_point(positions, normals, location, energy) for location, energy in
+                       (((0.0, 0.0, 4.0), 400.0), ((0.0, 4.0, 0.0), 300.0), ((0.0, -4.0, 1.0), 200.0)))
         np.testing.assert_allclose(read_colors(obj.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-7)
+
+
+def test_lights_that_collection_instances_bring(scene):
+    """A collection of lights, excluded from the view layer and instanced twice by empties."""
+    sphere = add_sphere()
+    lamps = bpy.data.collections.new("Lamps")
+    scene.collection.children.link(lamps)
+    lamp = add_light('POINT', "Lamp", location=(0.0, 0.0, 3.0), energy=250.0)
+    scene.collection.objects.unlink(lamp)
+    lamps.objects.link(lamp)
+    bpy.context.view_layer.layer_collection.children["Lamps"].exclude = True
+    for name, offset in (("Left", (-2.0, 0.0, 0.0)), ("Right", (2.0, 1.0, 0.5))):
+        instancer = bpy.data.objects.new(name, None)
+        instancer.instance_type, instancer.instance_collection = 'COLLECTION', lamps
+        instancer.location = offset
+        scene.collection.objects.link(instancer)
+    select_only(sphere)
+    result = bake(bpy.context, BakeSettings())
+    assert result.lights == 2
+    positions, normals = world_vertices(sphere)
+    expected = analytic_point(positions, normals, (-2.0, 0.0, 3.0), 250.0) + \
+        analytic_point(positions, normals, (2.0, 1.0, 3.5), 250.0)
+    np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-7)
+    bpy.data.objects["Right"].hide_render = True
+    assert bake(bpy.context, BakeSettings()).lights == 1
 
 
 @pytest.mark.parametrize('method,size', [('REFERENCE', 2001), ('SQRT_TABLE', 21), ('INTEGRATED', 201)])

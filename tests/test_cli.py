@@ -25,7 +25,8 @@ def run(*arguments, timeout=600):
 
 
 def summary(done):
-    return json.loads(done.stdout)
+    """The JSON summary, read strictly: a bare NaN or Infinity is an error."""
+    return json.loads(done.stdout, parse_constant=lambda constant: pytest.fail(f"{constant} in the summary"))
 
 
 @pytest.fixture
@@ -94,6 +95,13 @@ def test_save_as_and_objects(shot, tmp_path):
     (['bake', '{shot}', '{shot}', '--save-as', '{tmp}/x.blend'], "--save-as takes one file"),
     (['bake', '--method', 'WRONG'], "invalid choice"),
     (['frobnicate'], "invalid choice"),
+    (['bake', '{shot}', '--intensity', 'nan'], "The bake's intensity is not finite"),
+    (['bake', '{shot}', '--intensity', '1e39'], "The bake's intensity is beyond 1e+30"),
+    (['bake', '{shot}', '--ambient', '0,inf,0'], "The bake's ambient colour is not finite"),
+    (['bake', '{shot}', '--threads', '-2'], "Threads must be 0 (every core) or more, not -2"),
+    (['compare', '{shot}', '--methods', '', '--out', '{tmp}'], "The method list is empty"),
+    (['bake', '{shot}', '--objects', 'Lamp'], "'Lamp' is a light, not a mesh"),
+    (['bake', '{tmp}'], "is a directory, not a .blend file"),
 ])
 def test_bad_input_exits_1_with_a_message(shot, tmp_path, arguments, message):
     done = run(*[argument.format(shot=shot, tmp=tmp_path) for argument in arguments])
@@ -153,3 +161,17 @@ def test_compare_writes_its_report(shot, tmp_path):
     bpy.ops.wm.open_mainfile(filepath=str(shot))
     assert "LambertBake_INTEGRATED_21" in bpy.data.objects["Left"].data.color_attributes
     assert len(bpy.context.scene.lambert_bake.compare_results) == 3
+
+
+def test_a_file_saved_in_edit_mode_is_named_as_such(scene, tmp_path):
+    sphere = add_sphere()
+    add_light('SUN', "Sun")
+    bpy.context.view_layer.objects.active = sphere
+    sphere.select_set(True)
+    bpy.ops.object.mode_set(mode='EDIT')
+    path = tmp_path / "editing.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.object.mode_set(mode='OBJECT')
+    done = run('bake', path)
+    assert done.returncode == 1, done.stderr
+    assert "Object 'Sphere' is in Edit Mode" in done.stderr and "modifiers" not in done.stderr

@@ -110,10 +110,23 @@ def scene_state(scene):
             len(bpy.data.objects), len(bpy.data.cameras), len(bpy.data.images))
 
 
+def strict(text):
+    """JSON as a strict parser reads it: a bare NaN or Infinity is an error."""
+    def refuse(constant):
+        raise ValueError(f"{constant} is not JSON")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_a_report_with_nan_is_written_as_strict_json():
+    from lambert_bake.operators.comparison.reports import strict_json
+    text = strict_json({'psnr_db': float('inf'), 'methods': [{'error': float('nan'), 'ms': 1.5}]})
+    assert strict(text) == {'psnr_db': None, 'methods': [{'error': None, 'ms': 1.5}]}
+
+
 def run_compare(tmp_path, **options):
     assert bpy.ops.lambert_bake.compare(directory=str(tmp_path), **options) == {'FINISHED'}
     (folder,) = [path for path in tmp_path.iterdir() if path.is_dir()]
-    return folder, json.loads((folder / "report.json").read_text())
+    return folder, strict((folder / "report.json").read_text())
 
 
 @pytest.fixture
@@ -247,7 +260,7 @@ def test_runs_never_overwrite(small_scene, tmp_path):
     folders = sorted(path for path in tmp_path.iterdir() if path.is_dir())
     assert len(folders) == 2
     for folder in folders:
-        report = json.loads((folder / "report.json").read_text())
+        report = strict((folder / "report.json").read_text())
         assert [entry['label'] for entry in report['methods']] == [
             "REFERENCE", "INTEGRATED 21", "SQRT_TABLE 201 NEAREST"]
 
@@ -331,3 +344,20 @@ def test_default_relative_folder_needs_a_saved_file(small_scene):
     with pytest.raises(RuntimeError, match="needs a saved file"):
         bpy.ops.lambert_bake.compare()
 
+
+
+def test_a_run_in_progress_is_hidden_and_says_it_is_incomplete(small_scene, tmp_path, monkeypatch):
+    """Killed at any point, a run leaves no folder that looks finished."""
+    seen = []
+
+    def watching_render(scene, path):
+        seen.append(sorted(entry.name for entry in tmp_path.iterdir()))
+        comparison_render(scene, path)
+
+    comparison_render = run.render_to
+    monkeypatch.setattr(run, 'render_to', watching_render)
+    folder, report = run_compare(tmp_path)
+    assert seen and all(len(names) == 1 and names[0].startswith(".compare-") and names[0].endswith(".incomplete")
+                        for names in seen)
+    assert folder.name.startswith("compare-") and (folder / "report.json").exists()
+    assert sorted(entry.name for entry in tmp_path.iterdir()) == [folder.name]

@@ -99,3 +99,31 @@ def test_exposure_temperature_and_normalize(sphere):
     light.data.temperature = 3500.0
     light.data.normalize = False
     assert_matches_cycles(sphere, [light])
+
+
+def test_an_instanced_light(sphere):
+    """Cycles lights the sphere with a light that only a collection instance brings."""
+    scene = bpy.context.scene
+    lamps = bpy.data.collections.new("Lamps")
+    scene.collection.children.link(lamps)
+    lamp = add_light('POINT', "Lamp", location=(0.0, 0.0, 2.0), energy=400.0, color=(1.0, 0.7, 0.4))
+    scene.collection.objects.unlink(lamp)
+    lamps.objects.link(lamp)
+    bpy.context.view_layer.layer_collection.children["Lamps"].exclude = True
+    instancer = bpy.data.objects.new("Instancer", None)
+    instancer.instance_type, instancer.instance_collection = 'COLLECTION', lamps
+    instancer.location = (1.5, -2.0, 0.5)
+    scene.collection.objects.link(instancer)
+    assert_matches_cycles(sphere, [instancer])
+
+
+def test_a_light_of_negative_power_subtracts_as_in_cycles(sphere):
+    lights = [add_light('POINT', "Bright", location=(2.5, -1.0, 2.0), energy=600.0),
+              add_light('POINT', "Dark", location=(1.5, 1.5, 2.5), energy=-250.0)]
+    expected = cycles_bake(sphere, lights)
+    assert expected.min() < 0.0
+    bpy.ops.lambert_bake.bake(method='REFERENCE')
+    got = read_colors(sphere.data, "LambertBake")[:, :3]
+    strong = np.abs(expected) > 0.2 * np.abs(expected).max()
+    ratio = got[strong] / expected[strong]
+    assert abs(np.median(ratio) - 1.0) < MEDIAN_TOLERANCE, np.median(ratio)

@@ -8,8 +8,8 @@ from lambert_bake.kernels.geometry import MeshPiece, MeshPieces, normal_matrix
 from lambert_bake.kernels.shading import Workspace, world_arrays
 
 
-def world(source, chunk_size=4096):
-    """The whole source in world space, gathered chunk by chunk as the shading driver does."""
+def framed(source, chunk_size=4096):
+    """The whole source in its frame, gathered chunk by chunk as the shading driver does."""
     positions = np.empty((3, source.size), np.float32)
     normals = np.empty((3, source.size), np.float32)
     workspace = Workspace(max(1, min(chunk_size, source.size)), np.float32)
@@ -18,6 +18,16 @@ def world(source, chunk_size=4096):
         p, n = source.fill(start, stop, workspace.fill_buffers(stop - start))
         positions[:, start:stop], normals[:, start:stop] = p, n
     return positions, normals
+
+
+def world(source, chunk_size=4096):
+    """The source's positions back in world space (float64), and its normals."""
+    positions, normals = framed(source, chunk_size)
+    return unframed(positions, source.frame), normals
+
+
+def unframed(positions, frame):
+    return positions.astype(np.float64) / frame.scale + np.asarray(frame.origin)[:, None]
 
 
 def sphere_points(count=2000, seed=3):
@@ -83,12 +93,12 @@ def test_pieces_are_chunked_without_changing_a_bit():
         points = rng.normal(size=(count, 3)).astype(np.float32)
         pieces.append(MeshPiece(points, sphere_points(count, seed=count), matrix))
     source = MeshPieces(pieces)
-    reference = world(source, chunk_size=source.size)
+    reference = framed(source, chunk_size=source.size)
     for chunk_size in (1, 2, 3, 64, 301, 999):
-        for got, expected in zip(world(source, chunk_size), reference):
+        for got, expected in zip(framed(source, chunk_size), reference):
             np.testing.assert_array_equal(got, expected)
-    expected_positions = np.concatenate([p.positions @ p.linear.T + p.translation.T for p in pieces])
-    np.testing.assert_allclose(reference[0].T, expected_positions, rtol=1e-5, atol=1e-4)
+    expected_positions = np.concatenate([p.positions @ p.matrix[:3, :3].T + p.matrix[:3, 3] for p in pieces])
+    np.testing.assert_allclose(unframed(reference[0], source.frame).T, expected_positions, rtol=1e-5, atol=1e-4)
 
 
 def test_moving_a_piece_needs_no_new_arrays():
@@ -128,7 +138,8 @@ def test_world_arrays_moves_every_chunk_once():
     for chunk_size in (1, 64, 10_000):
         arrays = world_arrays(MeshPieces(pieces), chunk_size)
         assert arrays.positions.shape == arrays.normals.shape == (3, 745)
-        np.testing.assert_allclose(arrays.positions.T, np.concatenate(expected_positions), rtol=1e-5, atol=1e-5)
+        np.testing.assert_allclose(unframed(arrays.positions, arrays.frame).T, np.concatenate(expected_positions),
+                                   rtol=1e-5, atol=1e-5)
         np.testing.assert_allclose(arrays.normals.T, np.concatenate(expected_normals), atol=2e-5)
         again = arrays.fill(10, 20, None)
         np.testing.assert_array_equal(again[0], arrays.positions[:, 10:20])

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO
+from oracle import table_bound
 from lambert_bake.kernels import shading
 from lambert_bake.kernels.lights import Light
 from lambert_bake.kernels.methods import METHODS, build_kernel, ground_truth_kernel
@@ -55,24 +56,6 @@ def vectors():
     positions = rng.uniform(-1.0, 1.0, size=(3, 200_000))
     lights = rng.uniform(-20.0, 20.0, size=(3, 200_000))
     return normals, (lights - positions).astype(np.float32)
-
-
-def table_bound(method, size, rounding):
-    """Largest relative error of alpha that the table's spacing h allows.
-
-    INTEGRATED: one root of a key k in [1, 3], read at an entry k_i; alpha scales by
-    sqrt(k / k_i).  SQRT_TABLE: two roots of keys within delta of 1 (unit vectors after
-    float32 rounding), alpha scales by the product of the two ratios.
-    """
-    h = 2.0 / (size - 1)
-    if method == 'INTEGRATED':
-        if rounding == 'TRUNCATE':
-            return math.sqrt(1.0 + h) - 1.0           # k_i <= k < k_i + h, k_i >= 1
-        return 1.0 - math.sqrt(1.0 - h / 2.0)         # |k - k_i| <= h / 2, k_i >= 1
-    k = 1.0 - 1e-6
-    if rounding == 'TRUNCATE':
-        return k / (k - h) - 1.0                       # k - h < k_i <= k, twice
-    return max(k / (k - h / 2.0) - 1.0, 1.0 - k / (k + h / 2.0))
 
 
 def test_ground_truth_is_eq1(vectors):

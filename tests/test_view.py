@@ -217,3 +217,99 @@ def test_live_is_gone_after_stop_unregister_and_file_load(live, tmp_path, addon)
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "live.blend"))
     bpy.ops.wm.open_mainfile(filepath=str(tmp_path / "live.blend"))
     assert not LIVE.running
+
+
+# --- live relighting follows its objects ---------------------------------------------
+
+def relight():
+    """What the viewport does after a change: evaluate (the handler notes it), then the timer."""
+    settle()
+    live_module.run_pending()
+
+
+def test_a_renamed_live_object_keeps_relighting_and_its_old_name_is_not_followed(live):
+    sphere, light = live
+    sphere.name = "Renamed"
+    impostor = add_sphere("Sphere", location=(0.0, 3.0, 0.0))
+    assert impostor.name == "Sphere"
+    light.location.x += 1.0
+    relight()
+    assert_live_colors(sphere)
+    assert "LambertBake" not in impostor.data.color_attributes
+
+
+def test_deleting_a_live_object_stops_with_a_message(live):
+    sphere, light = live
+    bpy.data.objects.remove(sphere)
+    relight()
+    assert not LIVE.running and LIVE.message == "Live relighting stopped: 'Sphere' was deleted"
+
+
+@pytest.mark.parametrize('how', ['delete', 'hide_render'])
+def test_deleting_or_hiding_a_light_rebakes(live, how):
+    sphere, light = live
+    other = add_light('POINT', "Other", location=(-2.0, 1.0, 2.0), energy=200.0)
+    relight()
+    assert_live_colors(sphere)
+    if how == 'delete':
+        bpy.data.objects.remove(other)
+    else:
+        other.hide_render = True
+    relight()
+    positions, normals = world_vertices(sphere)
+    expected = analytic_point(positions, normals, tuple(light.location), light.data.energy)
+    np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-7)
+
+
+def test_edit_mode_pauses_relighting_and_leaving_it_resumes(live):
+    sphere, light = live
+    bpy.context.view_layer.objects.active = sphere
+    bpy.ops.object.mode_set(mode='EDIT')
+    try:
+        light.location.z += 1.0
+        relight()
+        assert LIVE.paused and LIVE.message == "Live relighting paused: 'Sphere' is in Edit Mode"
+        assert live_module._watch_edit_mode() == live_module.EDIT_MODE_POLL   # still editing: keeps watching
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')
+    sphere.data.vertices[0].co.z += 0.3
+    sphere.data.update()
+    assert live_module._watch_edit_mode() is None                       # editing ended: resumes
+    assert not LIVE.paused and LIVE.message == "" and LIVE.pending
+    live_module.run_pending()
+    assert_live_colors(sphere)
+
+
+def test_undo_past_the_toggle_stops_relighting_and_recreates_nothing(scene):
+    sphere = add_sphere()
+    light = add_light('POINT', location=(2.0, -2.0, 3.0), energy=300.0)
+    select_only(sphere)
+    bpy.ops.ed.undo_push(message="before relighting")
+    assert bpy.ops.lambert_bake.live_toggle('EXEC_DEFAULT', True) == {'FINISHED'}   # an undo step
+    assert LIVE.running and "LambertBake" in sphere.data.color_attributes
+    light.location.x += 1.0
+    relight()
+    bpy.ops.ed.undo()
+    assert not LIVE.running
+    sphere, light = bpy.data.objects["Sphere"], bpy.data.objects["Point"]
+    assert "LambertBake" not in sphere.data.color_attributes
+    light.location.x += 1.0
+    relight()
+    assert "LambertBake" not in sphere.data.color_attributes
+
+
+def test_undo_within_relighting_keeps_it_running(scene):
+    sphere = add_sphere()
+    light = add_light('POINT', location=(2.0, -2.0, 3.0), energy=300.0)
+    select_only(sphere)
+    bpy.ops.lambert_bake.live_toggle('EXEC_DEFAULT', True)
+    try:
+        bpy.ops.ed.undo_push(message="light where it was")
+        light.location.x += 1.0
+        bpy.ops.ed.undo_push(message="light moved")
+        bpy.ops.ed.undo()
+        assert LIVE.running and LIVE.pending
+        live_module.run_pending()
+        assert_live_colors(bpy.data.objects["Sphere"])
+    finally:
+        LIVE.stop()

@@ -14,10 +14,10 @@ The operators and the command line use ``bake``, ``BakeSettings`` and ``BakeErro
 
 from . import geometry_cache, live
 from .errors import BakeError
-from .pipeline import bake
+from .pipeline import bake, kind_with_article
 from .settings import BakeSettings
 
-__all__ = ['BakeError', 'BakeSettings', 'bake', 'register', 'unregister']
+__all__ = ['BakeError', 'BakeSettings', 'bake', 'kind_with_article', 'register', 'unregister']
 
 
 def register():

@@ -6,6 +6,12 @@ import numpy as np
 from .errors import BakeError
 
 COLOR_TYPES = ('FLOAT_COLOR', 'BYTE_COLOR')
+# Names Blender itself reads, and what for: never baked into, even with Replace (besides the
+# required and the internal ones, whose '.' names hold topology, selection and hide flags).
+BLENDER_ATTRIBUTES = {'material_index': "material indices", 'sharp_face': "flat shading",
+                      'sharp_edge': "sharp edges", 'crease_vert': "vertex creases", 'crease_edge': "edge creases",
+                      'bevel_weight_vert': "vertex bevel weights", 'bevel_weight_edge': "edge bevel weights",
+                      'custom_normal': "custom normals"}
 
 
 def check_target(mesh, name, domain, color_type, replace):
@@ -13,12 +19,17 @@ def check_target(mesh, name, domain, color_type, replace):
 
     An attribute of that name that is a color attribute of the same domain and type is
     reused.  Any other is an error unless ``replace`` is set; required and internal
-    attributes (positions, topology) are never replaced.
+    attributes (positions, topology) and those Blender itself uses (UV maps, material
+    indices, sharpness, creases) are never replaced.
     """
     if not name:
         raise BakeError("The attribute name is empty")
     if name.startswith('.'):
         raise BakeError(f"Attribute name '{name}' starts with '.', which Blender keeps for internal data")
+    use = "a UV map" if name in mesh.uv_layers else BLENDER_ATTRIBUTES.get(name)
+    if use:
+        raise BakeError(f"Attribute name '{name}' is Blender's own ({use}) on mesh '{mesh.name}': "
+                        f"choose another name")
     existing = mesh.attributes.get(name)
     if existing is None:
         return False

@@ -1,12 +1,21 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Live relighting: the live objects are re-baked whenever a light changes or one of them moves.
+"""Live relighting: the live objects are re-baked whenever the light on them may have changed.
 
 A depsgraph handler only notes that a re-bake is wanted, and a timer runs it: a burst of
 updates (a light dragged across the viewport) before the timer fires makes one re-bake.
-The handler looks only at lights and at the live objects' transforms; the re-bake's own
-writes are geometry updates of the live meshes, so it never reacts to them.  Geometry
-comes from the cache, so a re-bake reads nothing from Blender.  The handler is removed
-when live relighting is turned off, when the add-on is unregistered and when a file loads.
+The handler asks for one on any update of a light, a collection or the scene (a light
+added, deleted or hidden) and of a live object (moved, edited, its modifiers changed); it
+ignores what the re-bake itself causes, because the timer evaluates the depsgraph right
+after its own writes, while the handler is told to look away.  Geometry comes from the
+cache, which checks it against Blender, so a re-bake reads only what changed.
+
+Live objects are followed by identity (``session_uid``), not by name: a renamed object keeps
+relighting, and another that takes its old name is never written.  Deleting a live object
+stops relighting with a message; while one is in Edit Mode, relighting pauses (a slow timer
+watches for the mode to end) and resumes after.  The toggle is an undo step, recorded in
+``scene.lambert_bake.live``: undoing past it stops relighting.  Re-bakes made by the timer
+are not undo steps.  The handler is removed when relighting stops, when the add-on is
+unregistered and when a file loads.
 """
 
 import collections
@@ -17,68 +26,116 @@ from bpy.app.handlers import persistent
 
 from ...kernels.methods import MethodSpec
 from .errors import BakeError
-from .settings import BakeSettings
 from .pipeline import bake
+from .settings import BakeSettings
 
-HISTORY = 12  # re-bake rates kept per method, for the panel
+HISTORY = 12          # re-bake rates kept per method, for the panel
+EDIT_MODE_POLL = 0.25  # seconds between looks at a paused relighting's objects
 
 
 class LiveRelight:
     def __init__(self):
-        self.objects = []
+        self.objects = {}          # session_uid -> the name it had, for messages
         self.pending = False
+        self.paused = False
+        self._baking = False
         self.rebakes = 0
-        self.error = ""
+        self.message = ""
         self.rates = collections.defaultdict(lambda: collections.deque(maxlen=HISTORY))
 
     @property
     def running(self):
         return _on_depsgraph_update in bpy.app.handlers.depsgraph_update_post
 
-    def start(self, objects):
-        self.objects = [obj.name for obj in objects]
-        self.error = ""
+    def start(self, context, settings, objects):
+        """Bake ``objects`` once (which checks everything: a BakeError stops nothing), then
+        follow them; returns the first bake's BakeResult."""
+        result = self._bake(context, settings, objects)
+        self.objects = {obj.session_uid: obj.name for obj in objects}
+        self.message = ""
+        self.paused = False
         if not self.running:
             bpy.app.handlers.depsgraph_update_post.append(_on_depsgraph_update)
+        return result
 
-    def stop(self):
+    def _bake(self, context, settings, objects):
+        """A bake whose own depsgraph updates are evaluated at once, while the handler looks away."""
+        self._baking = True
+        try:
+            result = bake(context, settings, objects)
+            context.evaluated_depsgraph_get()
+        finally:
+            self._baking = False
+        return result
+
+    def stop(self, message=""):
         if self.running:
             bpy.app.handlers.depsgraph_update_post.remove(_on_depsgraph_update)
-        if bpy.app.timers.is_registered(run_pending):
-            bpy.app.timers.unregister(run_pending)
-        self.pending = False
+        for timer in (run_pending, _watch_edit_mode):
+            if bpy.app.timers.is_registered(timer):
+                bpy.app.timers.unregister(timer)
+        self.pending = self.paused = False
+        self.message = message
 
     def note_updates(self, depsgraph):
-        """Ask for a re-bake when a light changed or a live object moved."""
-        live = set(self.objects)
+        """Ask for a re-bake when a light, a collection, the scene or a live object changed."""
+        if self._baking:
+            return
         for update in depsgraph.updates:
             original = update.id.original
-            if isinstance(original, bpy.types.Light):
-                return self.request()
-            if isinstance(original, bpy.types.Object) and (
-                    original.type == 'LIGHT' or (update.is_updated_transform and original.name in live)):
+            if isinstance(original, (bpy.types.Light, bpy.types.Collection, bpy.types.Scene)) or (
+                    isinstance(original, bpy.types.Object)
+                    and (original.type == 'LIGHT' or original.session_uid in self.objects)):
                 return self.request()
 
     def request(self):
         self.pending = True
-        if not bpy.app.timers.is_registered(run_pending):
+        if not self.paused and not bpy.app.timers.is_registered(run_pending):
             bpy.app.timers.register(run_pending, first_interval=0.0)
+
+    def live_objects(self):
+        """The live objects that still exist, by identity; stops relighting if one is gone."""
+        found = {obj.session_uid: obj for obj in bpy.data.objects if obj.session_uid in self.objects}
+        missing = [name for uid, name in self.objects.items() if uid not in found]
+        if missing:
+            self.stop(f"Live relighting stopped: '{missing[0]}' was deleted")
+            return None
+        return [found[uid] for uid in self.objects]
 
     def rebake(self, context):
         """The pending re-bake, with the scene's current settings; its rate goes to the history."""
         self.pending = False
+        objects = self.live_objects()
+        if objects is None:
+            return
+        editing = [obj.name for obj in objects if obj.mode == 'EDIT']
+        if editing:
+            self.pause(f"Live relighting paused: '{editing[0]}' is in Edit Mode")
+            return
         settings = BakeSettings.from_properties(context.scene.lambert_bake)
-        objects = [bpy.data.objects[name] for name in self.objects if name in bpy.data.objects]
         start = time.perf_counter()
         try:
-            bake(context, settings, objects)
+            self._bake(context, settings, objects)
         except BakeError as error:
-            self.error = str(error)
-            self.stop()
+            self.stop(str(error))
             return
         label = MethodSpec(settings.method, settings.table_size, settings.rounding).label
         self.rates[label].append(1.0 / max(time.perf_counter() - start, 1e-9))
         self.rebakes += 1
+
+    def pause(self, message):
+        self.paused, self.message = True, message
+        if not bpy.app.timers.is_registered(_watch_edit_mode):
+            bpy.app.timers.register(_watch_edit_mode, first_interval=EDIT_MODE_POLL)
+
+    def resume_if_editing_ended(self):
+        """The slow timer's look: once no live object is in Edit Mode, re-bake."""
+        objects = self.live_objects()
+        if objects is None or any(obj.mode == 'EDIT' for obj in objects):
+            return objects is not None
+        self.paused, self.message = False, ""
+        self.request()
+        return False
 
 
 LIVE = LiveRelight()
@@ -86,9 +143,13 @@ LIVE = LiveRelight()
 
 def run_pending():
     """The timer: run the one re-bake that the updates since the last one asked for."""
-    if LIVE.pending:
+    if LIVE.pending and not LIVE.paused:
         LIVE.rebake(bpy.context)
     return None
+
+
+def _watch_edit_mode():
+    return EDIT_MODE_POLL if LIVE.resume_if_editing_ended() else None
 
 
 @persistent
@@ -101,12 +162,29 @@ def _on_load(*_):
     LIVE.stop()
 
 
+@persistent
+def _on_undo(*_):
+    """Undoing past the toggle stops relighting; otherwise the restored state is re-baked."""
+    if not LIVE.running:
+        return
+    if not bpy.context.scene.lambert_bake.live:
+        LIVE.stop()
+    else:
+        LIVE.request()
+
+
+_HANDLERS = ((bpy.app.handlers.load_post, _on_load), (bpy.app.handlers.undo_post, _on_undo),
+             (bpy.app.handlers.redo_post, _on_undo))
+
+
 def register():
-    if _on_load not in bpy.app.handlers.load_post:
-        bpy.app.handlers.load_post.append(_on_load)
+    for handlers, handler in _HANDLERS:
+        if handler not in handlers:
+            handlers.append(handler)
 
 
 def unregister():
     LIVE.stop()
-    if _on_load in bpy.app.handlers.load_post:
-        bpy.app.handlers.load_post.remove(_on_load)
+    for handlers, handler in _HANDLERS:
+        if handler in handlers:
+            handlers.remove(handler)

@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The bake, from scene to attributes: check everything, then read, shade and write.
 
-Every check runs before the first write, so bad input leaves the file untouched.
+Every check runs before the first write, so bad input leaves the file untouched: the
+settings, the objects and lights, the geometry read, and every shaded value (a bake of
+several batches shades them all once before it writes the first).
 This is the one bake procedure: the bake operator, live relighting and the command line
 call ``bake``; the comparison uses its planning, reading and writing steps.
 """
@@ -11,7 +13,8 @@ import time
 
 import numpy as np
 
-from ...kernels.geometry import MeshPieces
+from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces
+from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
 from ...kernels.shading import Shader
 from .attributes import check_target, write_colors
@@ -88,7 +91,8 @@ def plan_bake(context, settings, objects=None, attribute_names=None, light_names
     depsgraph = context.evaluated_depsgraph_get()
     lights = scene_lights(context.view_layer, depsgraph, light_names)
     if not lights:
-        raise BakeError("No lights: add a light that is visible in the view layer and enabled for render")
+        raise BakeError("No lights: add a light that is enabled for renders, in a collection enabled for "
+                        "renders and not excluded from the view layer")
     names = attribute_names or [settings.attribute_name]
     targets = [_check(obj, depsgraph, settings, names) for obj in meshes]
     # A mesh without vertices gets nothing written, not even an empty attribute.
@@ -103,20 +107,36 @@ def bake(context, settings, objects=None, progress=None, light_names=None):
     when the input is bad.
     """
     start = time.perf_counter()
+    settings.check()
     kernel = build_checked_kernel(settings.method, settings.table_size, settings.rounding)
     plan = plan_bake(context, settings, objects, light_names=light_names)
     shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
     result = BakeResult(lights=len(plan.lights), warnings=plan.warnings)
     steps = Progress(progress, 2 * len(plan.targets))
-    for batch in _batches(plan.targets):
-        geometry = read_geometry_batch(batch, settings.domain, steps.advance)
-        rgba = shader.shade(geometry.source)
+    batches = [read_geometry_batch(batch, settings.domain, steps.advance) for batch in _batches(plan.targets)]
+    if len(batches) > 1:
+        scratch = np.empty((max(geometry.source.size for geometry in batches), 4), np.float32)
+        for geometry in batches:
+            shade_checked(shader, geometry, scratch[:geometry.source.size])
+    for geometry in batches:
+        rgba = shade_checked(shader, geometry)
         write_color_batch(geometry, rgba, settings, settings.attribute_name, steps.advance)
-        result.objects += [target.obj.name for target in batch]
+        result.objects += [target.obj.name for target in geometry.targets]
         result.elements += geometry.source.size
         result.largest_batch = max(result.largest_batch, geometry.source.size)
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
+
+
+def shade_checked(shader, geometry, out=None, source=None):
+    """``shader.shade`` of the geometry (or of ``source``, the same elements in another
+    form), with a value float32 cannot hold reported as a BakeError naming object and light."""
+    try:
+        return shader.shade(source or geometry.source, out)
+    except NotRepresentable as error:
+        piece = geometry.source.element_piece(error.element) if error.element is not None else None
+        where = f"Object '{geometry.targets[piece].obj.name}': " if piece is not None else ""
+        raise BakeError(where + str(error)) from None
 
 
 def _batches(targets):
@@ -134,10 +154,19 @@ def _batches(targets):
 
 
 def read_geometry_batch(targets, domain, advance=None):
-    """The targets' geometry, read from Blender once and then kept (see geometry_cache)."""
+    """The targets' geometry, read from Blender once and then kept (see geometry_cache);
+    a BakeError for a mesh whose world-space vertices float32 cannot hold."""
     pieces = []
     for target in targets:
-        pieces.append(CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain))
+        piece = CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain)
+        if piece.size:
+            bounds = np.abs(piece.world_bounds())
+            if not np.all(np.isfinite(bounds)):
+                raise BakeError(f"Object '{target.obj.name}': its vertices or transform are not finite")
+            if bounds.max() > MAGNITUDE_LIMIT:
+                raise BakeError(f"Object '{target.obj.name}': its vertices reach {bounds.max():.3g} in world "
+                                f"space, beyond {MAX_MAGNITUDE:g}")
+        pieces.append(piece)
         if advance:
             advance()
     return Geometry(targets, MeshPieces(pieces))
@@ -152,13 +181,19 @@ def write_color_batch(geometry, rgba, settings, name, advance=None):
             advance()
 
 
+def kind_with_article(object_type):
+    """'a camera', 'an empty', 'an armature': an object type for a sentence."""
+    kind = object_type.lower().replace('_', ' ')
+    return f"{'an' if kind[0] in 'aeiou' else 'a'} {kind}"
+
+
 def _mesh_objects(context, objects, warnings):
     """The mesh objects to bake, one per mesh, with warnings for what is skipped."""
     candidates = list(context.selected_objects if objects is None else objects)
     meshes, owners = [], {}
     for obj in sorted(candidates, key=lambda o: (o != context.active_object, o.name)):
         if obj.type != 'MESH':
-            warnings.append(f"Skipped '{obj.name}': it is a {obj.type.lower()}, not a mesh")
+            warnings.append(f"Skipped '{obj.name}': it is {kind_with_article(obj.type)}, not a mesh")
         elif obj.data.name_full in owners:
             warnings.append(f"Skipped '{obj.name}': it shares its mesh with '{owners[obj.data.name_full]}', "
                             f"which was baked")
@@ -172,6 +207,10 @@ def _mesh_objects(context, objects, warnings):
 
 def _check(obj, depsgraph, settings, attribute_names):
     mesh = obj.data
+    if obj.mode == 'EDIT':
+        # Its mesh is being edited: what is written now, leaving Edit Mode overwrites.
+        raise BakeError(f"Object '{obj.name}' is in Edit Mode (a file saved in Edit Mode opens in it): "
+                        f"switch it to Object Mode to bake it")
     if not mesh.is_editable:
         raise BakeError(f"Object '{obj.name}': its mesh '{mesh.name}' is linked from a library or "
                         f"otherwise not editable; make it local first")

@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Scene to arrays: the lights as kernel ``Light`` records, meshes as world-space arrays."""
+"""Scene to arrays: the lights Cycles renders as kernel ``Light`` records, meshes as pieces."""
 
 import math
 
@@ -11,18 +11,55 @@ from .errors import BakeError
 
 
 def scene_lights(view_layer, depsgraph, names=None):
-    """Every light object visible in the view layer and enabled for render, in world space;
-    only those called ``names`` when given."""
+    """The lights a Cycles render of the view layer uses, in world space; only those called
+    ``names`` (a light object's name, or its instancer's) when given.
+
+    Those are the light objects enabled for renders in a collection that is enabled for
+    renders and not excluded from the view layer, whether or not they are hidden in the
+    viewport (Cycles renders and bakes them), and the lights that collection instances
+    bring, with their instance matrices.
+    """
     lights = []
-    for obj in view_layer.objects:
-        if obj.type != 'LIGHT' or obj.hide_render or not obj.visible_get(view_layer=view_layer):
+    enabled = render_enabled_objects(view_layer.layer_collection)
+    for obj in sorted(enabled, key=lambda obj: obj.name):   # a fixed order: the same sum every time
+        if obj.type == 'LIGHT' and (names is None or obj.name in names):
+            # A light disabled in viewports is not evaluated: its own data is what Cycles reads.
+            evaluated = obj.evaluated_get(depsgraph)
+            lights.append(_checked_record(obj.name, evaluated.data, evaluated.matrix_world))
+    for instance in depsgraph.object_instances:
+        if not instance.is_instance or instance.object.type != 'LIGHT':
             continue
-        if names is not None and obj.name not in names:
+        light, instancer = instance.object.original, instance.parent.original
+        if names is not None and light.name not in names and instancer.name not in names:
             continue
-        evaluated = obj.evaluated_get(depsgraph)
-        if evaluated.data.type in LIGHT_KINDS:
-            lights.append(_light_record(obj.name, evaluated.data, np.array(evaluated.matrix_world)))
-    return lights
+        if instancer in enabled and light in _collection_render_objects(instancer.instance_collection):
+            lights.append(_checked_record(f"{light.name} (instanced by {instancer.name})", instance.object.data,
+                                          instance.matrix_world))
+    return [light for light in lights if light is not None]
+
+
+def render_enabled_objects(layer_collection):
+    """The objects of a view layer's collection tree that renders include."""
+    if layer_collection.exclude or layer_collection.collection.hide_render:
+        return set()
+    objects = {obj for obj in layer_collection.collection.objects if not obj.hide_render}
+    for child in layer_collection.children:
+        objects |= render_enabled_objects(child)
+    return objects
+
+
+def _collection_render_objects(collection):
+    """The objects of an instanced collection's tree that renders include."""
+    if collection is None or collection.hide_render:
+        return set()
+    objects = {obj for obj in collection.objects if not obj.hide_render}
+    for child in collection.children:
+        objects |= _collection_render_objects(child)
+    return objects
+
+
+def _checked_record(name, data, matrix):
+    return _light_record(name, data, np.array(matrix)) if data.type in LIGHT_KINDS else None
 
 
 def _light_record(name, data, matrix):

@@ -7,8 +7,11 @@ The operator, the scene's settings, live relighting and the command line all bui
 """
 
 from dataclasses import dataclass
+import math
 
+from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from ...kernels.methods import ROUNDING, TABLE_SIZE
+from .errors import BakeError
 
 # identifier -> (label, description), for the properties and the command line's choices.
 DOMAINS = {
@@ -34,6 +37,16 @@ class BakeSettings:
     ambient: tuple = (0.0, 0.0, 0.0)
     threads: int = 0
     replace: bool = False
+
+    def check(self):
+        """Raise BakeError for a setting no bake can use, as a light's NaN is refused."""
+        for label, values in (("intensity", [self.intensity]), ("ambient colour", self.ambient)):
+            if not all(math.isfinite(value) for value in values):
+                raise BakeError(f"The bake's {label} is not finite")
+            if any(abs(value) > MAGNITUDE_LIMIT for value in values):
+                raise BakeError(f"The bake's {label} is beyond {MAX_MAGNITUDE:g}")
+        if self.threads < 0:
+            raise BakeError(f"Threads must be 0 (every core) or more, not {self.threads}")
 
     @classmethod
     def from_properties(cls, owner):

@@ -48,21 +48,41 @@ def write_text(path, text):
         partial.write_text(text + "\n", encoding='utf-8')
 
 
+INCOMPLETE = ".incomplete"
+
+
 def new_run_folder(directory):
-    """Create ``directory/compare-<date>-<time>[-n]``: a clear error if it cannot be written."""
+    """Create the hidden ``directory/.compare-<date>-<time>[-n].incomplete`` that a run writes
+    into (``finish_run_folder`` gives it its real name): a clear error if it cannot be written.
+    A run that is killed leaves only a folder that says it is incomplete."""
     if not directory or (directory.startswith('//') and not bpy.data.filepath):
         raise BakeError("Choose an output folder (a relative '//' folder needs a saved file)")
     base = pathlib.Path(bpy.path.abspath(directory))
     stamp = datetime.datetime.now().strftime("compare-%Y%m%d-%H%M%S")
     try:
         base.mkdir(parents=True, exist_ok=True)
-        for number in range(1, 1000):
-            folder = base / (stamp if number == 1 else f"{stamp}-{number}")
+        for name in _names(stamp):
+            if (base / name).exists():
+                continue
             try:
-                folder.mkdir()
-                return folder
+                (base / f".{name}{INCOMPLETE}").mkdir()
+                return base / f".{name}{INCOMPLETE}"
             except FileExistsError:
                 continue
     except OSError as error:
         raise BakeError(f"Cannot write to the output folder {base}: {error.strerror or error}") from None
     raise BakeError(f"Cannot find a new folder name in {base}")
+
+
+def finish_run_folder(folder):
+    """Give a finished run's folder its real name, ``compare-<date>-<time>[-n]``; returns it."""
+    for name in _names(folder.name[1:-len(INCOMPLETE)]):   # another run may have taken it meanwhile
+        target = folder.with_name(name)
+        if not target.exists():
+            os.rename(folder, target)
+            return target
+    raise BakeError(f"Cannot find a new folder name in {folder.parent}")
+
+
+def _names(stamp):
+    return [stamp if number == 1 else f"{stamp}-{number}" for number in range(1, 1000)]

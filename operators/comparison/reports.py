@@ -2,6 +2,7 @@
 """The comparison's reports: ``report.json``, ``report.md`` and the chart."""
 
 import json
+import math
 import os
 import pathlib
 import platform
@@ -85,6 +86,22 @@ def chart(entries):
     return figures.bar_chart(rows, "M vertex-lights/s (kernel)", "Image error, paper eq. 6 (%)")
 
 
+def finite_or_null(value):
+    """``value`` with every float that is not finite made None: JSON has no NaN or infinity."""
+    if isinstance(value, dict):
+        return {key: finite_or_null(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_or_null(item) for item in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def strict_json(value):
+    """JSON that every strict parser reads: no bare NaN or Infinity."""
+    return json.dumps(finite_or_null(value), indent=2, allow_nan=False)
+
+
 def write_reports(folder, scene, measured, read_ms, runs, factor, openimageio_version):
     vertex_lights = scene['vertices'] * scene['light_count']
     report = {
@@ -100,7 +117,7 @@ def write_reports(folder, scene, measured, read_ms, runs, factor, openimageio_ve
         'files': {'contact_sheet': CONTACT_SHEET, 'chart': CHART, 'markdown': REPORT_MD},
     }
     images.write_image(chart(report['methods']), folder / CHART)
-    write_text(folder / REPORT_JSON, json.dumps(report, indent=2))
+    write_text(folder / REPORT_JSON, strict_json(report))
     write_text(folder / REPORT_MD, markdown(report))
     return report
 

@@ -21,7 +21,7 @@ from ...kernels.benchmark import round_robin
 from ...kernels.methods import MethodSpec, ground_truth_kernel
 from ...kernels.shading import Shader, world_arrays
 from ..baking import BakeError
-from ..baking.pipeline import build_checked_kernel, plan_bake, read_geometry_batch, write_color_batch
+from ..baking.pipeline import build_checked_kernel, plan_bake, read_geometry_batch, shade_checked, write_color_batch
 from ..baking.progress import Progress
 from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
@@ -65,6 +65,7 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
             objects=None, light_names=None):
     """Run the comparison on ``objects`` (default: the selected ones); returns (folder, report).
     Raises BakeError before any work on bad input."""
+    settings.check()
     specs = checked_specs(specs)
     settings = replace(settings, color_type='FLOAT_COLOR')
     names = [attribute_name(spec) for spec in specs]
@@ -80,7 +81,7 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
     except BaseException:
         shutil.rmtree(folder, ignore_errors=True)
         raise
-    return folder, report
+    return files.finish_run_folder(folder), report
 
 
 def _run(context, settings, plan, specs, folder, runs, steps):
@@ -89,10 +90,12 @@ def _run(context, settings, plan, specs, folder, runs, steps):
     # Moved to world space once: every method, and the truth, shade the same arrays.
     source = world_arrays(geometry.source)
     read_ms = (time.perf_counter() - start) * 1000.0
-    truth = Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient,
-                   threads=settings.threads).shade(source)
+    truth = shade_checked(Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient,
+                                 threads=settings.threads), geometry, source=source)
     shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
                for spec in specs]
+    for shader in shaders:   # every value checked before the first is timed or written
+        shade_checked(shader, geometry, source=source)
     kernel_ms = _kernel_times(shaders, source, runs * KERNEL_ROUNDS_PER_RUN)
     measured = []
     for spec, shader, times in zip(specs, shaders, kernel_ms):
