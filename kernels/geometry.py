@@ -145,12 +145,14 @@ class MeshPiece:
 
     def set_matrix(self, matrix):
         self.matrix = np.array(matrix, dtype=np.float64)
-        self._framed = None
+        self._framed = self._bounds = None
 
     def world_bounds(self):
         """(low, high) of the positions' bounding box moved to world space, float64."""
-        corners = self._corners @ self.matrix[:3, :3].T + self.matrix[:3, 3]
-        return corners.min(axis=0), corners.max(axis=0)
+        if self._bounds is None:
+            corners = self._corners @ self.matrix[:3, :3].T + self.matrix[:3, 3]
+            self._bounds = corners.min(axis=0), corners.max(axis=0)
+        return self._bounds
 
     def transform(self, frame):
         """The piece's (linear, translation, normal linear) in ``frame``, kept until the

@@ -82,14 +82,27 @@ def test_register_and_unregister_run_twice(addon):
     assert our_handlers() == handlers
 
 
-def test_no_depsgraph_handler_until_live_relighting_starts(scene):
-    """Enabling the add-on, and even baking, costs a scene's updates nothing."""
+def test_the_depsgraph_handler_does_nothing_while_nothing_is_kept(scene, monkeypatch):
+    """Enabling the add-on costs a scene's updates nothing until a bake keeps a mesh; live
+    relighting installs its own handler only while it runs."""
     from lambert_bake.operators.baking import live
+    from lambert_bake.operators.baking.geometry_cache import CACHE
+    calls = []
+    monkeypatch.setattr(CACHE, 'note_updates', lambda updates: calls.append(len(updates)))
+    CACHE.clear()
     sphere = add_sphere()
+    sphere.location.x += 1.0
+    bpy.context.evaluated_depsgraph_get()
+    assert calls == [] and live._on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post
+    monkeypatch.undo()
     add_light('SUN')
     select_only(sphere)
     bpy.ops.lambert_bake.bake()
-    assert not [handler for handler in our_handlers() if handler in bpy.app.handlers.depsgraph_update_post]
+    monkeypatch.setattr(CACHE, 'note_updates', lambda updates: calls.append(len(updates)))
+    sphere.location.x += 1.0
+    bpy.context.evaluated_depsgraph_get()
+    assert calls                                        # something is kept: updates are looked at
+    monkeypatch.undo()
     bpy.ops.lambert_bake.live_toggle()
     try:
         assert live._on_depsgraph_update in bpy.app.handlers.depsgraph_update_post

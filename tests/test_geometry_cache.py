@@ -182,3 +182,42 @@ def test_sharp_edges_change_the_corner_normals(baked):
     sphere.data.update()
     bpy.ops.lambert_bake.bake(domain='CORNER', attribute_name="Corners")
     assert_matches_analytic(sphere, light, 'CORNER', "Corners")
+
+
+def test_a_rebake_of_an_unchanged_mesh_does_not_even_check_it(baked):
+    sphere, light = baked
+    CACHE.checks = 0
+    light.location.x += 0.5
+    bpy.ops.lambert_bake.bake()
+    assert CACHE.checks == 0 and CACHE.reads == 0
+    assert_matches_analytic(sphere, light)
+
+
+def test_an_animated_shape_key_is_seen_at_a_frame_change(baked):
+    sphere, light = baked
+    sphere.shape_key_add(name="Basis")
+    key = sphere.shape_key_add(name="Up")
+    for point in key.data:
+        point.co.z += 1.0
+    key.value = 0.0
+    key.keyframe_insert("value", frame=1)
+    key.value = 1.0
+    key.keyframe_insert("value", frame=10)
+    bpy.context.scene.frame_set(1)
+    bpy.ops.lambert_bake.bake()
+    bpy.context.scene.frame_set(10)
+    bpy.ops.lambert_bake.bake()
+    assert_matches_analytic(sphere, light)
+
+
+def test_without_its_handler_the_cache_checks_every_mesh(baked, monkeypatch):
+    from lambert_bake.operators.baking import geometry_cache
+    sphere, light = baked
+    bpy.app.handlers.depsgraph_update_post.remove(geometry_cache._on_depsgraph_update)
+    try:
+        move_top_vertex(sphere)
+        bpy.context.evaluated_depsgraph_get()      # the update nobody told the cache of
+        bpy.ops.lambert_bake.bake()
+        assert_matches_analytic(sphere, light)
+    finally:
+        bpy.app.handlers.depsgraph_update_post.append(geometry_cache._on_depsgraph_update)

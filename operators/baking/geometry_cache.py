@@ -1,24 +1,29 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Geometry read once and kept between bakes, checked against Blender on every use.
+"""Geometry read once and kept between bakes, and never served stale.
 
 Reading normals is the dear part of a bake: Blender computes them on demand, and a color
 attribute written by the previous bake has dropped them.  So the meshes a bake reads stay
-here as Blender gave them, and every later bake first reads what the normals are made of,
-which is cheap (a copy of arrays Blender already holds), and compares:
+here as Blender gave them.  How the cache knows that a kept mesh is still Blender's:
 
-- the positions, element for element, with the kept ones;
-- the topology: the counts, and a SHA-1 digest of the face corners' vertices and edges and
-  of the edges' vertices (together they fix every face and its winding);
-- for face-corner normals also the sharp faces, sharp edges and custom normals.
+- It compares.  Checking a mesh reads what its normals are made of, which is cheap (a copy
+  of arrays Blender holds), and compares the positions, element for element, and a SHA-1
+  digest of the topology (the counts; the face corners' vertices and edges and the edges'
+  vertices, which together fix every face and its winding; for face-corner normals also the
+  sharp faces, sharp edges and custom normals) with what it kept.  Equal, the kept normals
+  are what a fresh read would give; different, the mesh is read again.
+- It checks only what may have changed.  A kept mesh is trusted until a depsgraph update
+  touches its object or mesh; every bake evaluates its own writes before it returns, while
+  the cache looks away (``own_updates``), so only other changes reach it.  Undo, redo, a
+  frame change, or the handler found missing, leave every kept mesh to be checked.
 
-Equal, the kept normals are what a fresh read would give; different, the mesh is read
-again.  Nothing depends on which depsgraph updates arrived or on counting them, so no
-sequence of bakes, edits, undo steps or file loads can serve stale geometry.  (Blender 4.2
-keeps custom normals where Python cannot read them: such a mesh's corner normals are read
-afresh every time.)  An object that only moved keeps its arrays and gets a new matrix.
-Loading a file empties the cache, and an undo step drops the objects that are gone.
+Nothing is counted: whatever happens between two bakes, a kept mesh is either untouched
+since it was checked or checked again.  (Blender 4.2 keeps custom normals where Python
+cannot read them: such a mesh's corner normals are read afresh every time.)  An object that
+only moved keeps its arrays and gets a new matrix.  Loading a file empties the cache, and an
+undo step drops the objects that are gone.
 """
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 import hashlib
 
@@ -60,32 +65,72 @@ def topology_digest(mesh, domain):
 class _Entry:
     piece: MeshPiece
     digest: bytes
-    matrix: object   # the mathutils matrix the piece's world transform came from
+    matrix: object    # the mathutils matrix the piece's world transform came from
+    mesh: int         # session_uid of the object's mesh
+    trusted: bool = True
 
 
 class GeometryCache:
     def __init__(self):
         self._entries = {}
+        self._looking_away = False
         self.reads = 0
+        self.checks = 0
 
     def piece(self, obj, evaluated_object, evaluated_mesh, domain):
-        """The object's MeshPiece for ``domain``: the kept one when Blender's mesh still has
-        the same positions and topology, else read again."""
+        """The object's MeshPiece for ``domain``: the kept one while trusted or, checked, while
+        Blender's mesh still has the same positions and topology; else read again."""
         key = (obj.session_uid, domain)
         entry = self._entries.get(key)
-        positions = read_array(evaluated_mesh.attributes['position'].data, 'vector', len(evaluated_mesh.vertices),
-                               3, np.float32)
-        digest = topology_digest(evaluated_mesh, domain)
+        if entry is None or entry.mesh != obj.data.session_uid or not entry.trusted or not _watching():
+            entry = self._checked(key, entry, obj, evaluated_object, evaluated_mesh, domain)
         matrix = evaluated_object.matrix_world
-        if (entry is None or digest is None or entry.digest != digest
-                or not np.array_equal(entry.piece.positions, positions)):
-            entry = _Entry(read_piece(evaluated_object, evaluated_mesh, domain, positions), digest, matrix.copy())
-            self._entries[key] = entry
-            self.reads += 1
-        elif matrix != entry.matrix:
+        if matrix != entry.matrix:
             entry.piece.set_matrix(np.array(matrix))
             entry.matrix = matrix.copy()
         return entry.piece
+
+    def _checked(self, key, entry, obj, evaluated_object, evaluated_mesh, domain):
+        positions = read_array(evaluated_mesh.attributes['position'].data, 'vector', len(evaluated_mesh.vertices),
+                               3, np.float32)
+        digest = topology_digest(evaluated_mesh, domain)
+        self.checks += 1
+        if (entry is None or digest is None or entry.digest != digest
+                or not np.array_equal(entry.piece.positions, positions)):
+            entry = _Entry(read_piece(evaluated_object, evaluated_mesh, domain, positions), digest,
+                           evaluated_object.matrix_world.copy(), obj.data.session_uid)
+            self._entries[key] = entry
+            self.reads += 1
+        entry.mesh, entry.trusted = obj.data.session_uid, digest is not None
+        return entry
+
+    @contextmanager
+    def own_updates(self):
+        """While the caller evaluates the depsgraph after its own writes, updates are not changes."""
+        self._looking_away = True
+        try:
+            yield
+        finally:
+            self._looking_away = False
+
+    def note_updates(self, updates):
+        """Stop trusting the kept geometry of every object or mesh an update touched."""
+        if self._looking_away:
+            return
+        touched = set()
+        for update in updates:
+            if update.is_updated_geometry:
+                original = update.id.original
+                touched.add(original.session_uid)
+                if isinstance(original, bpy.types.Object) and original.type == 'MESH':
+                    touched.add(original.data.session_uid)
+        for (object_uid, _), entry in self._entries.items():
+            if object_uid in touched or entry.mesh in touched:
+                entry.trusted = False
+
+    def distrust_all(self):
+        for entry in self._entries.values():
+            entry.trusted = False
 
     def keep_only(self, session_uids):
         """Forget the objects that no longer exist."""
@@ -109,8 +154,25 @@ CACHE = GeometryCache()
 
 
 @persistent
+def _on_depsgraph_update(scene, depsgraph):
+    if len(CACHE):   # nothing kept, nothing to look at: an unused add-on costs a scene nothing
+        CACHE.note_updates(depsgraph.updates)
+
+
+def _watching():
+    """Whether the handler that tells the cache of changes is in place."""
+    return _on_depsgraph_update in bpy.app.handlers.depsgraph_update_post
+
+
+@persistent
 def _on_undo(*_):
     CACHE.keep_only({obj.session_uid for obj in bpy.data.objects})
+    CACHE.distrust_all()
+
+
+@persistent
+def _on_frame_change(*_):
+    CACHE.distrust_all()   # animated meshes change without an edit
 
 
 @persistent
@@ -118,8 +180,10 @@ def _on_load(*_):
     CACHE.clear()
 
 
-_HANDLERS = ((bpy.app.handlers.undo_post, _on_undo),
+_HANDLERS = ((bpy.app.handlers.depsgraph_update_post, _on_depsgraph_update),
+             (bpy.app.handlers.undo_post, _on_undo),
              (bpy.app.handlers.redo_post, _on_undo),
+             (bpy.app.handlers.frame_change_post, _on_frame_change),
              (bpy.app.handlers.load_post, _on_load))
 
 

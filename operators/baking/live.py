@@ -5,8 +5,8 @@ A depsgraph handler only notes that a re-bake is wanted, and a timer runs it: a 
 updates (a light dragged across the viewport) before the timer fires makes one re-bake.
 The handler asks for one on any update of a light, a collection or the scene (a light
 added, deleted or hidden) and of a live object (moved, edited, its modifiers changed); it
-ignores what the re-bake itself causes, because the timer evaluates the depsgraph right
-after its own writes, while the handler is told to look away.  Geometry comes from the
+ignores what the re-bake itself causes: a bake evaluates its own writes before it returns,
+while the handler is told to look away.  Geometry comes from the
 cache, which checks it against Blender, so a re-bake reads only what changed.
 
 Live objects are followed by identity (``session_uid``), not by name: a renamed object keeps
@@ -59,14 +59,12 @@ class LiveRelight:
         return result
 
     def _bake(self, context, settings, objects):
-        """A bake whose own depsgraph updates are evaluated at once, while the handler looks away."""
+        """A bake, during which (it evaluates its own writes before it returns) the handler looks away."""
         self._baking = True
         try:
-            result = bake(context, settings, objects)
-            context.evaluated_depsgraph_get()
+            return bake(context, settings, objects)
         finally:
             self._baking = False
-        return result
 
     def stop(self, message=""):
         if self.running:

@@ -124,8 +124,16 @@ def bake(context, settings, objects=None, progress=None, light_names=None):
         result.objects += [target.obj.name for target in geometry.targets]
         result.elements += geometry.source.size
         result.largest_batch = max(result.largest_batch, geometry.source.size)
+    evaluate_own_writes(context)
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
+
+
+def evaluate_own_writes(context):
+    """Let Blender take in this operation's writes now, telling the cache they are its own
+    (Blender would evaluate them at the next redraw or bake anyway)."""
+    with CACHE.own_updates():
+        context.evaluated_depsgraph_get()
 
 
 def shade_checked(shader, geometry, out=None, source=None):

@@ -21,7 +21,8 @@ from ...kernels.benchmark import round_robin
 from ...kernels.methods import MethodSpec, ground_truth_kernel
 from ...kernels.shading import Shader, world_arrays
 from ..baking import BakeError
-from ..baking.pipeline import build_checked_kernel, plan_bake, read_geometry_batch, shade_checked, write_color_batch
+from ..baking.pipeline import (build_checked_kernel, evaluate_own_writes, plan_bake, read_geometry_batch,
+                               shade_checked, write_color_batch)
 from ..baking.progress import Progress
 from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
@@ -81,6 +82,8 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
     except BaseException:
         shutil.rmtree(folder, ignore_errors=True)
         raise
+    finally:
+        evaluate_own_writes(context)
     return files.finish_run_folder(folder), report
 
 
