@@ -148,3 +148,15 @@ def test_a_far_light_and_a_near_one_together(scene, far):
     for method, size, rounding in METHODS:
         bake(method, size, rounding, 'POINT')
         assert_matches_oracle(sphere, lights, method, size, rounding, 'POINT')
+
+
+@pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'), reason="comparing needs OpenImageIO")
+def test_a_comparison_refuses_what_float32_cannot_hold_and_leaves_no_folder(scene, tmp_path):
+    sphere = add_sphere()
+    top = max(sphere.data.vertices, key=lambda v: v.co.z)
+    add_light('POINT', "Blinding", location=(0.0, 0.0, top.co.z + 1e-6), energy=1e30)
+    select_only(sphere)
+    with pytest.raises(RuntimeError, match="Object 'Sphere': Light 'Blinding'"):
+        bpy.ops.lambert_bake.compare(directory=str(tmp_path))
+    assert list(tmp_path.iterdir()) == [] and not any(name.startswith("LambertBake") for name in
+                                                      sphere.data.attributes.keys())
