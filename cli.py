@@ -96,6 +96,10 @@ def _add_bake_options(parser):
     parser.add_argument('--intensity', type=float, default=defaults.intensity)
     parser.add_argument('--ambient', type=_color, default=defaults.ambient, metavar='R,G,B')
     parser.add_argument('--threads', type=int, default=defaults.threads, help="0 for every core (default)")
+    parser.add_argument('--shadows', action=argparse.BooleanOptionalAction, default=defaults.shadows,
+                        help="cast shadows (default: on)")
+    parser.add_argument('--shadow-samples', type=int, default=defaults.shadow_samples,
+                        help=f"rays per element for each soft light (default {defaults.shadow_samples})")
     parser.add_argument('--replace', action='store_true',
                         help="replace an attribute of that name that is not a color attribute of this kind")
 
@@ -301,7 +305,7 @@ def _work(args, output):
         settings = BakeSettings(method=args.method, table_size=args.table_size, rounding=args.rounding,
                                 domain=args.domain, color_type=args.color_type, attribute_name=args.attribute,
                                 intensity=args.intensity, ambient=args.ambient, threads=args.threads,
-                                replace=args.replace)
+                                replace=args.replace, shadows=args.shadows, shadow_samples=args.shadow_samples)
         result = bake(bpy.context, settings, objects, progress, light_names)
         for warning in result.warnings:
             output.info(f"  warning: {warning}")

@@ -110,12 +110,14 @@ def timed(function):
 
 
 def end_to_end(name, builder, rounds, progress=print):
+    """The light model's figures, without shadows (``shadow_bench`` has those)."""
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+    bpy.context.scene.lambert_bake.shadows = False
     objects = builder()
     add_three_lights(objects)
     select(objects)
     vertices = sum(len(obj.data.vertices) for obj in objects)
-    settings = BakeSettings()
+    settings = BakeSettings(shadows=False)
     first, floors = [], []
     for _ in range(rounds):
         # Each write drops Blender's normals, so each first bake and each floor recompute them.
@@ -124,7 +126,7 @@ def end_to_end(name, builder, rounds, progress=print):
         floors.append(timed(lambda: io_floor(objects)))
     rebakes = {}
     for spec in REBAKE_SPECS:
-        method_settings = BakeSettings(method=spec.method, table_size=spec.table_size)
+        method_settings = BakeSettings(method=spec.method, table_size=spec.table_size, shadows=False)
         bake(bpy.context, method_settings)
         rebakes[spec.label] = statistics.median(timed(lambda: bake(bpy.context, method_settings))
                                                 for _ in range(rounds))

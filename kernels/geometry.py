@@ -182,13 +182,8 @@ class MeshPieces:
         self.pieces = list(pieces)
         self.offsets = np.concatenate(([0], np.cumsum([piece.size for piece in self.pieces]))).astype(np.int64)
         self.size = int(self.offsets[-1])
-        self.frame = frame or self._frame()
+        self.frame = frame or pieces_frame(self.pieces)
 
-    def _frame(self):
-        bounds = [piece.world_bounds() for piece in self.pieces if piece.size]
-        if not bounds:
-            return IDENTITY
-        return Frame.around(np.min([low for low, _ in bounds], axis=0), np.max([high for _, high in bounds], axis=0))
 
     def fill(self, start, stop, buffers):
         """(positions, normals) of elements [start, stop), (3, k) float32, in ``buffers``."""
@@ -209,6 +204,14 @@ class MeshPieces:
     def element_piece(self, element):
         """The index of the piece that holds ``element``."""
         return int(np.searchsorted(self.offsets, element, side='right')) - 1
+
+
+def pieces_frame(pieces):
+    """The frame of the pieces' world bounds."""
+    bounds = [piece.world_bounds() for piece in pieces if piece.size]
+    if not bounds:
+        return IDENTITY
+    return Frame.around(np.min([low for low, _ in bounds], axis=0), np.max([high for _, high in bounds], axis=0))
 
 
 class WorldArrays:

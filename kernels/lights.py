@@ -11,10 +11,13 @@ diffuse BSDF's ``1 / pi`` included), in Blender's units:
 - SPOT: a point times Cycles' cone mask: ``smoothstep((cos_cone - cos(size / 2)) /
   ((1 - cos(size / 2)) * blend))``, the cone taken in the light's scaled local frame as
   Cycles does, so a non-uniformly scaled spot gives an elliptical cone.
-- AREA: approximated by a point at its centre that emits only along its -Z, with
-  Lambert's law at the emitter: ``power * cos_emitter * cos / (pi^2 d^2)``.  This is the
-  far-field limit of a small area light; near a large light it overestimates, and the
-  shape, size and spread are ignored.
+- AREA: a square, rectangle, disk or ellipse emitting on its -Z side, integrated over its
+  shape (``light_shapes.Polygon``); its far-field limit is ``power * cos_emitter * cos /
+  (pi^2 d^2)``, which an area light of size 0, or one beyond ``FAR``, gets.
+- A point or spot light of radius > 0 and a sun of angle > 0 are soft too: a sphere (or the
+  disk of Cycles' Soft Falloff) and a cone of directions (``light_shapes``).  A soft light's
+  unshadowed value has a closed form there, the same for every method: the paper's methods
+  compute the cosine of a point, and are used for the hard lights.
 
 A back-facing normal gets 0 from a light, and contributions add over lights; a light of
 negative power (Blender allows it) subtracts its light, as it does in Cycles.
@@ -35,6 +38,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from . import light_shapes
 from .geometry import IDENTITY, MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from .vectors import dot
 
@@ -73,12 +77,19 @@ class Light:
     axes: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     spot_size: float = math.pi / 4
     spot_blend: float = 0.15
+    radius: float = 0.0          # point and spot: the soft radius
+    soft_falloff: bool = True    # point and spot: Cycles' Soft Falloff (a disk), else a sphere
+    angle: float = 0.0           # sun: the angular diameter
+    shape: str = 'SQUARE'        # area: SQUARE, RECTANGLE, DISK or ELLIPSE
+    size: tuple = (0.0, 0.0)     # area: along its X and Y, before the object's scale
+    spread: float = math.pi      # area
 
     def __post_init__(self):
         if self.kind not in LIGHT_KINDS:
             raise ValueError(f"Light {self.name!r}: unknown type {self.kind!r}")
         fields = {'colour and power': self.rgb, 'rotation and scale': self.axes, 'spot size': self.spot_size,
-                  'spot blend': self.spot_blend}
+                  'spot blend': self.spot_blend, 'radius': self.radius, 'angle': self.angle, 'size': self.size,
+                  'spread': self.spread}
         if self.positional:   # a sun shines from where it is turned, wherever it stands
             fields['location'] = self.position
         for label, value in fields.items():
@@ -93,6 +104,20 @@ class Light:
     @property
     def positional(self):
         return self.kind != SUN
+
+    @property
+    def soft(self):
+        """Whether the light has a shape: a radius, an angle or an area."""
+        if self.kind == SUN:
+            return self.angle > 0.0
+        if self.kind == AREA:
+            return min(self.size) > 0.0
+        return self.radius > 0.0
+
+    def geometry(self):
+        """Everything but the colour and power: what shadows depend on."""
+        return (self.kind, self.position, self.axes, self.spot_size, self.spot_blend, self.radius,
+                self.soft_falloff, self.angle, self.shape, self.size, self.spread)
 
     def prepare(self, dtype, intensity=1.0, frame=IDENTITY):
         return PreparedLight(self, dtype, intensity, frame)
@@ -126,10 +151,11 @@ class PreparedLight:
     def __init__(self, light, dtype, intensity=1.0, frame=IDENTITY):
         self.name = light.name
         self.kind = light.kind
+        self.shape = None
         self.tiny = np.finfo(dtype).tiny
         axes = np.asarray(light.axes, dtype=np.float64)
+        power = np.asarray(light.rgb, dtype=np.float64) * float(intensity)
         constant = {SUN: SUN_SCALE, POINT: POINT_SCALE, SPOT: POINT_SCALE, AREA: AREA_SCALE}[light.kind]
-        scale = np.asarray(light.rgb, dtype=np.float64) * (constant * float(intensity))
         if light.kind == AREA:
             self.emission_axis = _unit(-axes[:, 2]).astype(dtype).reshape(3, 1)
         if light.kind == SPOT:
@@ -138,20 +164,65 @@ class PreparedLight:
         offset = frame.from_centre(light.position)
         distance = math.sqrt(float(offset @ offset))
         self.positional = light.positional and distance <= FAR
-        self.masked = self.positional and light.kind in (SPOT, AREA)
+        self.masked = self.positional and light.kind in (SPOT, AREA) and not light.soft
         if self.positional:
             self.position = position.astype(dtype).reshape(3, 1)
-            scale = scale * frame.scale ** 2
+            # A soft light's closed form is dimensionless; a point's 1 / d^2 is in frame units.
+            scale = power * (self._prepare_shape(light, axes, frame, dtype) if light.soft
+                             else constant * frame.scale ** 2)
         else:
             direction = _unit(axes[:, 2] if light.kind == SUN else offset)
             self.vector = direction.astype(dtype).reshape(3, 1)
             self.vector_squared = np.sum(self.vector * self.vector, axis=0)
+            scale = power * constant
             if light.positional:   # far: one falloff and one mask for every element
                 scale = scale * self._far_factor(direction, distance, frame.scale, dtype)
+            elif light.soft:
+                self.shape = light_shapes.Cone(self, light.angle / 2.0)
+                scale = power / (math.pi * math.sin(light.angle / 2.0)) ** 2
         with np.errstate(over='ignore'):
             self.scale = scale.astype(dtype).reshape(3, 1)
         if not np.all(np.isfinite(self.scale)):
             raise NotRepresentable(self.name, "its power over this distance exceeds the largest float32 colour")
+
+    def _prepare_shape(self, light, axes, frame, dtype):
+        """A positional soft light's shape, and the factor its closed form needs, in world units."""
+        if light.kind == AREA:
+            edges = axes[:, :2] * np.asarray(light.size, np.float64)
+            ellipse = light.shape in ('DISK', 'ELLIPSE')
+            area = np.linalg.norm(edges[:, 0]) * np.linalg.norm(edges[:, 1]) * (math.pi / 4 if ellipse else 1.0)
+            self.shape = light_shapes.Polygon(self, self.position, (edges * frame.scale).astype(dtype), ellipse,
+                                              light.spread)
+            return 1.0 / (math.pi ** 2 * area)
+        self.shape = light_shapes.Sphere(self, np.dtype(dtype).type(light.radius * frame.scale), light.soft_falloff)
+        return 1.0 / (4.0 * math.pi ** 3 * light.radius ** 2)
+
+    def ray_to(self, positions, normals):
+        """A hard light's one ray per element, as a soft light's samples: (directions (3, 1, k),
+        lengths (1, k), weights (1, k): 1 where the light reaches the element, None)."""
+        if self.positional:
+            r = self.position - positions
+            lengths = np.sqrt(np.einsum('ij,ij->j', r, r))
+            directions = r / np.maximum(lengths, self.tiny)
+            reaches = np.einsum('ij,ij->j', normals, directions) > 0.0
+            if self.kind == SPOT:
+                reaches &= self.cone_mask_of(directions) > 0.0
+            elif self.kind == AREA:
+                reaches &= -np.einsum('ij,i->j', directions, self.emission_axis[:, 0]) > 0.0
+        else:
+            directions = np.ascontiguousarray(np.broadcast_to(self.vector, positions.shape))
+            lengths = np.full(positions.shape[1], np.inf, positions.dtype)
+            reaches = np.einsum('ij,ij->j', normals, directions) > 0.0
+        return directions[:, None], lengths[None], reaches[None].astype(positions.dtype), None
+
+    def cone_mask_of(self, directions):
+        """A spot's cone at the directions ``directions`` (3, ...) towards the light."""
+        flat = directions.reshape(3, -1)
+        count = flat.shape[1]
+        buffers = SimpleNamespace(cone=np.empty((3, count), flat.dtype), cone_len=np.empty(count, flat.dtype),
+                                  mask=np.empty(count, flat.dtype),
+                                  constant=lambda value: np.full(count, value, flat.dtype))
+        return self._cone_mask(flat, buffers).reshape(directions.shape[1:]).copy()
 
     def _far_factor(self, direction, distance, frame_scale, dtype):
         """A far light's falloff and mask, the same at every element: ``mask / d^2``."""

@@ -17,6 +17,7 @@ import numpy as np
 
 from .geometry import WorldArrays
 from .lights import NotRepresentable
+from .shadows import FACTOR_STEPS
 
 # Large enough that the Python between numpy calls, which holds the GIL, is a small share
 # of the work (threads scale better), small enough for the workspaces to stay tens of MB.
@@ -136,65 +137,69 @@ class Shader:
     def lights(self):
         return self._prepared[1]
 
-    def _prepare_lights(self, frame):
-        """The lights' constants in the source's frame, kept while the frame stays."""
+    def prepared(self, frame):
+        """The lights' constants in ``frame`` (kept while the frame stays), as ``shade`` uses them."""
         if self._prepared[0] != frame:
             self._prepared = (frame, [light.prepare(self.dtype, self.intensity, frame) for light in self.scene_lights])
+        return self._prepared[1]
 
-    def shade(self, source, out=None):
+    def shade(self, source, out=None, factors=None):
         """Lambert lighting of every element of ``source``: RGBA rows (N, 4) in the kernel's dtype.
 
-        ``rgb = intensity * sum over lights of (light rgb * falloff * max(alpha, 0)) + ambient``,
-        alpha from the kernel (one of the registry's methods); alpha is 1.  Raises
-        NotRepresentable, naming the light, where float32 cannot hold or compute a value.
+        ``rgb = intensity * sum over lights of (light rgb * falloff * max(alpha, 0) * factor)
+        + ambient``, alpha from the kernel (one of the registry's methods) for a hard light, a
+        closed form for a soft one (``light_shapes``); alpha is 1.  ``factors`` holds, per
+        light, None or uint8 (N,) in 1/255: its shadowed (or masked) fraction (``shadows``).
+        Raises NotRepresentable, naming the light, where float32 cannot hold or compute a value.
         """
-        self._prepare_lights(source.frame)
+        lit = list(zip(self.prepared(source.frame), factors or [None] * len(self.lights)))
         count = source.size
         if out is None:
             out = np.empty((count, 4), self.dtype)
         starts = list(range(0, count, self.chunk_size))
         threads = min(self.threads, len(starts))
         if threads <= 1:
-            self._shade_chunks(source, out, starts, self._workspace(0, count))
+            self._shade_chunks(source, out, starts, self._workspace(0, count), lit)
             return out
         workspaces = [self._workspace(number, count) for number in range(threads)]
         with ThreadPoolExecutor(threads) as pool:
             # Thread t takes chunks t, t + threads, ...: each chunk is written by one thread.
-            for future in [pool.submit(self._shade_chunks, source, out, starts[number::threads], workspaces[number])
-                           for number in range(threads)]:
+            for future in [pool.submit(self._shade_chunks, source, out, starts[number::threads], workspaces[number],
+                                       lit) for number in range(threads)]:
                 future.result()
         return out
 
-    def _shade_chunks(self, source, out, starts, workspace):
+    def _shade_chunks(self, source, out, starts, workspace, lit):
         # Overflow is looked for below and refused (np.errstate is per thread: set it here).
         with np.errstate(over='ignore', invalid='ignore'):
-            self._shade_checked_chunks(source, out, starts, workspace)
+            self._shade_checked_chunks(source, out, starts, workspace, lit)
 
-    def _shade_checked_chunks(self, source, out, starts, workspace):
+    def _shade_checked_chunks(self, source, out, starts, workspace, lit):
         for start in starts:
             stop = min(start + self.chunk_size, source.size)
             try:
-                self._shade_chunk(source, start, stop, workspace, out[start:stop], self.lights)
+                self._shade_chunk(source, start, stop, workspace, out[start:stop], lit)
                 if not np.isfinite(out[start:stop]).all():
-                    raise self._overflow(source, start, stop, workspace, out[start:stop])
+                    raise self._overflow(source, start, stop, workspace, out[start:stop], lit)
             except NotRepresentable as error:
                 error.element = start + (error.element or 0)
                 raise
 
-    def _overflow(self, source, start, stop, workspace, shaded):
+    def _overflow(self, source, start, stop, workspace, shaded, lit):
         """The error for a chunk whose light overflowed: which light it was."""
         probe = np.empty((stop - start, 4), self.dtype)
-        for light in self.lights:
-            self._shade_chunk(source, start, stop, workspace, probe, [light])
+        for pair in lit:
+            self._shade_chunk(source, start, stop, workspace, probe, [pair])
             finite = np.isfinite(probe).all(axis=1)
             if not finite.all():
-                return NotRepresentable(light.name, "its light here exceeds the largest float32 colour (3.4e+38)",
+                return NotRepresentable(pair[0].name, "its light here exceeds the largest float32 colour (3.4e+38)",
                                         int(np.argmin(finite)))
         finite = np.isfinite(shaded).all(axis=1)
         return NotRepresentable(", ".join(light.name for light in self.lights),
                                 "together they exceed the largest float32 colour (3.4e+38)", int(np.argmin(finite)))
 
-    def _shade_chunk(self, source, start, stop, workspace, out, lights):
+    def _shade_chunk(self, source, start, stop, workspace, out, lit):
+        """Shade elements [start, stop) with ``lit``, (light, factor or None) pairs."""
         count = stop - start
         positions, normals = source.fill(start, stop, workspace.fill_buffers(count))
         vw = workspace.vertex.head(count)
@@ -204,13 +209,20 @@ class Shader:
             normals = _cast(normals, cast.n)
         kernel = self.kernel
         kernel.prepare(normals, vw)
-        single = len(lights) == 1
-        for number, light in enumerate(lights):
-            lw = workspace.positional.head(count) if light.positional else workspace.directional
-            r, rr = light.light_vector(positions, lw)
-            falloff = light.falloff(rr, lw)
-            value = kernel.lambert(normals, r, rr, falloff, vw, lw, vw.value)
-            light.mask(value, r, falloff, lw)
+        single = len(lit) == 1
+        for number, (light, factor) in enumerate(lit):
+            if light.shape is not None:   # a soft light: its closed form, the same for every method
+                value = vw.value
+                value[:] = light.shape.value(positions, normals)
+            else:
+                lw = workspace.positional.head(count) if light.positional else workspace.directional
+                r, rr = light.light_vector(positions, lw)
+                falloff = light.falloff(rr, lw)
+                value = kernel.lambert(normals, r, rr, falloff, vw, lw, vw.value)
+                light.mask(value, r, falloff, lw)
+            if factor is not None:   # in [0, 1] before it multiplies, so that nothing overflows
+                fraction = np.multiply(factor[start:stop], self.dtype.type(1.0 / FACTOR_STEPS), out=vw.tmp)
+                np.multiply(value, fraction, out=value)
             if single:
                 self._write_single(value, light.scale, vw, out)
                 return
@@ -218,7 +230,7 @@ class Shader:
                 np.multiply(light.scale, value, out=vw.acc)
             else:
                 np.add(vw.acc, np.multiply(light.scale, value, out=vw.weighted), out=vw.acc)
-        self._write(vw.acc if lights else None, vw, out)
+        self._write(vw.acc if lit else None, vw, out)
 
     def _write_single(self, value, scale, vw, out):
         """One light: each channel straight from the light's value, with no accumulator."""

@@ -47,6 +47,13 @@ class BakeOptions(MethodOptions):
                                  subtype='COLOR', size=3, default=BakeSettings.ambient, min=0.0, soft_max=1.0)
     threads: IntProperty(name="Threads", description="Threads that share the work; 0 uses every core",
                          default=BakeSettings.threads, min=0, soft_max=64)
+    shadows: BoolProperty(name="Shadows", default=BakeSettings.shadows,
+                          description="Cast shadows: every mesh a render shows stops light, as in Cycles "
+                                      "(objects with Shadow ray visibility off do not)")
+    shadow_samples: IntProperty(name="Shadow Samples", default=BakeSettings.shadow_samples, min=1,
+                                max=BakeSettings.SHADOW_SAMPLES_MAX, soft_max=256,
+                                description="Rays per element for each soft light (a radius, an angle or an "
+                                            "area): more give smoother penumbrae and cost proportionally more")
 
 
 class BakeTargetOptions:
@@ -86,4 +93,6 @@ def draw_bake_options(layout, options):
     layout.prop(options, "attribute_name")
     layout.prop(options, "intensity")
     layout.prop(options, "ambient")
+    layout.prop(options, "shadows")
+    layout.prop(options, "shadow_samples")   # soft spots' cones and spreads are sampled without shadows too
     layout.prop(options, "threads")

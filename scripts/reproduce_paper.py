@@ -57,6 +57,7 @@ def build_scene(scratch):
     settings.domain = 'POINT'
     settings.ambient = AMBIENT
     settings.threads = 1  # the paper's timings are on one core
+    settings.shadows = False  # the paper shades with Lambert's cosine alone
     for obj in bpy.context.view_layer.objects:
         obj.select_set(obj in meshes)
     bpy.context.view_layer.objects.active = meshes[0]

@@ -43,7 +43,9 @@ def addon():
 
 @pytest.fixture
 def scene(addon):
-    """A new empty file (with a window, so undo works) and its scene."""
+    """A new empty file (with a window, so undo works) and its scene.  Its bakes have no
+    shadows, so that tests of the light model see the light alone; shadow tests turn them on."""
     import bpy
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+    bpy.context.scene.lambert_bake.shadows = False
     return bpy.context.scene

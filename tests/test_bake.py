@@ -132,7 +132,7 @@ def test_the_lights_are_those_a_render_uses(scene):
         else:
             collection.hide_render = True
     select_only(a, b)
-    result = bake(bpy.context, BakeSettings())
+    result = bake(bpy.context, BakeSettings(shadows=False))
     assert result.lights == 3 and sorted(result.objects) == ["A", "B"]
     assert result.elements == len(a.data.vertices) + len(b.data.vertices)
     for obj in (a, b):
@@ -157,14 +157,14 @@ def test_lights_that_collection_instances_bring(scene):
         instancer.location = offset
         scene.collection.objects.link(instancer)
     select_only(sphere)
-    result = bake(bpy.context, BakeSettings())
+    result = bake(bpy.context, BakeSettings(shadows=False))
     assert result.lights == 2
     positions, normals = world_vertices(sphere)
     expected = analytic_point(positions, normals, (-2.0, 0.0, 3.0), 250.0) + \
         analytic_point(positions, normals, (2.0, 1.0, 3.5), 250.0)
     np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-7)
     bpy.data.objects["Right"].hide_render = True
-    assert bake(bpy.context, BakeSettings()).lights == 1
+    assert bake(bpy.context, BakeSettings(shadows=False)).lights == 1
 
 
 @pytest.mark.parametrize('method,size', [('REFERENCE', 2001), ('SQRT_TABLE', 21), ('INTEGRATED', 201)])
@@ -194,7 +194,7 @@ def test_progress_is_reported_per_object(scene):
     add_light('SUN')
     select_only(*objects)
     calls = []
-    bake(bpy.context, BakeSettings(), progress=lambda done, total: calls.append((done, total)))
+    bake(bpy.context, BakeSettings(shadows=False), progress=lambda done, total: calls.append((done, total)))
     assert calls == [(step, 6) for step in range(1, 7)]
 
 

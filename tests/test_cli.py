@@ -57,7 +57,7 @@ def test_every_subcommand_has_help(command):
 
 def test_bake_saves_and_the_reopened_file_holds_the_values(shot):
     done = run('bake', shot, '--lights', 'Sun', '--attribute', 'Baked', '--method', 'INTEGRATED',
-               '--table-size', '201', '--save', '--json')
+               '--table-size', '201', '--no-shadows', '--save', '--json')
     assert done.returncode == 0, done.stderr
     report = summary(done)
     assert report['exit'] == 0 and report['command'] == 'bake'

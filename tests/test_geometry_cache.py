@@ -126,11 +126,11 @@ def test_two_bakes_and_an_edit_between_two_evaluations(baked):
     """Scripted bakes: the second bake's write and the edit reach Blender's next evaluation together."""
     from lambert_bake.operators.baking import BakeSettings, bake
     sphere, light = baked
-    bake(bpy.context, BakeSettings())
-    bake(bpy.context, BakeSettings())
+    bake(bpy.context, BakeSettings(shadows=False))
+    bake(bpy.context, BakeSettings(shadows=False))
     top = max(sphere.data.vertices, key=lambda v: v.co.z)
     top.co.z += 0.5
-    bake(bpy.context, BakeSettings())
+    bake(bpy.context, BakeSettings(shadows=False))
     assert_matches_analytic(sphere, light)
 
 

@@ -15,7 +15,7 @@ def layer(module):
     parts = module.split('.')
     if parts[0] == 'kernels':
         return 'kernels'
-    if parts[0] == 'operators' and len(parts) > 1 and parts[1] in ('baking', 'comparison'):
+    if parts[0] == 'operators' and len(parts) > 1 and parts[1] in ('baking', 'comparison', 'rays'):
         return 'engine'
     if parts[0] == 'operators':
         return 'operators'

@@ -137,7 +137,7 @@ def test_bake_options_grey_out_what_does_not_apply(scene, method, color_type):
     draw_bake_options(layout, settings)
     drawn = {name: enabled for kind, name, enabled, *_ in layout.log if kind == 'prop'}
     assert set(drawn) == {'method', 'table_size', 'rounding', 'domain', 'color_type', 'attribute_name',
-                          'intensity', 'ambient', 'threads'}
+                          'intensity', 'ambient', 'threads', 'shadows', 'shadow_samples'}
     assert drawn['table_size'] == drawn['rounding'] == (method in ('SQRT_TABLE', 'INTEGRATED'))
     assert any("sRGB" in text for text in layout.names('label')) == (color_type == 'BYTE_COLOR')
 

@@ -92,7 +92,8 @@ def random_scene(seed):
     bpy.context.view_layer.update()
     method, size, rounding = METHODS[int(rng.integers(len(METHODS)))]
     domain = rng.choice(['POINT', 'CORNER'])
-    return objects, lights, BakeSettings(method=method, table_size=size, rounding=rounding, domain=domain)
+    return objects, lights, BakeSettings(method=method, table_size=size, rounding=rounding, domain=domain,
+                                         shadows=False)
 
 
 def justified(message, objects, lights, domain):

@@ -18,6 +18,7 @@ def sponza(tmp_path_factory, addon):
     path = shared_data(SPONZA)
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
     objects = import_mesh_file(path, tmp_path_factory.mktemp('sponza'))
+    bpy.context.scene.lambert_bake.shadows = False   # the methods, on the light alone
     # The model is in centimetres: a point light in the atrium and a sun through its roof.
     add_light('POINT', "Atrium", location=(0.0, 0.0, 400.0), energy=2.0e7)
     add_light('SUN', "Sky", target=(0.3, 0.1, -1.0), energy=3.0)

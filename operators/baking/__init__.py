@@ -13,6 +13,7 @@ The operators and the command line use ``bake``, ``BakeSettings`` and ``BakeErro
 """
 
 from . import geometry_cache, live
+from .. import rays
 from .errors import BakeError
 from .pipeline import bake, kind_with_article
 from .settings import BakeSettings
@@ -22,9 +23,11 @@ __all__ = ['BakeError', 'BakeSettings', 'bake', 'kind_with_article', 'register',
 
 def register():
     geometry_cache.register()
+    rays.register()
     live.register()
 
 
 def unregister():
     live.unregister()
+    rays.unregister()
     geometry_cache.unregister()

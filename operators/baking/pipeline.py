@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces
+from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
 from ...kernels.shading import Shader
@@ -22,6 +22,7 @@ from .errors import BakeError
 from .geometry_cache import CACHE
 from .progress import Progress
 from .scene import evaluated_mesh, scene_lights
+from ..rays.visibility import shadow_factors
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
 BATCH_ELEMENTS = 1 << 20
@@ -99,12 +100,13 @@ def plan_bake(context, settings, objects=None, attribute_names=None, light_names
     return BakePlan([target for target in targets if target.size], lights, warnings)
 
 
-def bake(context, settings, objects=None, progress=None, light_names=None):
+def bake(context, settings, objects=None, progress=None, light_names=None, rays=None):
     """Bake ``objects`` (default: the selected objects) and return a BakeResult.
 
     ``progress(done, total)`` is called after each object is read and after each is
-    written (``total`` is twice the objects).  Raises BakeError, having changed nothing,
-    when the input is bad.
+    written (``total`` is twice the objects).  Shadows come from ``rays``, a ray engine in
+    the bake's frame, when given (live relighting keeps one), else from one made for the
+    bake.  Raises BakeError, having changed nothing, when the input is bad.
     """
     start = time.perf_counter()
     settings.check()
@@ -113,13 +115,15 @@ def bake(context, settings, objects=None, progress=None, light_names=None):
     shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
     result = BakeResult(lights=len(plan.lights), warnings=plan.warnings)
     steps = Progress(progress, 2 * len(plan.targets))
-    batches = [read_geometry_batch(batch, settings.domain, steps.advance) for batch in _batches(plan.targets)]
+    batches = read_geometry_batches(list(_batches(plan.targets)), settings.domain, steps.advance)
+    factors = shadow_factors(context, settings, shader.prepared(batches[0].source.frame) if batches else [],
+                             [geometry.source for geometry in batches], rays)
     if len(batches) > 1:
         scratch = np.empty((max(geometry.source.size for geometry in batches), 4), np.float32)
-        for geometry in batches:
-            shade_checked(shader, geometry, scratch[:geometry.source.size])
-    for geometry in batches:
-        rgba = shade_checked(shader, geometry)
+        for geometry, factor in zip(batches, factors):
+            shade_checked(shader, geometry, scratch[:geometry.source.size], factors=factor)
+    for geometry, factor in zip(batches, factors):
+        rgba = shade_checked(shader, geometry, factors=factor)
         write_color_batch(geometry, rgba, settings, settings.attribute_name, steps.advance)
         result.objects += [target.obj.name for target in geometry.targets]
         result.elements += geometry.source.size
@@ -136,11 +140,11 @@ def evaluate_own_writes(context):
         context.evaluated_depsgraph_get()
 
 
-def shade_checked(shader, geometry, out=None, source=None):
+def shade_checked(shader, geometry, out=None, source=None, factors=None):
     """``shader.shade`` of the geometry (or of ``source``, the same elements in another
     form), with a value float32 cannot hold reported as a BakeError naming object and light."""
     try:
-        return shader.shade(source or geometry.source, out)
+        return shader.shade(source or geometry.source, out, factors)
     except NotRepresentable as error:
         piece = geometry.source.element_piece(error.element) if error.element is not None else None
         where = f"Object '{geometry.targets[piece].obj.name}': " if piece is not None else ""
@@ -161,8 +165,20 @@ def _batches(targets):
         yield batch
 
 
+def read_geometry_batches(batches, domain, advance=None):
+    """A Geometry per batch of targets, all in one frame (shadows are cast in it)."""
+    pieces = [read_pieces(targets, domain, advance) for targets in batches]
+    frame = pieces_frame([piece for batch in pieces for piece in batch])
+    return [Geometry(targets, MeshPieces(batch, frame)) for targets, batch in zip(batches, pieces)]
+
+
 def read_geometry_batch(targets, domain, advance=None):
-    """The targets' geometry, read from Blender once and then kept (see geometry_cache);
+    """The targets' geometry as one Geometry, in its own frame."""
+    return Geometry(targets, MeshPieces(read_pieces(targets, domain, advance)))
+
+
+def read_pieces(targets, domain, advance=None):
+    """The targets' MeshPieces, read from Blender once and then kept (see geometry_cache);
     a BakeError for a mesh whose world-space vertices float32 cannot hold."""
     pieces = []
     for target in targets:
@@ -177,7 +193,7 @@ def read_geometry_batch(targets, domain, advance=None):
         pieces.append(piece)
         if advance:
             advance()
-    return Geometry(targets, MeshPieces(pieces))
+    return pieces
 
 
 def write_color_batch(geometry, rgba, settings, name, advance=None):

@@ -32,7 +32,7 @@ def scene_lights(view_layer, depsgraph, names=None):
         light, instancer = instance.object.original, instance.parent.original
         if names is not None and light.name not in names and instancer.name not in names:
             continue
-        if instancer in enabled and light in _collection_render_objects(instancer.instance_collection):
+        if instancer in enabled and light in collection_render_objects(instancer.instance_collection):
             lights.append(_checked_record(f"{light.name} (instanced by {instancer.name})", instance.object.data,
                                           instance.matrix_world))
     return [light for light in lights if light is not None]
@@ -48,13 +48,13 @@ def render_enabled_objects(layer_collection):
     return objects
 
 
-def _collection_render_objects(collection):
+def collection_render_objects(collection):
     """The objects of an instanced collection's tree that renders include."""
     if collection is None or collection.hide_render:
         return set()
     objects = {obj for obj in collection.objects if not obj.hide_render}
     for child in collection.children:
-        objects |= _collection_render_objects(child)
+        objects |= collection_render_objects(child)
     return objects
 
 

@@ -37,6 +37,10 @@ class BakeSettings:
     ambient: tuple = (0.0, 0.0, 0.0)
     threads: int = 0
     replace: bool = False
+    shadows: bool = True
+    shadow_samples: int = 16
+
+    SHADOW_SAMPLES_MAX = 4096
 
     def check(self):
         """Raise BakeError for a setting no bake can use, as a light's NaN is refused."""
@@ -47,6 +51,8 @@ class BakeSettings:
                 raise BakeError(f"The bake's {label} is beyond {MAX_MAGNITUDE:g}")
         if self.threads < 0:
             raise BakeError(f"Threads must be 0 (every core) or more, not {self.threads}")
+        if not 1 <= self.shadow_samples <= self.SHADOW_SAMPLES_MAX:
+            raise BakeError(f"Shadow samples must be from 1 to {self.SHADOW_SAMPLES_MAX:,}, not {self.shadow_samples}")
 
     @classmethod
     def from_properties(cls, owner):

@@ -1,0 +1,88 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Shadows: the fraction of each light that reaches each element, for every method alike.
+
+A hard light is one ray per element, towards the light; a soft light one ray per sample of
+its shape (``light_shapes``).  The fraction is ``sum(w a v) / sum(w)`` over an element's
+samples, with ``w`` a sample's share of the unshadowed light, ``a`` a spot's cone or an area
+light's spread at that sample (Cycles takes both per direction) and ``v`` 1 where the ray
+escapes.  It multiplies the light's value in the kernels (``Shader.shade``'s ``factors``),
+stored in 1/255 steps (one byte per element and light).  Rays are cast by whoever hands
+in an ``Occlusion`` (in Blender, the ray engine); without one, nothing is in the way and
+only the cones and spreads are sampled.  Only elements a light reaches get rays.
+"""
+
+from dataclasses import dataclass
+from types import SimpleNamespace
+from typing import Callable
+
+import numpy as np
+
+RAY_BATCH = 1 << 20   # rays at once: about 30 bytes each, so memory stays bounded
+FACTOR_STEPS = 255
+
+
+@dataclass(frozen=True)
+class Occlusion:
+    """A ray caster in the bake's frame: ``cast(origins (n, 3), directions (n, 3), lengths (n,))``
+    float32, returns hits (n,) bool; rays start ``offset`` along their direction (so a
+    surface does not shadow itself) and go at most ``reach`` (beyond every caster)."""
+    cast: Callable
+    offset: float
+    reach: float
+
+
+def needs_samples(light):
+    """Whether a light without shadows still needs its samples: a cone or spread per direction."""
+    shape = light.shape
+    return shape is not None and getattr(shape, 'attenuated', False)
+
+
+def light_factors(source, lights, occlusion=None, samples=16):
+    """Per prepared light, None (all of it reaches every element) or its fractions, uint8 (N,)."""
+    factors = []
+    for light in lights:
+        if occlusion is None and not needs_samples(light):
+            factors.append(None)
+            continue
+        count = 1 if light.shape is None else samples
+        factors.append(_fractions(source, light, occlusion, count))
+    return factors
+
+
+def _fractions(source, light, occlusion, count):
+    out = np.empty(source.size, np.uint8)
+    chunk = max(1, min(RAY_BATCH // count, source.size))
+    buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
+                              rows=np.empty((chunk, 3), np.float32), scratch=np.empty(chunk, np.float32))
+    for start in range(0, source.size, chunk):
+        stop = min(start + chunk, source.size)
+        positions, normals = source.fill(start, stop, buffers)
+        if light.shape is None:
+            directions, lengths, weights, attenuation = light.ray_to(positions, normals)
+        else:
+            directions, lengths, weights, attenuation = light.shape.samples(positions, normals, count)
+        visible = _escaping(positions, directions, lengths, weights, occlusion)
+        share = weights if attenuation is None else weights * attenuation
+        total = weights.sum(axis=0)
+        with np.errstate(invalid='ignore', divide='ignore'):
+            fraction = np.where(total > 0.0, (share * visible).sum(axis=0) / total, 1.0)
+        out[start:stop] = np.rint(np.clip(fraction, 0.0, 1.0) * FACTOR_STEPS)
+    return out
+
+
+def _escaping(positions, directions, lengths, weights, occlusion):
+    """1 where a ray with weight escapes (or nothing occludes), 0 where it hits, (S, k)."""
+    visible = np.ones(weights.shape, np.float32)
+    if occlusion is None:
+        return visible
+    cast = weights > 0.0
+    if not cast.any():
+        return visible
+    sample, element = np.nonzero(cast)
+    rays = directions[:, sample, element].T
+    origins = positions[:, element].T + rays * np.float32(occlusion.offset)
+    reach = np.minimum(lengths[sample, element], np.float32(occlusion.reach)) - np.float32(2.0 * occlusion.offset)
+    hits = occlusion.cast(np.ascontiguousarray(origins, np.float32), np.ascontiguousarray(rays, np.float32),
+                          np.ascontiguousarray(np.maximum(reach, 0.0), np.float32))
+    visible[sample, element] = np.where(hits, 0.0, 1.0)
+    return visible

@@ -1,0 +1,74 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The casters: every mesh a Cycles render of the view layer shows, as triangles in a frame.
+
+Those are the meshes (and curves, text, surfaces, as Blender meshes them) enabled for renders
+in collections enabled for renders and not excluded, instanced or not, hidden in the
+viewport or not, with their modifiers, except objects whose Shadow ray visibility is off
+(``Object.visible_shadow``, Cycles' own switch; the side-by-side layout's copies and labels
+have it off).  Their triangles are Blender's own triangulation, in world space through float64,
+then in the bake's frame.
+"""
+
+import numpy as np
+
+from ..baking.scene import collection_render_objects, render_enabled_objects
+
+_MESHED = {'MESH', 'CURVE', 'SURFACE', 'FONT', 'META', 'CURVES'}
+
+
+def caster_instances(view_layer, depsgraph):
+    """(evaluated object, world matrix) of every caster, in the depsgraph's order."""
+    enabled = render_enabled_objects(view_layer.layer_collection)
+    found, seen = [], set()
+    for instance in depsgraph.object_instances:
+        obj = instance.object
+        original = obj.original
+        if obj.type not in _MESHED or not original.visible_shadow:
+            continue
+        if instance.is_instance:
+            instancer = instance.parent.original
+            if instancer not in enabled or original not in collection_render_objects(instancer.instance_collection):
+                continue
+        elif original not in enabled:
+            continue
+        else:
+            seen.add(original)
+        found.append((obj, np.array(instance.matrix_world, np.float64)))
+    # Hidden in the viewport, still in renders: what the depsgraph has of them.
+    for original in sorted(enabled - seen, key=lambda obj: obj.name):
+        if original.type in _MESHED and original.visible_shadow:
+            obj = original.evaluated_get(depsgraph)
+            found.append((obj, np.array(obj.matrix_world, np.float64)))
+    return found
+
+
+def caster_triangles(instances, frame):
+    """(positions (V, 3) float32, triangles (T, 3) int32) of the casters, in ``frame``."""
+    positions, triangles, offset = [], [], 0
+    for obj, matrix in instances:
+        mesh, temporary = (obj.data, False) if obj.type == 'MESH' else (_meshed(obj), True)
+        try:
+            if mesh is None or not len(mesh.polygons):
+                continue
+            co = np.empty(len(mesh.vertices) * 3, np.float32)
+            mesh.attributes['position'].data.foreach_get('vector', co)
+            mesh.calc_loop_triangles()
+            corners = np.empty(len(mesh.loop_triangles) * 3, np.int32)
+            mesh.loop_triangles.foreach_get('vertices', corners)
+        finally:
+            if temporary:
+                obj.to_mesh_clear()
+        world = co.reshape(-1, 3).astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
+        positions.append(frame.point(world).astype(np.float32))
+        triangles.append(corners.reshape(-1, 3) + offset)
+        offset += len(world)
+    if not positions:
+        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32)
+    return np.concatenate(positions), np.concatenate(triangles)
+
+
+def _meshed(obj):
+    try:
+        return obj.to_mesh()
+    except RuntimeError:
+        return None

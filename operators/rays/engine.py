@@ -1,0 +1,177 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The ray engine: rays cast against the casters by Blender's Geometry Nodes Raycast node.
+
+Rays are the points of a temporary mesh (position: the origin; ``ray_direction`` and
+``ray_length`` attributes); a Geometry Nodes modifier casts them against a temporary mesh
+of the casters' triangles (``casters.caster_triangles``, in the bake's frame, so float32
+keeps its precision) and stores ``ray_hit``, which ``foreach_get`` reads back.  The
+Raycast node is C++, threaded, and keeps its tree on the caster mesh from one evaluation to
+the next, so rays cost a fraction of a microsecond; they go in batches of ``RAY_BATCH``.
+
+Everything lives in a temporary scene of its own, evaluated through ``temp_override``: the
+user's scene gains nothing.  Its datablocks are runtime data (never saved), named with a
+leading dot, tagged, and removed by ``close()``, also when an error interrupts the work; an
+undo step taken while an engine lives (live relighting keeps one) can bring them back, so
+``purge_leftovers`` removes any tagged one after an undo, a redo or a file load.
+"""
+
+import bpy
+from bpy.app.handlers import persistent
+import numpy as np
+
+from ...kernels.shadows import RAY_BATCH
+from .casters import caster_instances, caster_triangles
+
+PREFIX = ".LambertBake Rays"
+TAG = "lambert_bake_temporary"
+DIRECTION, LENGTH, HIT = "ray_direction", "ray_length", "ray_hit"
+
+
+def _socket(sockets, name):
+    """The first enabled socket called ``name``: socket lists differ between Blender versions."""
+    return next(socket for socket in sockets if socket.name == name and getattr(socket, 'enabled', True))
+
+
+class RayEngine:
+    """Rays against the view layer's casters, in ``frame``; a context manager that removes
+    everything it made.  ``diagonal`` is the casters' bounding-box diagonal in frame units."""
+
+    def __init__(self, context, frame):
+        self.frame = frame
+        self._made = []
+        self._depsgraph = None
+        try:
+            instances = caster_instances(context.view_layer, context.evaluated_depsgraph_get())
+            positions, triangles = caster_triangles(instances, frame)
+            self.triangles = len(triangles)
+            self.diagonal = float(np.linalg.norm(np.ptp(positions, axis=0))) if len(positions) else 0.0
+            self._build(positions, triangles)
+        except BaseException:
+            self.close()
+            raise
+
+    def _keep(self, datablock):
+        datablock.is_runtime_data = True
+        datablock[TAG] = True
+        self._made.append(datablock)
+        return datablock
+
+    def _build(self, positions, triangles):
+        self.scene = self._keep(bpy.data.scenes.new(PREFIX))
+        caster = self._keep(bpy.data.objects.new(PREFIX + " Casters", self._keep(_triangle_mesh(positions, triangles))))
+        self.scene.collection.objects.link(caster)
+        self.rays = self._keep(bpy.data.meshes.new(PREFIX))
+        ray_object = self._keep(bpy.data.objects.new(PREFIX, self.rays))
+        ray_object.modifiers.new("Raycast", 'NODES').node_group = self._keep(_raycast_tree(caster))
+        self.scene.collection.objects.link(ray_object)
+        self.ray_object = ray_object
+
+    def cast(self, origins, directions, lengths):
+        """Hits (n,) bool of rays from ``origins`` along ``directions`` (n, 3) float32 for
+        ``lengths`` (n,): a triangle at distance 0 is a hit, so start the rays off the surface."""
+        hits = np.zeros(len(origins), bool)
+        if not self.triangles:
+            return hits
+        for start in range(0, len(origins), RAY_BATCH):
+            stop = min(start + RAY_BATCH, len(origins))
+            self._write(origins[start:stop], directions[start:stop], lengths[start:stop])
+            evaluated = self.ray_object.evaluated_get(self._evaluate()).data
+            evaluated.attributes[HIT].data.foreach_get('value', hits[start:stop])
+        return hits
+
+    def _write(self, origins, directions, lengths):
+        mesh = self.rays
+        if len(mesh.vertices) != len(origins):
+            mesh.clear_geometry()
+            mesh.vertices.add(len(origins))   # points only: no edges, no faces
+            mesh.attributes.new(DIRECTION, 'FLOAT_VECTOR', 'POINT')
+            mesh.attributes.new(LENGTH, 'FLOAT', 'POINT')
+        # Attribute writes copy memory; vertices' 'co' would take a slow path per element.
+        mesh.attributes['position'].data.foreach_set('vector', origins.reshape(-1))
+        mesh.attributes[DIRECTION].data.foreach_set('vector', directions.reshape(-1))
+        mesh.attributes[LENGTH].data.foreach_set('value', lengths)
+        mesh.update()   # Blender 4.2 sees the writes only once tagged
+
+    def _evaluate(self):
+        """The temporary scene's depsgraph, evaluated: it has none until the first request
+        under ``temp_override``; then ``update()`` needs no context."""
+        if self._depsgraph is None:
+            with bpy.context.temp_override(scene=self.scene, view_layer=self.scene.view_layers[0]):
+                self._depsgraph = bpy.context.evaluated_depsgraph_get()
+        else:
+            self._depsgraph.update()
+        return self._depsgraph
+
+    def close(self):
+        """Remove every datablock the engine made; it can be called again."""
+        alive = [datablock for datablock in reversed(self._made) if _alive(datablock)]
+        self._made.clear()
+        self._depsgraph = None
+        if alive:
+            bpy.data.batch_remove(alive)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *_):
+        self.close()
+
+
+def _alive(datablock):
+    try:
+        datablock.name
+        return True
+    except ReferenceError:
+        return False
+
+
+def _triangle_mesh(positions, triangles):
+    mesh = bpy.data.meshes.new(PREFIX + " Casters")
+    mesh.vertices.add(len(positions))
+    mesh.attributes['position'].data.foreach_set('vector', positions.reshape(-1))
+    mesh.loops.add(triangles.size)
+    mesh.attributes['.corner_vert'].data.foreach_set('value', triangles.reshape(-1))
+    mesh.polygons.add(len(triangles))
+    mesh.polygons.foreach_set('loop_start', np.arange(0, triangles.size, 3, dtype=np.int32))
+    mesh.update(calc_edges=True)
+    return mesh
+
+
+def _raycast_tree(caster):
+    """Points -> Raycast(position, ray_direction, ray_length) against ``caster`` -> ray_hit."""
+    tree = bpy.data.node_groups.new(PREFIX, 'GeometryNodeTree')
+    tree.interface.new_socket("Geometry", in_out='INPUT', socket_type='NodeSocketGeometry')
+    tree.interface.new_socket("Geometry", in_out='OUTPUT', socket_type='NodeSocketGeometry')
+    nodes, links = tree.nodes, tree.links
+    group_in, group_out = nodes.new('NodeGroupInput'), nodes.new('NodeGroupOutput')
+    target = nodes.new('GeometryNodeObjectInfo')
+    target.transform_space = 'ORIGINAL'
+    target.inputs['Object'].default_value = caster
+    cast = nodes.new('GeometryNodeRaycast')
+    links.new(_socket(target.outputs, "Geometry"), _socket(cast.inputs, "Target Geometry"))
+    links.new(nodes.new('GeometryNodeInputPosition').outputs["Position"], _socket(cast.inputs, "Source Position"))
+    for name, data_type, socket in ((DIRECTION, 'FLOAT_VECTOR', "Ray Direction"), (LENGTH, 'FLOAT', "Ray Length")):
+        attribute = nodes.new('GeometryNodeInputNamedAttribute')
+        attribute.data_type = data_type
+        attribute.inputs["Name"].default_value = name
+        links.new(_socket(attribute.outputs, "Attribute"), _socket(cast.inputs, socket))
+    store = nodes.new('GeometryNodeStoreNamedAttribute')
+    store.data_type, store.domain = 'BOOLEAN', 'POINT'
+    store.inputs["Name"].default_value = HIT
+    links.new(_socket(group_in.outputs, "Geometry"), store.inputs["Geometry"])
+    links.new(_socket(cast.outputs, "Is Hit"), _socket(store.inputs, "Value"))
+    links.new(store.outputs["Geometry"], _socket(group_out.inputs, "Geometry"))
+    return tree
+
+
+def leftovers():
+    """Datablocks an engine made that came back (an undo, a redo) with no engine to own them."""
+    return [datablock for collection in (bpy.data.objects, bpy.data.meshes, bpy.data.node_groups, bpy.data.scenes)
+            for datablock in collection if datablock.get(TAG)]
+
+
+@persistent
+def purge_leftovers(*_):
+    found = leftovers()
+    if found:
+        bpy.data.batch_remove(found)
