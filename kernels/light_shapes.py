@@ -9,6 +9,10 @@ nothing stands in the way (in closed form), and stratified samples over each for
 - ``Polygon``: an area light, square or rectangle (four corners) or disk or ellipse (a
   polygon of ``ELLIPSE_CORNERS`` corners of the same area), emitting on its -Z side only.
 
+Closed forms are computed in float64: both subtract terms much larger than their result
+(Lambert's, for a light small for its distance, whose edges' terms all but cancel; Snyder's,
+across the horizon), and a light ``FAR_POLYGON`` of its sizes away is taken in the far-field
+limit ``A cos_e cos / d^2``, exact to 1e-8 there, where even float64 would cancel.
 Unshadowed, a uniform cone gives ``E = L * cone_integral(cos t, sin^2 s)`` (the exact
 integral of the cosine over the part of the cone above the horizon: Snyder's formula) and a
 polygon ``E = L * polygon_integral`` (Lambert's formula, the polygon clipped to the element's
@@ -19,9 +23,14 @@ sun of strength S and half angle h, ``P Phi / (pi^2 A)`` for an area light of ar
 Samples are the points of a 2D low-discrepancy set (the R2 sequence) rotated per element by
 a hash of its position (a Cranley-Patterson rotation): deterministic, so an unchanged scene
 bakes to the same colours, and decorrelated between neighbours, so that a penumbra shows no
-bands.  Each sample carries the weight of its share of the unshadowed light; the shadow
-fraction they estimate multiplies the exact unshadowed value, so an element that sees all
-of a light gets exactly that value.
+bands.  Each sample carries its share of the closed-form value: the shares of the samples
+whose rays escape add up to the fraction that reaches the element (``shadows``).  Without a
+cone or spread the shares are the samples' weights normalized to 1, so an element that sees
+all of a light gets exactly its closed form.  A spot's cone multiplies them per direction.
+An area light's spread (Cycles' attenuation ``N max(0, tan h - tan a)``, which keeps the
+power) narrows its light to a disk of the light's plane around the element's foot point:
+the samples are spread over that disk, where it is smaller than the light, and give the
+spread's value as a share of the closed form times the attenuation's peak.
 """
 
 import math
@@ -29,6 +38,7 @@ import math
 import numpy as np
 
 ELLIPSE_CORNERS = 32
+FAR_POLYGON = 1e4
 # The R2 sequence's steps: 1 / g and 1 / g^2, g the plastic number (Roberts 2018).
 _PLASTIC = 1.324717957244746
 _R2 = np.array([1.0 / _PLASTIC, 1.0 / _PLASTIC ** 2])
@@ -72,6 +82,13 @@ def concentric_disk(u, v):
         angle = np.where(first, (math.pi / 4) * (b / a), (math.pi / 2) - (math.pi / 4) * (a / b))
     angle = np.where((a == 0) & (b == 0), 0.0, angle)
     return radius * np.cos(angle), radius * np.sin(angle)
+
+
+def _normalized(weights):
+    """Weights (S, k) as shares of 1 per element (all 0 where they add up to 0)."""
+    total = weights.sum(axis=0)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        return np.where(total > 0.0, weights / total, 0.0).astype(weights.dtype)
 
 
 def _unit_columns(vectors):
@@ -160,13 +177,12 @@ class Sphere:
         return axis, distance, sin2
 
     def value(self, positions, normals):
-        axis, _, sin2 = self._towards(positions)
-        return cone_integral(np.einsum('ij,ij->j', normals, axis), sin2)
+        axis, _, sin2 = self._towards(positions.astype(np.float64))
+        return cone_integral(np.einsum('ij,ij->j', normals.astype(np.float64), axis), sin2).astype(positions.dtype)
 
     def samples(self, positions, normals, count):
-        """(directions (3, S, k), lengths (S, k), weights (S, k), attenuation (S, k) or None)
-        of the rays to its ``count`` samples: a sample's share of the unshadowed light, and a
-        spot's cone in its direction."""
+        """(directions (3, S, k), lengths (S, k), shares (S, k)) of the rays to its ``count``
+        samples; a spot's cone is taken in each sample's direction."""
         axis, distance, sin2 = self._towards(positions)
         u, v = rotated_points(count, positions)
         first, second = _perpendicular_frame(axis)
@@ -184,8 +200,8 @@ class Sphere:
                           + sin_a * np.sin(phi) * second[:, None])
             chord = np.sqrt(np.maximum(self.radius ** 2 - distance ** 2 * sin_a * sin_a, 0.0))
             lengths = np.maximum(distance * cos_a - chord, 0.0)
-        weights = np.maximum(np.einsum('ik,isk->sk', normals, directions), 0.0)
-        return directions, lengths, weights, self.light.cone_mask_of(directions) if self.attenuated else None
+        shares = _normalized(np.maximum(np.einsum('ik,isk->sk', normals, directions), 0.0))
+        return directions, lengths, shares * self.light.cone_mask_of(directions) if self.attenuated else shares
 
 
 class Cone:
@@ -199,8 +215,8 @@ class Cone:
         self.cos_half = math.cos(half_angle)
 
     def value(self, positions, normals):
-        cos_theta = np.einsum('ij,ij->j', normals, self.light.vector)
-        return cone_integral(cos_theta, np.full_like(cos_theta, self.sin2))
+        cos_theta = np.einsum('ij,ij->j', normals.astype(np.float64), self.light.vector.astype(np.float64))
+        return cone_integral(cos_theta, np.full_like(cos_theta, self.sin2)).astype(positions.dtype)
 
     def samples(self, positions, normals, count):
         u, v = rotated_points(count, positions)
@@ -211,17 +227,17 @@ class Cone:
         phi = 2.0 * math.pi * v
         directions = (cos_a * axis[:, None] + sin_a * np.cos(phi) * first[:, None]
                       + sin_a * np.sin(phi) * second[:, None])
-        weights = np.maximum(np.einsum('ik,isk->sk', normals, directions), 0.0)
-        return directions, np.full(weights.shape, np.inf, weights.dtype), weights, None   # to the scene's edge
+        shares = _normalized(np.maximum(np.einsum('ik,isk->sk', normals, directions), 0.0))
+        return directions, np.full(shares.shape, np.inf, shares.dtype), shares   # rays to the scene's edge
 
 
 class Polygon:
     """An area light; see the module's docstring.  ``axes`` (3, 2) are its X and Y edges
-    (size and scale included), ``centre`` and ``emission`` (its -Z) columns (3, 1)."""
+    (size and scale included) and ``centre`` its centre (3, 1), float64; ``emission`` its -Z."""
 
     def __init__(self, light, centre, axes, ellipse, spread):
         self.light, self.centre, self.axes, self.ellipse = light, centre, axes, ellipse
-        self.emission = light.emission_axis
+        self.emission = light.emission_axis.astype(np.float64)
         if ellipse:   # a polygon of the ellipse's area
             step = 2.0 * math.pi / ELLIPSE_CORNERS
             grow = math.sqrt(step / math.sin(step))
@@ -229,41 +245,91 @@ class Polygon:
             unit = 0.5 * grow * np.stack([np.cos(angles), np.sin(angles)])
         else:
             unit = np.array([[-0.5, 0.5, 0.5, -0.5], [-0.5, -0.5, 0.5, 0.5]])
-        corners = centre.astype(np.float64) + axes.astype(np.float64) @ unit
+        corners = centre + axes @ unit
         # Anticlockwise about the light's back (-emission): the lit side's integral is positive.
         turn = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 1])
         if turn @ -self.emission[:, 0] < 0.0:
             corners = corners[:, ::-1]
-        self.corners = np.ascontiguousarray(corners, centre.dtype)
+        self.corners = np.ascontiguousarray(corners)
+        edges = np.linalg.norm(axes, axis=0)
+        self.extent = float(edges.max())
+        self.area = float(edges[0] * edges[1]) * (math.pi / 4 if ellipse else 1.0)
         half = spread / 2.0
         self.spread_tan = math.tan(half) if half < math.pi / 2 - 1e-6 else None
         self.spread_norm = (3.0 / half ** 3 if half <= 0.05 else 1.0 / (self.spread_tan - half)) \
             if self.spread_tan is not None else 1.0
         self.attenuated = self.spread_tan is not None
+        # The spread's attenuation peaks at its axis, at spread_norm tan(h): the samples give
+        # it as a fraction of that peak (the shadow fractions are in [0, 1]), the value the peak.
+        self.peak = self.spread_norm * self.spread_tan if self.attenuated else 1.0
 
     def _lit_side(self, positions):
         return np.einsum('ij,ij->j', positions - self.centre, np.broadcast_to(self.emission, positions.shape)) > 0.0
 
     def value(self, positions, normals):
-        return np.where(self._lit_side(positions), np.maximum(polygon_integral(self.corners, positions, normals), 0.0),
-                        0.0).astype(positions.dtype)
+        points, normals64 = positions.astype(np.float64), normals.astype(np.float64)
+        towards = self.centre - points
+        distance = np.sqrt(np.einsum('ij,ij->j', towards, towards))
+        far = distance > FAR_POLYGON * self.extent
+        with np.errstate(divide='ignore', invalid='ignore'):
+            cos_r = np.maximum(np.einsum('ij,ij->j', normals64, towards) / distance, 0.0)
+            cos_e = np.maximum(-np.einsum('ij,ij->j', towards, self.emission) / distance, 0.0)
+            far_field = self.area * cos_r * cos_e / (distance * distance)
+        integral = np.where(far, far_field, polygon_integral(self.corners, points, normals64))
+        integral = np.maximum(integral, 0.0) * self.peak
+        return np.where(self._lit_side(points), integral, 0.0).astype(positions.dtype)
 
     def samples(self, positions, normals, count):
+        """Rays to samples of the light (or of its spread's disk), worked out in float64."""
+        dtype = positions.dtype
+        positions, normals = positions.astype(np.float64), normals.astype(np.float64)
+        directions, lengths, shares = self._samples(positions, normals, count)
+        return directions.astype(dtype), lengths.astype(dtype), shares.astype(dtype)
+
+    def _samples(self, positions, normals, count):
         u, v = rotated_points(count, positions)
         if self.ellipse:
             x, y = concentric_disk(u, v)
             x, y = 0.5 * x, 0.5 * y
         else:
             x, y = u - 0.5, v - 0.5
+        lit = self._lit_side(positions)[None]
+        if self.attenuated:
+            return self._spread_samples(positions, normals, u, v, x, y, lit)
         points = self.centre[:, :, None] + self.axes[:, :1, None] * x[None] + self.axes[:, 1:, None] * y[None]
+        directions, lengths, weights = self._towards(points, positions, normals)
+        return directions, lengths, np.where(lit, _normalized(weights), 0.0)
+
+    def _towards(self, points, positions, normals):
+        """Rays to points (3, S, k) of the light, and each point's cos cos_e / d^2."""
         directions, lengths = _unit_columns(points - positions[:, None, :])
-        emitted = np.maximum(-np.einsum('i,isk->sk', self.emission[:, 0], directions), 0.0)
-        weights = np.maximum(np.einsum('ik,isk->sk', normals, directions), 0.0) * emitted
+        self._emitted = np.maximum(-np.einsum('i,isk->sk', self.emission[:, 0], directions), 0.0)
+        weights = np.maximum(np.einsum('ik,isk->sk', normals, directions), 0.0) * self._emitted
         with np.errstate(divide='ignore'):
-            weights = weights / np.maximum(lengths * lengths, np.finfo(lengths.dtype).tiny)
-        weights = np.where(self._lit_side(positions)[None], weights, 0.0).astype(positions.dtype)
-        attenuation = None
-        if self.attenuated:   # Cycles' spread: less light away from the axis
-            tangent = np.sqrt(np.maximum(1.0 - emitted * emitted, 0.0)) / np.maximum(emitted, 1e-30)
-            attenuation = np.maximum(self.spread_tan - tangent, 0.0) * self.spread_norm
-        return directions, lengths, weights, attenuation
+            return directions, lengths, weights / np.maximum(lengths * lengths, np.finfo(lengths.dtype).tiny)
+
+    def _spread_samples(self, positions, normals, u, v, x, y, lit):
+        """Samples of the spread's disk around each element's foot point (of the light where
+        the light is smaller), shares of ``peak * closed form``."""
+        height = np.einsum('ij,ij->j', positions - self.centre, np.broadcast_to(self.emission, positions.shape))
+        foot = positions - self.emission * height
+        radius = np.maximum(height, 0.0) * self.spread_tan
+        edges = np.linalg.norm(self.axes, axis=0)
+        light_area = edges[0] * edges[1] * (math.pi / 4 if self.ellipse else 1.0)
+        on_disk = (math.pi * radius * radius < light_area)[None]
+        dx, dy = concentric_disk(u, v)
+        units = self.axes / np.maximum(edges, np.finfo(edges.dtype).tiny)
+        disk_points = foot[:, None, :] + radius * (units[:, :1, None] * dx[None] + units[:, 1:, None] * dy[None])
+        light_points = self.centre[:, :, None] + self.axes[:, :1, None] * x[None] + self.axes[:, 1:, None] * y[None]
+        points = np.where(on_disk[None], disk_points, light_points)
+        directions, lengths, weights = self._towards(points, positions, normals)
+        local = np.einsum('ij,isk->jsk', units, points - self.centre[:, :, None]) / edges[:, None, None]
+        inside = (4.0 * (local[0] ** 2 + local[1] ** 2) <= 1.0) if self.ellipse else \
+            (np.abs(local[0]) <= 0.5) & (np.abs(local[1]) <= 0.5)
+        tangent = np.sqrt(np.maximum(1.0 - self._emitted ** 2, 0.0)) / np.maximum(self._emitted, 1e-30)
+        attenuation = np.maximum(self.spread_tan - tangent, 0.0) * (self.spread_norm / self.peak)
+        cell = np.where(on_disk, math.pi * radius * radius, light_area) / u.shape[0]
+        closed = np.maximum(polygon_integral(self.corners, positions, normals), 0.0)
+        with np.errstate(invalid='ignore', divide='ignore'):
+            shares = np.where(closed > 0.0, weights * attenuation * inside * cell / closed, 0.0)
+        return directions, lengths, np.where(lit, shares, 0.0)

@@ -191,15 +191,17 @@ class PreparedLight:
             edges = axes[:, :2] * np.asarray(light.size, np.float64)
             ellipse = light.shape in ('DISK', 'ELLIPSE')
             area = np.linalg.norm(edges[:, 0]) * np.linalg.norm(edges[:, 1]) * (math.pi / 4 if ellipse else 1.0)
-            self.shape = light_shapes.Polygon(self, self.position, (edges * frame.scale).astype(dtype), ellipse,
-                                              light.spread)
+            # Corners in float64: a light small beside its distance from the frame's origin
+            # would lose its shape to float32's rounding of their coordinates.
+            self.shape = light_shapes.Polygon(self, frame.point(light.position).reshape(3, 1), edges * frame.scale,
+                                              ellipse, light.spread)
             return 1.0 / (math.pi ** 2 * area)
         self.shape = light_shapes.Sphere(self, np.dtype(dtype).type(light.radius * frame.scale), light.soft_falloff)
         return 1.0 / (4.0 * math.pi ** 3 * light.radius ** 2)
 
     def ray_to(self, positions, normals):
         """A hard light's one ray per element, as a soft light's samples: (directions (3, 1, k),
-        lengths (1, k), weights (1, k): 1 where the light reaches the element, None)."""
+        lengths (1, k), shares (1, k): 1 where the light reaches the element)."""
         if self.positional:
             r = self.position - positions
             lengths = np.sqrt(np.einsum('ij,ij->j', r, r))
@@ -213,7 +215,7 @@ class PreparedLight:
             directions = np.ascontiguousarray(np.broadcast_to(self.vector, positions.shape))
             lengths = np.full(positions.shape[1], np.inf, positions.dtype)
             reaches = np.einsum('ij,ij->j', normals, directions) > 0.0
-        return directions[:, None], lengths[None], reaches[None].astype(positions.dtype), None
+        return directions[:, None], lengths[None], reaches[None].astype(positions.dtype)
 
     def cone_mask_of(self, directions):
         """A spot's cone at the directions ``directions`` (3, ...) towards the light."""

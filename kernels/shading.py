@@ -17,7 +17,6 @@ import numpy as np
 
 from .geometry import WorldArrays
 from .lights import NotRepresentable
-from .shadows import FACTOR_STEPS
 
 # Large enough that the Python between numpy calls, which holds the GIL, is a small share
 # of the work (threads scale better), small enough for the workspaces to stay tens of MB.
@@ -149,7 +148,7 @@ class Shader:
         ``rgb = intensity * sum over lights of (light rgb * falloff * max(alpha, 0) * factor)
         + ambient``, alpha from the kernel (one of the registry's methods) for a hard light, a
         closed form for a soft one (``light_shapes``); alpha is 1.  ``factors`` holds, per
-        light, None or uint8 (N,) in 1/255: its shadowed (or masked) fraction (``shadows``).
+        light, None or (N,) in [0, 1]: the fraction that reaches each element (``shadows``).
         Raises NotRepresentable, naming the light, where float32 cannot hold or compute a value.
         """
         lit = list(zip(self.prepared(source.frame), factors or [None] * len(self.lights)))
@@ -213,16 +212,16 @@ class Shader:
         for number, (light, factor) in enumerate(lit):
             if light.shape is not None:   # a soft light: its closed form, the same for every method
                 value = vw.value
-                value[:] = light.shape.value(positions, normals)
+                # A zero normal (a flattened face) faces nothing.
+                np.multiply(light.shape.value(positions, normals), normals.any(axis=0), out=value)
             else:
                 lw = workspace.positional.head(count) if light.positional else workspace.directional
                 r, rr = light.light_vector(positions, lw)
                 falloff = light.falloff(rr, lw)
                 value = kernel.lambert(normals, r, rr, falloff, vw, lw, vw.value)
                 light.mask(value, r, falloff, lw)
-            if factor is not None:   # in [0, 1] before it multiplies, so that nothing overflows
-                fraction = np.multiply(factor[start:stop], self.dtype.type(1.0 / FACTOR_STEPS), out=vw.tmp)
-                np.multiply(value, fraction, out=value)
+            if factor is not None:
+                np.multiply(value, factor[start:stop], out=value)
             if single:
                 self._write_single(value, light.scale, vw, out)
                 return

@@ -2,11 +2,10 @@
 """Shadows: the fraction of each light that reaches each element, for every method alike.
 
 A hard light is one ray per element, towards the light; a soft light one ray per sample of
-its shape (``light_shapes``).  The fraction is ``sum(w a v) / sum(w)`` over an element's
-samples, with ``w`` a sample's share of the unshadowed light, ``a`` a spot's cone or an area
-light's spread at that sample (Cycles takes both per direction) and ``v`` 1 where the ray
-escapes.  It multiplies the light's value in the kernels (``Shader.shade``'s ``factors``),
-stored in 1/255 steps (one byte per element and light).  Rays are cast by whoever hands
+its shape (``light_shapes``).  The fraction is ``sum(share v)`` over an element's samples,
+a sample's share of the light's value (a spot's cone and an area light's spread, which
+Cycles takes per direction, are in it) and ``v`` 1 where its ray escapes.  It multiplies the light's value in the kernels (``Shader.shade``'s ``factors``),
+stored as float16 (two bytes per element and light, a relative precision of 5e-4).  Rays are cast by whoever hands
 in an ``Occlusion`` (in Blender, the ray engine); without one, nothing is in the way and
 only the cones and spreads are sampled.  Only elements a light reaches get rays.
 """
@@ -18,7 +17,7 @@ from typing import Callable
 import numpy as np
 
 RAY_BATCH = 1 << 20   # rays at once: about 30 bytes each, so memory stays bounded
-FACTOR_STEPS = 255
+FACTOR_DTYPE = np.float16
 
 
 @dataclass(frozen=True)
@@ -38,7 +37,7 @@ def needs_samples(light):
 
 
 def light_factors(source, lights, occlusion=None, samples=16):
-    """Per prepared light, None (all of it reaches every element) or its fractions, uint8 (N,)."""
+    """Per prepared light, None (all of it reaches every element) or its fractions (N,) in [0, 1]."""
     factors = []
     for light in lights:
         if occlusion is None and not needs_samples(light):
@@ -50,7 +49,7 @@ def light_factors(source, lights, occlusion=None, samples=16):
 
 
 def _fractions(source, light, occlusion, count):
-    out = np.empty(source.size, np.uint8)
+    out = np.empty(source.size, FACTOR_DTYPE)
     chunk = max(1, min(RAY_BATCH // count, source.size))
     buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
                               rows=np.empty((chunk, 3), np.float32), scratch=np.empty(chunk, np.float32))
@@ -58,24 +57,20 @@ def _fractions(source, light, occlusion, count):
         stop = min(start + chunk, source.size)
         positions, normals = source.fill(start, stop, buffers)
         if light.shape is None:
-            directions, lengths, weights, attenuation = light.ray_to(positions, normals)
+            directions, lengths, shares = light.ray_to(positions, normals)
         else:
-            directions, lengths, weights, attenuation = light.shape.samples(positions, normals, count)
-        visible = _escaping(positions, directions, lengths, weights, occlusion)
-        share = weights if attenuation is None else weights * attenuation
-        total = weights.sum(axis=0)
-        with np.errstate(invalid='ignore', divide='ignore'):
-            fraction = np.where(total > 0.0, (share * visible).sum(axis=0) / total, 1.0)
-        out[start:stop] = np.rint(np.clip(fraction, 0.0, 1.0) * FACTOR_STEPS)
+            directions, lengths, shares = light.shape.samples(positions, normals, count)
+        fraction = (shares * _escaping(positions, directions, lengths, shares, occlusion)).sum(axis=0)
+        out[start:stop] = np.clip(fraction, 0.0, 1.0)
     return out
 
 
-def _escaping(positions, directions, lengths, weights, occlusion):
-    """1 where a ray with weight escapes (or nothing occludes), 0 where it hits, (S, k)."""
-    visible = np.ones(weights.shape, np.float32)
+def _escaping(positions, directions, lengths, shares, occlusion):
+    """1 where a ray with a share escapes (or nothing occludes), 0 where it hits, (S, k)."""
+    visible = np.ones(shares.shape, np.float32)
     if occlusion is None:
         return visible
-    cast = weights > 0.0
+    cast = shares > 0.0
     if not cast.any():
         return visible
     sample, element = np.nonzero(cast)

@@ -27,8 +27,11 @@ def add_sphere(name="Sphere", location=(0.0, 0.0, 0.0), segments=32, rings=16, r
 def add_light(kind, name=None, location=(0.0, 0.0, 0.0), target=None, **properties):
     """A light object; ``target`` aims its -Z axis at a point."""
     data = bpy.data.lights.new(name or kind.title(), kind)
+    # Hard unless asked: the analytic formulas are those of a point and of a sun of angle 0.
     if hasattr(data, 'shadow_soft_size'):
         data.shadow_soft_size = 0.0
+    if kind == 'SUN':
+        data.angle = 0.0
     for key, value in properties.items():
         setattr(data, key, value)
     obj = bpy.data.objects.new(data.name, data)

@@ -97,13 +97,150 @@ def _smoothstep(t):
     return t * t * (3.0 - 2.0 * t)
 
 
+def is_soft(light):
+    data = light.data
+    if data.type == 'SUN':
+        return data.angle > 0.0
+    if data.type == 'AREA':
+        return data.size > 0.0 and (data.size_y > 0.0 or data.shape in ('SQUARE', 'DISK'))
+    return data.shadow_soft_size > 0.0
+
+
+# Quadrature: Gauss-Legendre in one direction, uniform around (a periodic integrand).
+_LEGENDRE = np.polynomial.legendre.leggauss(32)
+_AROUND = 96
+
+
+def _legendre(low, high):
+    """Nodes and weights of the 32-point Gauss-Legendre rule on [low, high], (E, 32) each."""
+    nodes, weights = _LEGENDRE
+    half = (np.asarray(high) - np.asarray(low))[..., None] / 2.0
+    return np.asarray(low)[..., None] + half * (nodes + 1.0), half * weights
+
+
+def _basis(axis):
+    helper = np.where(np.abs(axis[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    first = np.cross(axis, helper)
+    first /= np.linalg.norm(first, axis=1)[:, None]
+    return first, np.cross(axis, first)
+
+
+def cone_quadrature(normals, axis, cos_half, attenuation=None):
+    """The integral over a cone of directions (per element axis and half-angle cosine) of
+    max(cos, 0) times ``attenuation(directions)``, by quadrature; (E,)."""
+    cos_a, weight = _legendre(np.asarray(cos_half) * np.ones(len(normals)), np.ones(len(normals)))
+    phi = (np.arange(_AROUND) + 0.5) * (2.0 * math.pi / _AROUND)
+    first, second = _basis(axis)
+    sin_a = np.sqrt(np.maximum(1.0 - cos_a ** 2, 0.0))
+    directions = (cos_a[..., None, None] * axis[:, None, None, :]
+                  + (sin_a[..., None] * np.cos(phi))[..., None] * first[:, None, None, :]
+                  + (sin_a[..., None] * np.sin(phi))[..., None] * second[:, None, None, :])
+    integrand = np.maximum(np.einsum('ek,eabk->eab', normals, directions), 0.0)
+    if attenuation is not None:
+        integrand = integrand * attenuation(directions)
+    return (integrand.sum(axis=2) * weight).sum(axis=1) * (2.0 * math.pi / _AROUND)
+
+
+def _spot_mask(light, towards):
+    """Cycles' spot cone for directions ``towards`` (..., 3) from the element to the light."""
+    data = light.data
+    axes = np.array(light.matrix_world, np.float64)[:3, :3]
+    frame = (axes / np.sum(axes * axes, axis=0)).T
+    frame[2] *= -1.0
+    local = -towards @ frame.T
+    cos_cone = local[..., 2] / np.maximum(np.linalg.norm(local, axis=-1), 1e-300)
+    cos_half = math.cos(data.spot_size / 2.0)
+    width = (1.0 - cos_half) * data.spot_blend
+    return _smoothstep((cos_cone - cos_half) * (1.0 / width if width > 0 else 1e30))
+
+
+QUADRATURE = 2e-3   # the relative error of the quadratures below, where they are fine enough
+
+
+def soft_value(light, positions, normals):
+    """A soft light's bake value (E,) without rgb, by quadrature over its shape, and the
+    quadrature's relative error per element (QUADRATURE, or more where it is too coarse)."""
+    data = light.data
+    matrix = np.array(light.matrix_world, np.float64)
+    if data.type == 'SUN':
+        half = data.angle / 2.0
+        axis = np.broadcast_to(matrix[:3, 2] / np.linalg.norm(matrix[:3, 2]), positions.shape)
+        value = cone_quadrature(normals, np.ascontiguousarray(axis), math.cos(half)) / (math.pi * math.sin(half)) ** 2
+        return value, np.full(len(value), QUADRATURE)
+    if data.type == 'AREA':
+        return _area_value(data, matrix, positions, normals)
+    r = data.shadow_soft_size
+    towards = matrix[:3, 3] - positions
+    distance = np.linalg.norm(towards, axis=1)
+    axis = towards / distance[:, None]
+    soft_falloff = getattr(data, 'use_soft_falloff', True)
+    sin2 = r * r / (r * r + distance ** 2) if soft_falloff else np.minimum(r * r / distance ** 2, 1.0)
+    mask = (lambda directions: _spot_mask(light, directions)) if data.type == 'SPOT' else None
+    integral = cone_quadrature(normals, axis, np.sqrt(1.0 - sin2), mask)
+    integral = np.where(sin2 >= 1.0, math.pi, integral)   # inside a sphere: its full radiance
+    return integral / (4.0 * math.pi ** 3 * r * r), np.full(len(integral), QUADRATURE)
+
+
+def _area_value(data, matrix, positions, normals):
+    """Lambert's cosine law over the light's surface, by quadrature; its -Z side emits."""
+    size_y = data.size_y if data.shape in ('RECTANGLE', 'ELLIPSE') else data.size
+    u_axis, v_axis = matrix[:3, 0] * data.size, matrix[:3, 1] * size_y
+    emission = -matrix[:3, 2] / np.linalg.norm(matrix[:3, 2])
+    height = np.abs((positions - matrix[:3, 3]) @ emission)
+    if data.shape in ('DISK', 'ELLIPSE'):
+        radius, radial_weight = _legendre(0.0, 1.0)
+        angle = (np.arange(_AROUND) + 0.5) * (2.0 * math.pi / _AROUND)
+        x = (0.5 * radius[:, None] * np.cos(angle)).ravel()
+        y = (0.5 * radius[:, None] * np.sin(angle)).ravel()
+        cell = ((radial_weight * radius)[:, None] * np.full(_AROUND, 2.0 * math.pi / _AROUND) * 0.25).ravel()
+        area = math.pi / 4.0
+        spacing = max(np.linalg.norm(u_axis), np.linalg.norm(v_axis)) * math.pi / _AROUND
+    else:
+        grid = (np.arange(64) + 0.5) / 64.0 - 0.5
+        x, y = (value.ravel() for value in np.meshgrid(grid, grid))
+        cell, area = np.full(x.size, 1.0 / x.size), 1.0
+        spacing = max(np.linalg.norm(u_axis), np.linalg.norm(v_axis)) / 64.0
+    scale = np.linalg.norm(np.cross(u_axis, v_axis))
+    points = matrix[:3, 3] + x[:, None] * u_axis + y[:, None] * v_axis          # (Q, 3)
+    towards = points[None] - positions[:, None]                                 # (E, Q, 3)
+    distance = np.linalg.norm(towards, axis=2)
+    unit = towards / distance[..., None]
+    cos_r = np.maximum(np.einsum('ek,eqk->eq', normals, unit), 0.0)
+    cos_e = np.maximum(-np.einsum('k,eqk->eq', emission, unit), 0.0)
+    spread_half = data.spread / 2.0
+    attenuation = 1.0
+    if spread_half < math.pi / 2 - 1e-6:
+        tangent = np.sqrt(np.maximum(1.0 - cos_e ** 2, 0.0)) / np.maximum(cos_e, 1e-30)
+        norm = 3.0 / spread_half ** 3 if spread_half <= 0.05 else 1.0 / (math.tan(spread_half) - spread_half)
+        attenuation = np.maximum(math.tan(spread_half) - tangent, 0.0) * norm
+    integral = (cos_r * cos_e * attenuation / distance ** 2 * cell * scale).sum(axis=1)
+    # The midpoint rule's error grows as (spacing / height)^2 near the light's plane; closer
+    # than half a cell, it says nothing (the element is not checked).
+    with np.errstate(divide='ignore'):
+        ratio = spacing / height
+    coarse = np.where(ratio > 0.5, 1e6, 32.0 * ratio ** 2)
+    return integral / (math.pi ** 2 * area * scale), QUADRATURE + coarse
+
+
 def light_terms(light, positions, normals):
     """Per element: the light's value rgb (E, 3); the value with cos = 1 and no mask, the scale
     of an absolute error; the distance to the light (inf for a sun); and the steepness of a
-    spot's cone edge (None for other lights)."""
+    spot's cone edge (None for other lights; 0 for a soft light, whose value the oracle
+    integrates to about 1e-4)."""
     data = light.data
     matrix = np.array(light.matrix_world, np.float64)
     rgb = light_power(light)
+    if is_soft(light):
+        value, allowance = soft_value(light, positions, normals)
+        if data.type == 'SUN':
+            distance, point_like = np.full(len(positions), np.inf), np.full(len(positions), 1.0 / math.pi)
+        else:
+            distance = np.linalg.norm(matrix[:3, 3] - positions, axis=1)
+            constant = 1.0 / math.pi ** 2 if data.type == 'AREA' else 1.0 / (4.0 * math.pi ** 2)
+            with np.errstate(divide='ignore'):
+                point_like = constant / distance ** 2   # the size of the value of a point at the centre
+        return value[:, None] * rgb, np.stack([allowance * np.abs(value), point_like], axis=1)[:, :, None] * \
+            np.abs(rgb), distance, 0.0
     if data.type == 'SUN':
         direction = matrix[:3, 2] / np.linalg.norm(matrix[:3, 2])
         cos = np.maximum(normals @ direction, 0.0)
@@ -164,6 +301,9 @@ def bake_oracle(obj, lights, domain='POINT', intensity=1.0, ambient=(0.0, 0.0, 0
         with np.errstate(divide='ignore', invalid='ignore'):
             relative = 16.0 * EPS32 + 3.0 * (position_error + light_error) / distance
         relative = np.where(np.isfinite(relative), relative, 1.0)
+        if steepness == 0.0:      # a soft light: its quadrature's error, and float32's as for a point
+            slack += unmasked[:, 0] + np.minimum(relative, 1.0)[:, None] * unmasked[:, 1]
+            continue
         if steepness is not None:
             relative = relative + np.minimum(1.5 * steepness * relative, 1.0)
         slack += np.minimum(relative, 1.0)[:, None] * unmasked

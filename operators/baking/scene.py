@@ -70,12 +70,24 @@ def _light_record(name, data, matrix):
     color = np.array(data.color, dtype=np.float64)
     if getattr(data, 'use_temperature', False):
         color = color * np.array(data.temperature_color, dtype=np.float64)
-    spot = dict(spot_size=data.spot_size, spot_blend=data.spot_blend) if kind == 'SPOT' else {}
     try:
         return Light(name=name, kind=kind, rgb=tuple(color * power), position=tuple(matrix[:3, 3]),
-                     axes=tuple(map(tuple, matrix[:3, :3])), **spot)
+                     axes=tuple(map(tuple, matrix[:3, :3])), **_shape(data))
     except ValueError as error:
         raise BakeError(str(error)) from None
+
+
+def _shape(data):
+    """The light's shape as the kernel's Light takes it: cone, radius, angle or area."""
+    if data.type == 'SUN':
+        return {'angle': data.angle}
+    if data.type == 'AREA':
+        size_y = data.size_y if data.shape in ('RECTANGLE', 'ELLIPSE') else data.size
+        return {'shape': data.shape, 'size': (data.size, size_y), 'spread': data.spread}
+    shape = {'radius': data.shadow_soft_size, 'soft_falloff': getattr(data, 'use_soft_falloff', True)}
+    if data.type == 'SPOT':
+        shape.update(spot_size=data.spot_size, spot_blend=data.spot_blend)
+    return shape
 
 
 def _unnormalized_area(data, matrix):
