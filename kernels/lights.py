@@ -151,6 +151,7 @@ class PreparedLight:
     def __init__(self, light, dtype, intensity=1.0, frame=IDENTITY):
         self.name = light.name
         self.kind = light.kind
+        self.geometry = light.geometry()   # what its shadows depend on
         self.shape = None
         self.tiny = np.finfo(dtype).tiny
         axes = np.asarray(light.axes, dtype=np.float64)

@@ -108,3 +108,24 @@ def set_method_list(scene, entries):
     for method, size in entries:
         item = settings.compare_methods.add()
         item.method, item.table_size = method, size
+
+
+def cycles_bake(obj, lights, samples=None, domain='POINT'):
+    """Cycles' direct diffuse light (RGB, float64) at each of ``obj``'s vertices or face
+    corners, one light at a time, summed: Cycles picks one light per sample."""
+    if samples is not None:
+        bpy.context.scene.cycles.samples = samples
+    mesh = obj.data
+    total = 0.0
+    for light in lights:
+        for other in lights:
+            other.hide_render = other is not light
+        if "Cycles" in mesh.color_attributes:
+            mesh.color_attributes.remove(mesh.color_attributes["Cycles"])
+        mesh.color_attributes.active_color = mesh.color_attributes.new("Cycles", 'FLOAT_COLOR', domain)
+        select_only(obj)
+        bpy.ops.object.bake(type='DIFFUSE', pass_filter={'DIRECT'}, target='VERTEX_COLORS')
+        total = total + read_colors(mesh, "Cycles")[:, :3].astype(np.float64)
+    for light in lights:
+        light.hide_render = False
+    return total

@@ -11,7 +11,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, add_sphere, read_colors, select_only
+from helpers import add_light, add_sphere, cycles_bake, read_colors, select_only
 
 MEDIAN_TOLERANCE = 0.01
 P95_TOLERANCE = 0.03
@@ -26,23 +26,6 @@ def sphere(scene):
     obj = add_sphere(segments=48, rings=24)
     select_only(obj)
     return obj
-
-
-def cycles_bake(obj, lights):
-    """Cycles' direct diffuse light at each vertex, one light at a time, summed."""
-    total = 0.0
-    for light in lights:
-        for other in lights:
-            other.hide_render = other is not light
-        mesh = obj.data
-        if "Cycles" in mesh.color_attributes:
-            mesh.color_attributes.remove(mesh.color_attributes["Cycles"])
-        mesh.color_attributes.active_color = mesh.color_attributes.new("Cycles", 'FLOAT_COLOR', 'POINT')
-        bpy.ops.object.bake(type='DIFFUSE', pass_filter={'DIRECT'}, target='VERTEX_COLORS')
-        total = total + read_colors(mesh, "Cycles")[:, :3].astype(np.float64)
-    for light in lights:
-        light.hide_render = False
-    return total
 
 
 def assert_matches_cycles(obj, lights, hard=True):

@@ -58,3 +58,44 @@ def test_error_falls_as_the_table_grows(sponza, method):
     reference = concatenated(sponza, "REFERENCE_2001")
     errors = [np.mean(np.abs(concatenated(sponza, f"{method}_{size}") - reference)) for size in (21, 201, 2001)]
     assert errors[0] > errors[1] > errors[2], errors
+
+
+@pytest.fixture(scope='module')
+def joined_sponza(tmp_path_factory, addon):
+    """The Sponza joined into one mesh (Cycles prepares a scene per baked object), Cycles set up."""
+    path = shared_data(SPONZA)
+    bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+    objects = import_mesh_file(path, tmp_path_factory.mktemp('sponza'))
+    select_only(*objects)
+    bpy.ops.object.join()
+    # Plain diffuse: the model's textures (alpha-masked leaves, bump maps) change Cycles' light.
+    bpy.context.active_object.data.materials.clear()
+    scene = bpy.context.scene
+    scene.world = None
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device, scene.cycles.samples = 'CPU', 1
+    scene.lambert_bake.shadows = True
+    return bpy.context.active_object
+
+
+@pytest.mark.parametrize('kind', ['POINT', 'SUN', 'SPOT'])
+def test_sponza_shadows_agree_with_cycles(joined_sponza, kind):
+    """A point light in the atrium, a sun through the roof, a spot into a gallery: at least
+    99 % of the clearly lit face corners lit or shadowed as Cycles has them, at most 2 % mean
+    error.  (Face corners: the model is flat-shaded, and Cycles lights a vertex by averaging
+    its corners, where a vertex bake lights the smooth vertex normal.)"""
+    from test_shadows import agreement, cycles
+    for obj in [obj for obj in bpy.data.objects if obj.type == 'LIGHT']:
+        bpy.data.objects.remove(obj)
+    light = {'POINT': lambda: add_light('POINT', "Atrium", location=(0.0, 0.0, 450.0), energy=6.0e6),
+             'SUN': lambda: add_light('SUN', "Sky", target=(0.3, 0.1, -1.0), energy=3.0),
+             'SPOT': lambda: add_light('SPOT', "Gallery", location=(-900.0, 300.0, 600.0), target=(0.0, 0.0, 0.0),
+                                       energy=5.0e7, spot_size=1.2)}[kind]()
+    expected = cycles(joined_sponza, [light], domain='CORNER')
+    select_only(joined_sponza)
+    bpy.ops.lambert_bake.bake(attribute_name="Shadowed", domain='CORNER')
+    got = read_colors(joined_sponza.data, "Shadowed")[:, 0].astype(np.float64)
+    bpy.ops.lambert_bake.bake(attribute_name="Unshadowed", shadows=False, domain='CORNER')
+    unshadowed = read_colors(joined_sponza.data, "Unshadowed")[:, 0].astype(np.float64)
+    share, error = agreement(got, expected, unshadowed)
+    assert share >= 0.99 and error <= 0.02, (share, error)

@@ -37,6 +37,7 @@ from .scene import read_array, read_piece
 # Per-face and per-edge attributes that, with the positions and topology, make a mesh's
 # corner normals.
 _CORNER_NORMAL_INPUTS = ('sharp_face', 'sharp_edge', 'custom_normal')
+CASTING = {'MESH', 'CURVE', 'SURFACE', 'FONT', 'META', 'CURVES'}   # object types that cast shadows
 _FIELDS = {'BOOLEAN': ('value', 1, bool), 'INT16_2D': ('value', 2, np.int32),
            'FLOAT_VECTOR': ('vector', 3, np.float32)}
 
@@ -76,13 +77,14 @@ class GeometryCache:
         self._looking_away = False
         self.reads = 0
         self.checks = 0
+        self.changes = 0
 
     def piece(self, obj, evaluated_object, evaluated_mesh, domain):
         """The object's MeshPiece for ``domain``: the kept one while trusted or, checked, while
         Blender's mesh still has the same positions and topology; else read again."""
         key = (obj.session_uid, domain)
         entry = self._entries.get(key)
-        if entry is None or entry.mesh != obj.data.session_uid or not entry.trusted or not _watching():
+        if entry is None or entry.mesh != obj.data.session_uid or not entry.trusted or not watching():
             entry = self._checked(key, entry, obj, evaluated_object, evaluated_mesh, domain)
         matrix = evaluated_object.matrix_world
         if matrix != entry.matrix:
@@ -114,13 +116,18 @@ class GeometryCache:
             self._looking_away = False
 
     def note_updates(self, updates):
-        """Stop trusting the kept geometry of every object or mesh an update touched."""
+        """Stop trusting the kept geometry of every object or mesh an update touched; count
+        the updates that may have changed a caster (``changes``: kept shadows go with it)."""
         if self._looking_away:
             return
         touched = set()
         for update in updates:
+            original = update.id.original
+            if isinstance(original, bpy.types.Collection) or (
+                    isinstance(original, bpy.types.Object) and original.type in CASTING
+                    and (update.is_updated_geometry or update.is_updated_transform)):
+                self.changes += 1
             if update.is_updated_geometry:
-                original = update.id.original
                 touched.add(original.session_uid)
                 if isinstance(original, bpy.types.Object) and original.type == 'MESH':
                     touched.add(original.data.session_uid)
@@ -157,9 +164,11 @@ CACHE = GeometryCache()
 def _on_depsgraph_update(scene, depsgraph):
     if len(CACHE):   # nothing kept, nothing to look at: an unused add-on costs a scene nothing
         CACHE.note_updates(depsgraph.updates)
+    else:
+        CACHE.changes += 1   # unwatched: whatever was kept from it is of no use
 
 
-def _watching():
+def watching():
     """Whether the handler that tells the cache of changes is in place."""
     return _on_depsgraph_update in bpy.app.handlers.depsgraph_update_post
 
@@ -168,11 +177,13 @@ def _watching():
 def _on_undo(*_):
     CACHE.keep_only({obj.session_uid for obj in bpy.data.objects})
     CACHE.distrust_all()
+    CACHE.changes += 1
 
 
 @persistent
 def _on_frame_change(*_):
     CACHE.distrust_all()   # animated meshes change without an edit
+    CACHE.changes += 1
 
 
 @persistent

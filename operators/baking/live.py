@@ -4,10 +4,14 @@
 A depsgraph handler only notes that a re-bake is wanted, and a timer runs it: a burst of
 updates (a light dragged across the viewport) before the timer fires makes one re-bake.
 The handler asks for one on any update of a light, a collection or the scene (a light
-added, deleted or hidden) and of a live object (moved, edited, its modifiers changed); it
+added, deleted or hidden), of a live object (moved, edited, its modifiers changed) and of
+any other mesh (a caster of shadows); it
 ignores what the re-bake itself causes: a bake evaluates its own writes before it returns,
-while the handler is told to look away.  Geometry comes from the
-cache, which checks it against Blender, so a re-bake reads only what changed.
+while the handler is told to look away.  Geometry comes from the cache, which checks it
+against Blender, so a re-bake reads only what changed.  Shadows are kept per light
+(``rays.visibility.KeptShadows``) with the ray engine: cast again only for a light that moved
+or changed its shape, or for every light once a caster may have changed; a change of power
+or colour casts nothing.  The engine's temporary datablocks live while relighting does.
 
 Live objects are followed by identity (``session_uid``), not by name: a renamed object keeps
 relighting, and another that takes its old name is never written.  Deleting a live object
@@ -25,7 +29,9 @@ import bpy
 from bpy.app.handlers import persistent
 
 from ...kernels.methods import MethodSpec
+from ..rays.visibility import KeptShadows
 from .errors import BakeError
+from .geometry_cache import CASTING
 from .pipeline import bake
 from .settings import BakeSettings
 
@@ -41,6 +47,7 @@ class LiveRelight:
         self._baking = False
         self.rebakes = 0
         self.message = ""
+        self.shadows = KeptShadows()   # each light's shadows, cast again only when it changes
         self.rates = collections.defaultdict(lambda: collections.deque(maxlen=HISTORY))
 
     @property
@@ -62,7 +69,7 @@ class LiveRelight:
         """A bake, during which (it evaluates its own writes before it returns) the handler looks away."""
         self._baking = True
         try:
-            return bake(context, settings, objects)
+            return bake(context, settings, objects, shadows=self.shadows)
         finally:
             self._baking = False
 
@@ -74,6 +81,7 @@ class LiveRelight:
                 bpy.app.timers.unregister(timer)
         self.pending = self.paused = False
         self.message = message
+        self.shadows.close()
 
     def note_updates(self, depsgraph):
         """Ask for a re-bake when a light, a collection, the scene or a live object changed."""
@@ -82,8 +90,8 @@ class LiveRelight:
         for update in depsgraph.updates:
             original = update.id.original
             if isinstance(original, (bpy.types.Light, bpy.types.Collection, bpy.types.Scene)) or (
-                    isinstance(original, bpy.types.Object)
-                    and (original.type == 'LIGHT' or original.session_uid in self.objects)):
+                    isinstance(original, bpy.types.Object) and (original.type in ('LIGHT', *CASTING)
+                                                                or original.session_uid in self.objects)):
                 return self.request()
 
     def request(self):
@@ -165,6 +173,7 @@ def _on_undo(*_):
     """Undoing past the toggle stops relighting; otherwise the restored state is re-baked."""
     if not LIVE.running:
         return
+    LIVE.shadows.close()   # the undo took the ray engine's datablocks with it
     if not bpy.context.scene.lambert_bake.live:
         LIVE.stop()
     else:

@@ -100,13 +100,13 @@ def plan_bake(context, settings, objects=None, attribute_names=None, light_names
     return BakePlan([target for target in targets if target.size], lights, warnings)
 
 
-def bake(context, settings, objects=None, progress=None, light_names=None, rays=None):
+def bake(context, settings, objects=None, progress=None, light_names=None, shadows=None):
     """Bake ``objects`` (default: the selected objects) and return a BakeResult.
 
     ``progress(done, total)`` is called after each object is read and after each is
-    written (``total`` is twice the objects).  Shadows come from ``rays``, a ray engine in
-    the bake's frame, when given (live relighting keeps one), else from one made for the
-    bake.  Raises BakeError, having changed nothing, when the input is bad.
+    written (``total`` is twice the objects).  Shadows come from ``shadows`` when given (live
+    relighting keeps them: ``rays.visibility.KeptShadows``), else are cast for the bake.
+    Raises BakeError, having changed nothing, when the input is bad.
     """
     start = time.perf_counter()
     settings.check()
@@ -116,8 +116,9 @@ def bake(context, settings, objects=None, progress=None, light_names=None, rays=
     result = BakeResult(lights=len(plan.lights), warnings=plan.warnings)
     steps = Progress(progress, 2 * len(plan.targets))
     batches = read_geometry_batches(list(_batches(plan.targets)), settings.domain, steps.advance)
-    factors = shadow_factors(context, settings, shader.prepared(batches[0].source.frame) if batches else [],
-                             [geometry.source for geometry in batches], rays)
+    factors = (shadows.factors if shadows else shadow_factors)(
+        context, settings, shader.prepared(batches[0].source.frame) if batches else [],
+        [geometry.source for geometry in batches])
     if len(batches) > 1:
         scratch = np.empty((max(geometry.source.size for geometry in batches), 4), np.float32)
         for geometry, factor in zip(batches, factors):

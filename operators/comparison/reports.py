@@ -24,6 +24,8 @@ def scene_facts(plan, geometry, settings, resolution, anti_aliasing, camera):
         'object_count': len(plan.targets),
         'vertices': geometry.source.size,
         'domain': settings.domain,
+        'shadows': settings.shadows,
+        'shadow_samples': settings.shadow_samples,
         'lights': [{'name': light.name, 'type': light.kind} for light in plan.lights],
         'light_count': len(plan.lights),
         'resolution': list(resolution),
@@ -102,7 +104,7 @@ def strict_json(value):
     return json.dumps(finite_or_null(value), indent=2, allow_nan=False)
 
 
-def write_reports(folder, scene, measured, read_ms, runs, factor, openimageio_version):
+def write_reports(folder, scene, measured, read_ms, visibility_ms, runs, factor, openimageio_version):
     vertex_lights = scene['vertices'] * scene['light_count']
     report = {
         'scene': scene,
@@ -110,6 +112,9 @@ def write_reports(folder, scene, measured, read_ms, runs, factor, openimageio_ve
         'measurement': {'kernel_runs': len(measured[0].kernel_ms), 'end_to_end_runs': runs,
                         'kernel_timing': "median, the methods timed in turn, round after round",
                         'geometry_read_ms': read_ms, 'end_to_end': END_TO_END,
+                        'visibility_ms': visibility_ms,
+                        'visibility': "shadows and soft lights' samples, cast once and shared by every method; "
+                                      "in no kernel or end-to-end time",
                         'vertex_error': "absolute, linear RGB, against REFERENCE in float64",
                         'image_error': "8-bit RGB renders against the REFERENCE render",
                         'absdiff_scale': factor},
@@ -149,7 +154,9 @@ def markdown(report):
     lines += [
         "", f"Kernel times are medians of {measurement['kernel_runs']} runs, the methods timed in turn round after "
         f"round; end-to-end times are medians of {measurement['end_to_end_runs']} runs of "
-        f"{measurement['end_to_end']} (the read took {measurement['geometry_read_ms']:.1f} ms).",
+        f"{measurement['end_to_end']} (the read took {measurement['geometry_read_ms']:.1f} ms). Shadows "
+        f"({'on' if scene['shadows'] else 'off'}, {scene['shadow_samples']} samples per soft light): "
+        f"{measurement['visibility']}, {measurement['visibility_ms']:.1f} ms.",
         f"Vertex error: {measurement['vertex_error']}. Image error: {measurement['image_error']}; eq. 6 is the "
         "paper's: the sum over pixels and channels of |reference - method|, divided by 3 x pixels, as a "
         "percentage of 255.",

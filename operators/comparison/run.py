@@ -24,6 +24,7 @@ from ..baking import BakeError
 from ..baking.pipeline import (build_checked_kernel, evaluate_own_writes, plan_bake, read_geometry_batch,
                                shade_checked, write_color_batch)
 from ..baking.progress import Progress
+from ..rays.visibility import shadow_factors
 from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
 
@@ -93,16 +94,21 @@ def _run(context, settings, plan, specs, folder, runs, steps):
     # Moved to world space once: every method, and the truth, shade the same arrays.
     source = world_arrays(geometry.source)
     read_ms = (time.perf_counter() - start) * 1000.0
-    truth = shade_checked(Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient,
-                                 threads=settings.threads), geometry, source=source)
+    truth_shader = Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient,
+                          threads=settings.threads)
+    # Shadows are the same for every method: cast once, timed apart, out of the kernels' times.
+    start = time.perf_counter()
+    (factors,) = shadow_factors(context, settings, truth_shader.prepared(source.frame), [geometry.source])
+    visibility_ms = (time.perf_counter() - start) * 1000.0
+    truth = shade_checked(truth_shader, geometry, source=source, factors=factors)
     shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
                for spec in specs]
     for shader in shaders:   # every value checked before the first is timed or written
-        shade_checked(shader, geometry, source=source)
-    kernel_ms = _kernel_times(shaders, source, runs * KERNEL_ROUNDS_PER_RUN)
+        shade_checked(shader, geometry, source=source, factors=factors)
+    kernel_ms = _kernel_times(shaders, source, factors, runs * KERNEL_ROUNDS_PER_RUN)
     measured = []
     for spec, shader, times in zip(specs, shaders, kernel_ms):
-        measured.append(_measure(spec, shader, times, source, geometry, truth, settings, read_ms, runs))
+        measured.append(_measure(spec, shader, times, source, factors, geometry, truth, settings, read_ms, runs))
         steps.advance()
     scene = context.scene
     camera_name = scene.camera.name if scene.camera else None
@@ -117,25 +123,25 @@ def _run(context, settings, plan, specs, folder, runs, steps):
     factor = _write_difference_images(folder, measured)
     steps.advance()
     scene_facts = reports.scene_facts(plan, geometry, settings, RESOLUTION, ANTI_ALIASING, camera_name)
-    return reports.write_reports(folder, scene_facts, measured, read_ms, runs, factor,
+    return reports.write_reports(folder, scene_facts, measured, read_ms, visibility_ms, runs, factor,
                                  images.openimageio().__version__)
 
 
-def _kernel_times(shaders, source, rounds):
+def _kernel_times(shaders, source, factors, rounds):
     """Kernel times in ms, per shader, the shaders timed in turn round after round."""
     rgba = np.empty((source.size, 4), np.float32)
-    seconds = round_robin({number: (lambda shader=shader: shader.shade(source, rgba))
+    seconds = round_robin({number: (lambda shader=shader: shader.shade(source, rgba, factors))
                            for number, shader in enumerate(shaders)}, rounds)
     return [[value * 1000.0 for value in seconds[number]] for number in range(len(shaders))]
 
 
-def _measure(spec, shader, kernel_ms, source, geometry, truth, settings, read_ms, runs):
+def _measure(spec, shader, kernel_ms, source, factors, geometry, truth, settings, read_ms, runs):
     """End-to-end times (kernel and attribute write, plus the shared read) and vertex errors."""
     rgba = np.empty((source.size, 4), np.float32)
     end_to_end_ms = []
     for _ in range(runs):
         start = time.perf_counter()
-        shader.shade(source, rgba)
+        shader.shade(source, rgba, factors)
         write_color_batch(geometry, rgba, settings, attribute_name(spec))
         end_to_end_ms.append(read_ms + (time.perf_counter() - start) * 1000.0)
     error = np.abs(rgba[:, :3].astype(np.float64) - truth[:, :3])

@@ -2,7 +2,8 @@
 """Side by side: one copy of an object per compared method, in a row, with labels; solo.
 
 The layout lives in a collection of its own (``scene.lambert_bake.side_by_side``), which
-survives saving the file; removing it deletes everything it added and restores the
+survives saving the file; its copies and labels have Shadow ray visibility off, so they cast
+no shadow in a bake or a Cycles render; removing it deletes everything it added and restores the
 viewport shading it changed.
 """
 
@@ -89,6 +90,7 @@ def _add_copies(obj, names, results, collection):
         copy.parent = None
         copy.matrix_world = shift @ obj.matrix_world
         show(copy.data, name)
+        copy.visible_shadow = False   # the layout casts no shadow, on the scene or on itself
         collection.objects.link(copy)
         text = bpy.data.curves.new(f"{copy.name} label", 'FONT')
         text.body = label_text(name, results)
@@ -98,6 +100,7 @@ def _add_copies(obj, names, results, collection):
         centre_x = sum(c.x for c in corners) / len(corners) + 1.25 * width * number
         label.location = (centre_x, front - 0.05 * width, bottom - 0.05 * width)
         label.rotation_euler = (math.pi / 2, 0.0, 0.0)
+        label.visible_shadow = False
         collection.objects.link(label)
 
 

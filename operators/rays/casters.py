@@ -11,9 +11,8 @@ then in the bake's frame.
 
 import numpy as np
 
+from ..baking.geometry_cache import CASTING
 from ..baking.scene import collection_render_objects, render_enabled_objects
-
-_MESHED = {'MESH', 'CURVE', 'SURFACE', 'FONT', 'META', 'CURVES'}
 
 
 def caster_instances(view_layer, depsgraph):
@@ -23,7 +22,7 @@ def caster_instances(view_layer, depsgraph):
     for instance in depsgraph.object_instances:
         obj = instance.object
         original = obj.original
-        if obj.type not in _MESHED or not original.visible_shadow:
+        if obj.type not in CASTING or not original.visible_shadow:
             continue
         if instance.is_instance:
             instancer = instance.parent.original
@@ -36,7 +35,7 @@ def caster_instances(view_layer, depsgraph):
         found.append((obj, np.array(instance.matrix_world, np.float64)))
     # Hidden in the viewport, still in renders: what the depsgraph has of them.
     for original in sorted(enabled - seen, key=lambda obj: obj.name):
-        if original.type in _MESHED and original.visible_shadow:
+        if original.type in CASTING and original.visible_shadow:
             obj = original.evaluated_get(depsgraph)
             found.append((obj, np.array(obj.matrix_world, np.float64)))
     return found

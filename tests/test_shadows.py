@@ -1,0 +1,159 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Shadows against Cycles: hard lights exactly, soft lights against converged Cycles; the
+casters Cycles uses; nothing left behind by the ray engine; the same colours every time."""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import add_light, analytic_point, cycles_bake, read_colors, select_only, world_vertices
+from lambert_bake.operators.rays import engine as ray_engine
+
+
+@pytest.fixture
+def stage(scene):
+    """A floor grid, a cube standing over it, Cycles set up for baking; shadows on."""
+    scene.lambert_bake.shadows = True
+    scene.world = None
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device = 'CPU'
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=40, y_subdivisions=40, size=6.0)
+    floor = bpy.context.active_object
+    floor.name = "Floor"
+    bpy.ops.mesh.primitive_cube_add(size=1.0, location=(0.3, -0.2, 1.2))
+    cube = bpy.context.active_object
+    cube.name = "Cube"
+    select_only(floor)
+    return floor, cube
+
+
+def cycles(obj, lights, samples=1, domain='POINT'):
+    """Cycles' red channel: the tests light in white."""
+    return cycles_bake(obj, lights, samples, domain)[:, 0]
+
+
+def ours(obj, **options):
+    select_only(obj)
+    assert bpy.ops.lambert_bake.bake(**options) == {'FINISHED'}
+    return read_colors(obj.data, options.get('attribute_name', "LambertBake"))[:, 0].astype(np.float64)
+
+
+def agreement(got, expected, unshadowed):
+    """The share of the clearly lit elements (over 1 % of the brightest) on which both agree
+    about being in light or in shadow, and the mean absolute error over the mean."""
+    judged = unshadowed > 0.01 * unshadowed.max()
+    lit_ours, lit_cycles = got > 0.5 * unshadowed, expected > 0.5 * unshadowed
+    return (lit_ours == lit_cycles)[judged].mean(), np.abs(got - expected)[judged].mean() / expected[judged].mean()
+
+
+@pytest.mark.parametrize('kind', ['POINT', 'SUN', 'SPOT'])
+def test_hard_light_under_an_occluder_as_cycles(stage, kind):
+    floor, cube = stage
+    light = add_light(kind, location=(-0.5, 0.4, 4.0), target=(0.2, -0.1, 0.0), energy=300.0 if kind != 'SUN' else 3.0,
+                      **({'spot_size': 1.2} if kind == 'SPOT' else {}))
+    expected = cycles(floor, [light])
+    got = ours(floor)
+    unshadowed = ours(floor, shadows=False, attribute_name="Unshadowed")
+    share, error = agreement(got, expected, unshadowed)
+    assert share >= 0.99 and error <= 0.02, (share, error)
+    shadowed = got == 0.0
+    assert 0.03 < (shadowed & (unshadowed > 0)).mean() < 0.5           # the cube's shadow is there
+    lit = got > 0.0
+    np.testing.assert_allclose(got[lit], unshadowed[lit], rtol=1e-6)   # lit elements get the light exactly
+
+
+def test_an_object_with_shadow_ray_visibility_off_casts_nothing(stage):
+    floor, cube = stage
+    light = add_light('POINT', location=(0.0, 0.0, 4.0), energy=300.0)
+    cube.visible_shadow = False
+    got = ours(floor)
+    positions, normals = world_vertices(floor)
+    np.testing.assert_allclose(got, analytic_point(positions, normals, (0.0, 0.0, 4.0), 300.0)[:, 0], rtol=2e-5,
+                               atol=1e-7)
+    expected = cycles(floor, [light])
+    assert agreement(got, expected, got)[0] >= 0.99
+
+
+def test_an_instanced_caster_casts(stage):
+    floor, cube = stage
+    scene = bpy.context.scene
+    blocks = bpy.data.collections.new("Blocks")
+    scene.collection.children.link(blocks)
+    scene.collection.objects.unlink(cube)
+    blocks.objects.link(cube)
+    bpy.context.view_layer.layer_collection.children["Blocks"].exclude = True
+    instancer = bpy.data.objects.new("Instancer", None)
+    instancer.instance_type, instancer.instance_collection = 'COLLECTION', blocks
+    instancer.location = (-1.0, 0.5, 0.0)
+    scene.collection.objects.link(instancer)
+    light = add_light('POINT', location=(0.0, 0.0, 4.0), energy=300.0)
+    got = ours(floor)
+    assert (got == 0.0).mean() > 0.03
+    share, error = agreement(got, cycles(floor, [light]), ours(floor, shadows=False, attribute_name="Unshadowed"))
+    assert share >= 0.99 and error <= 0.02, (share, error)
+
+
+def test_shadows_are_the_same_every_bake_and_for_any_thread_count(stage):
+    floor, cube = stage
+    add_light('AREA', location=(0.0, 0.0, 3.0), energy=200.0, size=1.5)
+    add_light('POINT', location=(1.0, 1.0, 3.0), energy=100.0, shadow_soft_size=0.4)
+    first = ours(floor, threads=1)
+    assert 0.0 < first.min() or (first == 0.0).mean() < 0.5
+    np.testing.assert_array_equal(ours(floor, threads=1), first)
+    np.testing.assert_array_equal(ours(floor, threads=2), first)
+
+
+def temporary_datablocks():
+    return {name: len(getattr(bpy.data, name)) for name in ('objects', 'meshes', 'node_groups', 'scenes')}
+
+
+def test_the_ray_engine_leaves_nothing_behind_also_after_an_error_and_undo(stage, monkeypatch):
+    floor, cube = stage
+    add_light('POINT', location=(0.0, 0.0, 4.0), energy=300.0)
+    before = temporary_datablocks()
+    bpy.ops.ed.undo_push(message="before")
+    assert bpy.ops.lambert_bake.bake('EXEC_DEFAULT', True) == {'FINISHED'}
+    assert temporary_datablocks() == before and not ray_engine.leftovers()
+
+    def failing(*_):
+        raise RuntimeError("the ray engine failed")
+    monkeypatch.setattr(ray_engine.RayEngine, 'cast', failing)
+    with pytest.raises(RuntimeError, match="the ray engine failed"):
+        bpy.ops.lambert_bake.bake()
+    assert temporary_datablocks() == before and not ray_engine.leftovers()
+    bpy.ops.ed.undo()
+    bpy.ops.ed.redo()
+    assert temporary_datablocks() == before and not ray_engine.leftovers()
+
+
+SOFT_LIGHTS = [
+    ('AREA', dict(shape='SQUARE', size=1.0), 1.0), ('AREA', dict(shape='SQUARE', size=1.0), 8.0),
+    ('AREA', dict(shape='RECTANGLE', size=1.5, size_y=0.5), 1.5), ('AREA', dict(shape='RECTANGLE', size=1.5, size_y=0.5), 10.0),
+    ('AREA', dict(shape='DISK', size=1.2), 1.2), ('AREA', dict(shape='DISK', size=1.2), 9.0),
+    ('AREA', dict(shape='ELLIPSE', size=1.6, size_y=0.6), 1.6), ('AREA', dict(shape='ELLIPSE', size=1.6, size_y=0.6), 12.0),
+    ('POINT', dict(shadow_soft_size=0.5), 1.5), ('SPOT', dict(shadow_soft_size=0.4, spot_size=1.6, spot_blend=0.3), 2.0),
+    ('SUN', dict(angle=0.3), None),
+]
+
+
+@pytest.mark.parametrize('shadows', [False, True])
+@pytest.mark.parametrize('kind,shape,height', SOFT_LIGHTS)
+def test_a_soft_light_against_converged_cycles(stage, kind, shape, height, shadows):
+    """A light a size away and far: the median ratio to Cycles at 1024 samples within 2 %."""
+    floor, cube = stage
+    cube.location = (0.9, 0.4, 0.45)     # beside the light's foot: a penumbra across the floor
+    cube.scale = (0.6, 0.6, 0.6)
+    bpy.context.view_layer.update()
+    scale = 1.0 if height is None else height * height
+    light = add_light(kind, location=(0.0, 0.0, height or 5.0), target=(0.3, 0.2, 0.0),
+                      energy=3.0 if kind == 'SUN' else 100.0 * scale, **shape)
+    if not shadows:
+        cube.hide_render = True
+    expected = cycles(floor, [light], samples=1024)
+    got = ours(floor, shadows=shadows, shadow_samples=64)
+    judged = expected > 0.05 * expected.max()
+    assert judged.mean() > 0.2
+    ratio = got[judged] / expected[judged]
+    assert abs(np.median(ratio) - 1.0) < 0.02, (np.median(ratio), np.percentile(np.abs(ratio - 1), 90))
