@@ -7,8 +7,11 @@ import math
 import bpy
 import numpy as np
 import pytest
+from mathutils import Vector
 
 from helpers import add_light, analytic_point, cycles_bake, read_colors, select_only, world_vertices
+from lambert_bake.operators.baking import live as live_module
+from lambert_bake.operators.baking.live import LIVE
 from lambert_bake.operators.rays import engine as ray_engine
 
 
@@ -157,3 +160,70 @@ def test_a_soft_light_against_converged_cycles(stage, kind, shape, height, shado
     assert judged.mean() > 0.2
     ratio = got[judged] / expected[judged]
     assert abs(np.median(ratio) - 1.0) < 0.02, (np.median(ratio), np.percentile(np.abs(ratio - 1), 90))
+
+
+# --- live relighting keeps each light's shadows ----------------------------------------
+
+def box_shadowed(points, light, lower, upper):
+    """Whether the segment from each point to ``light`` crosses the box (float64 slab test)."""
+    towards = np.asarray(light, np.float64) - points
+    with np.errstate(divide='ignore', invalid='ignore'):
+        first, second = (lower - points) / towards, (upper - points) / towards
+    near = np.nanmax(np.minimum(first, second), axis=1)
+    far = np.nanmin(np.maximum(first, second), axis=1)
+    return (near <= far) & (far > 0.0) & (near < 1.0)
+
+
+def assert_shadowed_point_lights(floor, cube, lights):
+    """The floor's live colours: each point light's exact Lambert term where the cube does not
+    stand between; all but the vertices on a shadow's edge."""
+    positions, normals = world_vertices(floor)
+    corners = np.array([cube.matrix_world @ Vector(corner) for corner in cube.bound_box], np.float64)
+    lower, upper = corners.min(axis=0), corners.max(axis=0)
+    expected = 0.0
+    for light in lights:
+        lit = ~box_shadowed(positions, tuple(light.location), lower, upper)
+        term = analytic_point(positions, normals, tuple(light.location), light.data.energy, tuple(light.data.color))
+        expected = expected + term[:, 0] * lit
+    got = read_colors(floor.data, "LambertBake")[:, 0]
+    assert np.isclose(got, expected, rtol=1e-4, atol=1e-6).mean() > 0.99
+
+
+@pytest.fixture
+def live_stage(stage):
+    floor, cube = stage
+    lights = [add_light('POINT', "Left", location=(-1.1, 0.3, 4.0), energy=300.0),
+              add_light('POINT', "Right", location=(1.3, -0.4, 3.5), energy=200.0)]
+    select_only(floor)
+    assert bpy.ops.lambert_bake.live_toggle() == {'FINISHED'}
+    yield floor, cube, lights
+    LIVE.stop()
+    LIVE.rates.clear()
+
+
+def relight():
+    """A redraw's evaluation, then the timer's re-bake."""
+    bpy.context.evaluated_depsgraph_get()
+    assert LIVE.pending
+    live_module.run_pending()
+
+
+def test_live_relighting_casts_again_only_for_what_changed(live_stage):
+    floor, cube, (left, right) = live_stage
+    bpy.context.evaluated_depsgraph_get()
+    casts = LIVE.shadows.casts
+    assert_shadowed_point_lights(floor, cube, [left, right])
+    left.location = (-0.4, 0.9, 3.0)          # one light moves: its rays only
+    relight()
+    assert LIVE.shadows.casts == casts + 1
+    assert_shadowed_point_lights(floor, cube, [left, right])
+    right.data.energy, right.data.color = 120.0, (1.0, 0.5, 0.2)   # power and colour: no ray
+    relight()
+    assert LIVE.shadows.casts == casts + 1
+    assert_shadowed_point_lights(floor, cube, [left, right])
+    cube.location.x -= 0.7                    # a caster moves: every light's rays
+    relight()
+    assert LIVE.shadows.casts == casts + 3
+    assert_shadowed_point_lights(floor, cube, [left, right])
+    bpy.context.evaluated_depsgraph_get()
+    assert not LIVE.pending                   # the re-bake's own writes ask for nothing

@@ -16,8 +16,10 @@ here as Blender gave them.  How the cache knows that a kept mesh is still Blende
   the cache looks away (``own_updates``), so only other changes reach it.  Undo, redo, a
   frame change, or the handler found missing, leave every kept mesh to be checked.
 
-Nothing is counted: whatever happens between two bakes, a kept mesh is either untouched
-since it was checked or checked again.  (Blender 4.2 keeps custom normals where Python
+No count of updates decides whether a mesh is stale: whatever happens between two bakes,
+a kept mesh is either untouched since it was checked or checked again.  (``changes`` counts
+the foreign updates that may have moved or reshaped a caster of shadows: kept shadows are
+dropped with any.)  (Blender 4.2 keeps custom normals where Python
 cannot read them: such a mesh's corner normals are read afresh every time.)  An object that
 only moved keeps its arrays and gets a new matrix.  Loading a file empties the cache, and an
 undo step drops the objects that are gone.
@@ -109,11 +111,11 @@ class GeometryCache:
     @contextmanager
     def own_updates(self):
         """While the caller evaluates the depsgraph after its own writes, updates are not changes."""
-        self._looking_away = True
+        before, self._looking_away = self._looking_away, True
         try:
             yield
         finally:
-            self._looking_away = False
+            self._looking_away = before
 
     def note_updates(self, updates):
         """Stop trusting the kept geometry of every object or mesh an update touched; count

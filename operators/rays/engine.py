@@ -20,6 +20,7 @@ from bpy.app.handlers import persistent
 import numpy as np
 
 from ...kernels.shadows import RAY_BATCH
+from ..baking.geometry_cache import CACHE
 from .casters import caster_instances, caster_triangles
 
 PREFIX = ".LambertBake Rays"
@@ -94,12 +95,14 @@ class RayEngine:
 
     def _evaluate(self):
         """The temporary scene's depsgraph, evaluated: it has none until the first request
-        under ``temp_override``; then ``update()`` needs no context."""
-        if self._depsgraph is None:
-            with bpy.context.temp_override(scene=self.scene, view_layer=self.scene.view_layers[0]):
-                self._depsgraph = bpy.context.evaluated_depsgraph_get()
-        else:
-            self._depsgraph.update()
+        under ``temp_override``; then ``update()`` needs no context.  The cache looks away: the
+        ray mesh's updates are no caster's change."""
+        with CACHE.own_updates():
+            if self._depsgraph is None:
+                with bpy.context.temp_override(scene=self.scene, view_layer=self.scene.view_layers[0]):
+                    self._depsgraph = bpy.context.evaluated_depsgraph_get()
+            else:
+                self._depsgraph.update()
         return self._depsgraph
 
     def close(self):
