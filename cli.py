@@ -99,7 +99,8 @@ def _add_bake_options(parser):
     parser.add_argument('--shadows', action=argparse.BooleanOptionalAction, default=defaults.shadows,
                         help="cast shadows (default: on)")
     parser.add_argument('--shadow-samples', type=int, default=defaults.shadow_samples,
-                        help=f"rays per element for each soft light (default {defaults.shadow_samples})")
+                        help=f"rays per element for each soft light, four times as many in penumbrae "
+                             f"(default {defaults.shadow_samples})")
     parser.add_argument('--replace', action='store_true',
                         help="replace an attribute of that name that is not a color attribute of this kind")
 

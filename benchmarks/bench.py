@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Lambert Bake's performance, measured side by side with every alternative in one run.
 
-Usage: scripts/bench.sh [--out DIR] [--quick] [--no-cycles] [--kernel-vertices N] [--rounds N]
+Usage: scripts/bench.sh [--out DIR] [--quick] [--no-cycles] [--only SECTION ...]
+                        [--kernel-vertices N] [--rounds N]
 
 1. Kernels: every method on N random vertices (1,000,000) with 1, 4 and 16 point or sun
    lights, float32, one thread and all threads, against a numpy floor (read positions and
@@ -11,8 +12,12 @@ Usage: scripts/bench.sh [--out DIR] [--quick] [--no-cycles] [--kernel-vertices N
    Blender's own I/O floor, and the peak temporary memory of a first bake.
 3. Alternatives on the Sponza: Cycles' DIFFUSE/DIRECT bake at 1 sample, and a per-vertex
    mathutils loop on a subset, extrapolated.
+4. Shadows (``shadow_bench``): three hard lights on the Sponza against Cycles on its separate
+   objects and joined, soft lights on the Stanford bunny against Cycles at equal error, and
+   live relighting with shadows.
 Prints a table and writes DIR/bench.md, DIR/bench.json and DIR/bench_scaling.png (default
-DIR: out/bench).  --quick skips the 10M grid and Cycles and uses fewer rounds.
+DIR: out/bench).  --quick skips the 10M grid and Cycles and uses fewer rounds; --only runs
+some sections (kernels, scenes, shadows).
 """
 
 import os
@@ -57,7 +62,20 @@ TARGETS = [
     ("INTEGRATED at or above REFERENCE (2001 entries, 1 point light, 1 thread)",
      lambda r: _kernel(r, 'INTEGRATED 2001', 'POINT', 1, 1)['mvl_per_s']
      >= _kernel(r, 'REFERENCE', 'POINT', 1, 1)['mvl_per_s']),
+    ("Shadows: Sponza (393 objects), 3 hard lights, first bake within 0.5 s",
+     lambda r: r['shadows']['sponza']['first_bake_ms'] <= 500),
+    ("Shadows: at least 10x faster than Cycles at 1 sample on the Sponza joined into one object",
+     lambda r: r['shadows']['sponza']['cycles_joined_ms'] / r['shadows']['sponza']['first_bake_ms'] >= 10),
+    ("Shadows: hard lights at least 10x faster than Cycles at equal error (joined Sponza, face corners)",
+     lambda r: r['shadows']['sponza']['joined']['speedup'] >= 10),
+    ("Soft lights: at least 10x faster than Cycles at equal error, every light",
+     lambda r: min(row['speedup'] for row in r['shadows']['soft']) >= 10),
+    ("Live relighting with shadows >= 20 Hz on the 100k-vertex grid",
+     lambda r: r['shadows']['live']["grid 100,000"] >= 20),
+    ("Live relighting with shadows >= 10 Hz on the Sponza",
+     lambda r: r['shadows']['live']["Crytek Sponza"] >= 10),
 ]
+SECTIONS = ('kernels', 'scenes', 'shadows')
 
 
 def _kernel(report, method, kind, lights, threads):
@@ -85,30 +103,23 @@ def main(argv=None):
     parser.add_argument('--no-cycles', action='store_true')
     parser.add_argument('--kernel-vertices', type=int, default=1_000_000)
     parser.add_argument('--rounds', type=int, default=None)
+    parser.add_argument('--only', nargs='+', choices=SECTIONS, default=SECTIONS)
     args = parser.parse_args(argv)
     rounds = args.rounds or (3 if args.quick else 7)
     load_lambert_bake(register=True)
-    import kernel_bench
-    import scene_bench
     import bench_report
 
+    def progress(text):
+        print(text, file=sys.stderr)
     report = {'machine': machine(), 'kernel_vertices': args.kernel_vertices, 'rounds': rounds}
-    print(f"Kernels on {args.kernel_vertices:,} vertices, {rounds} rounds", file=sys.stderr)
-    report['kernels'] = kernel_bench.kernel_figures(args.kernel_vertices, rounds,
-                                                    progress=lambda text: print(text, file=sys.stderr))
-    report['profiles'] = kernel_bench.pass_profiles(args.kernel_vertices)
-    report['end_to_end'] = []
-    for name, builder in scene_bench.scenes():
-        if args.quick and name == "grid 10,000,000":
-            continue
-        row, objects = scene_bench.end_to_end(name, builder, max(3, rounds // 2 + 1),
-                                              progress=lambda text: print(text, file=sys.stderr))
-        report['end_to_end'].append(row)
-        if name == "Crytek Sponza":
-            # Three lights, at the speed the kernel has with four point lights on one thread.
-            kernel_us = 3 / _kernel(report, 'REFERENCE', 'POINT', 4, 1)['mvl_per_s']
-            report['alternatives'] = alternatives(scene_bench, objects, row, kernel_us,
-                                                  skip_cycles=args.quick or args.no_cycles)
+    if 'kernels' in args.only:
+        kernel_section(report, args.kernel_vertices, rounds, progress)
+    if 'scenes' in args.only:
+        scene_section(report, rounds, args.quick, args.quick or args.no_cycles, progress)
+    if 'shadows' in args.only:
+        import shadow_bench
+        report['shadows'] = shadow_bench.figures(max(3, rounds // 2 + 1), not (args.quick or args.no_cycles),
+                                                 progress)
     report['targets'] = [(text, _judge(check, report)) for text, check in TARGETS]
     args.out.mkdir(parents=True, exist_ok=True)
     bench_report.write(report, args.out)
@@ -117,10 +128,31 @@ def main(argv=None):
           file=sys.stderr)
 
 
+def kernel_section(report, vertices, rounds, progress):
+    import kernel_bench
+    progress(f"Kernels on {vertices:,} vertices, {rounds} rounds")
+    report['kernels'] = kernel_bench.kernel_figures(vertices, rounds, progress=progress)
+    report['profiles'] = kernel_bench.pass_profiles(vertices)
+
+
+def scene_section(report, rounds, quick, skip_cycles, progress):
+    import scene_bench
+    report['end_to_end'] = []
+    for name, builder in scene_bench.scenes():
+        if quick and name == "grid 10,000,000":
+            continue
+        row, objects = scene_bench.end_to_end(name, builder, max(3, rounds // 2 + 1), progress=progress)
+        report['end_to_end'].append(row)
+        if name == "Crytek Sponza" and 'kernels' in report:
+            # Three lights, at the speed the kernel has with four point lights on one thread.
+            kernel_us = 3 / _kernel(report, 'REFERENCE', 'POINT', 4, 1)['mvl_per_s']
+            report['alternatives'] = alternatives(scene_bench, objects, row, kernel_us, skip_cycles)
+
+
 def _judge(check, report):
     try:
         return 'met' if check(report) else 'missed'
-    except (KeyError, StopIteration):
+    except (KeyError, StopIteration, ValueError):
         return 'not measured'
 
 

@@ -10,7 +10,8 @@ from plot import log_log_plot
 def write(report, folder):
     (folder / 'bench.json').write_text(json.dumps(report, indent=2) + "\n")
     (folder / 'bench.md').write_text(markdown(report) + "\n")
-    write_image(scaling_plot(report), folder / 'bench_scaling.png')
+    if 'end_to_end' in report:
+        write_image(scaling_plot(report), folder / 'bench_scaling.png')
 
 
 def scaling_plot(report):
@@ -37,11 +38,24 @@ def _table(header, rows):
 
 def markdown(report):
     machine = report['machine']
-    threads = machine['threads']
     lines = ["# Lambert Bake performance", "",
-             f"{machine['cpu']}, {threads} threads; Blender {machine['blender']}, numpy {machine['numpy']}, "
+             f"{machine['cpu']}, {machine['threads']} threads; Blender {machine['blender']}, numpy {machine['numpy']}, "
              f"Python {machine['python']}. Medians of {report['rounds']} rounds, every configuration once per "
-             "round.", "", f"## Kernels: {report['kernel_vertices']:,} vertices, float32", "",
+             "round.", ""]
+    if 'kernels' in report:
+        lines += kernel_markdown(report)
+    if 'end_to_end' in report:
+        lines += end_to_end_markdown(report)
+    if 'shadows' in report:
+        lines += shadows_markdown(report['shadows'])
+    lines += ["", "## Targets", ""]
+    lines += _table(["target", "result"], report['targets'])
+    return "\n".join(lines)
+
+
+def kernel_markdown(report):
+    threads = report['machine']['threads']
+    lines = [f"## Kernels: {report['kernel_vertices']:,} vertices, float32", "",
              "M vertex-lights/s, and in brackets the time as a multiple of the numpy floor (read positions and "
              "normals, write RGBA float32) measured in the same rounds.", ""]
     methods = list(dict.fromkeys(row['method'] for row in report['kernels']))
@@ -82,7 +96,11 @@ def markdown(report):
                         [[f"{row['ms']:.2f}", f"{row['share']:.0%}", f"{row['ns_per_element']:.2f}",
                           row['function'], f"`{row['line']}`"] for row in profile['lines']])
         lines.append("")
-    lines += ["## End to end, 3 lights (point, sun, spot)", ""]
+    return lines
+
+
+def end_to_end_markdown(report):
+    lines = ["## End to end, 3 hard lights (point, sun, spot), no shadows", ""]
     lines += _table(["mesh", "objects", "vertices", "first bake ms", "Blender I/O floor ms", "first / floor",
                      "re-bake ms (REFERENCE)", "re-bake ms (SQRT_TABLE 2001 / INTEGRATED 2001 / FAST_RSQRT)",
                      "live Hz", "peak temporary MB"],
@@ -105,6 +123,66 @@ def markdown(report):
         lines += _table(["alternative", "time", "Lambert Bake faster by (first bake)", "(re-bake)"], rows)
         lines += ["", f"The loop's computing part alone against the REFERENCE kernel with the same three lights: "
                   f"{alternatives['loop_compute_vs_kernel']:.0f}x."]
-    lines += ["", "## Targets", ""]
-    lines += _table(["target", "result"], report['targets'])
-    return "\n".join(lines)
+    return lines
+
+
+def shadows_markdown(shadows):
+    lines = ["", "## Shadows", ""]
+    sponza = shadows.get('sponza')
+    if sponza:
+        lines += _hard_lights_markdown(sponza)
+    if shadows.get('soft'):
+        lines += _soft_lights_markdown(shadows['soft'])
+    lines += ["", "Live relighting with shadows, the same three lights, the point light moving (its shadows "
+              "cast again each time, the others' kept):", ""]
+    lines += _table(["mesh", "Hz"], [[name, f"{hz:.1f}"] for name, hz in shadows['live'].items()])
+    return lines
+
+
+def _hard_lights_markdown(sponza):
+    first = sponza['first_bake_ms']
+    lines = [f"Crytek Sponza, {sponza['objects']} objects, {sponza['vertices']:,} vertices, {sponza['lights']} hard "
+             f"lights (point, sun, spot): {sponza['rays']:,} shadow rays.", ""]
+    rows = [["Lambert Bake, first bake with shadows", f"{first:.0f}", ""],
+            ["Lambert Bake, first bake without shadows", f"{sponza['unshadowed_first_bake_ms']:.0f}", ""],
+            ["Lambert Bake, re-bake with shadows", f"{sponza['rebake_ms']:.0f}", ""]]
+    for key, label in (('cycles_separate_ms', f"Cycles, 1 sample, the {sponza['objects']} objects"),
+                       ('cycles_joined_ms', "Cycles, 1 sample, joined into one object")):
+        if key in sponza:
+            rows.append([label, f"{sponza[key]:.0f}", f"{sponza[key] / first:.1f}x"])
+    lines += _table(["bake", "ms", "Lambert Bake's first bake faster by"], rows)
+    joined = sponza.get('joined')
+    if joined:
+        lines += ["", f"At equal error, the joined Sponza in face corners ({joined['corners']:,}); the error "
+                  "against Cycles' three one-light bakes at 1 sample, summed (exact for hard lights: "
+                  f"{joined['exact_cycles_ms']:.0f} ms in all):", ""]
+        rows = [[f"Cycles, all lights, {row['samples']} sample{'s' if row['samples'] > 1 else ''}",
+                 f"{row['seconds'] * 1000.0:.0f}", f"{row['error']:.2%}"] for row in joined['cycles']]
+        rows.append(["Lambert Bake, shadows", f"{joined['ours_ms']:.0f}", f"{joined['ours_error']:.2%}"])
+        rows.append([f"Cycles at Lambert Bake's error ({_samples(joined)})", f"{joined['equal_error_ms']:.0f}",
+                     f"{joined['ours_error']:.2%}"])
+        lines += _table(["bake", "ms", "error"], rows)
+        lines += ["", f"Lambert Bake is {joined['speedup']:.1f}x faster than Cycles at equal error."]
+    return lines
+
+
+def _samples(row):
+    approximate = "beyond the measured counts" if row['equal_error_extrapolated'] else "interpolated"
+    return f"{row['equal_error_samples']:.1f} samples, {approximate}"
+
+
+def _soft_lights_markdown(soft):
+    counts = [row['samples'] for row in soft[0]['cycles']]
+    ours = [row['samples'] for row in soft[0]['ours']]
+    lines = ["", f"Soft lights, one at a time, on the Stanford bunny on a floor ({soft[0]['elements']:,} vertices): "
+             f"ms and, in brackets, the error against Cycles at {soft[0]['reference_samples']} samples.", ""]
+    header = (["light"] + [f"Lambert Bake, {count} samples" for count in ours]
+              + [f"Cycles, {count}" for count in counts] + ["Cycles at Lambert Bake's error", "faster by"])
+    rows = []
+    for row in soft:
+        cells = [row['light']]
+        cells += [f"{entry['seconds'] * 1000.0:.0f} ({entry['error']:.2%})" for entry in row['ours'] + row['cycles']]
+        cells += [f"{row['equal_error_ms']:.0f} ({_samples(row)})", f"{row['speedup']:.1f}x"]
+        rows.append(cells)
+    lines += _table(header, rows)
+    return lines

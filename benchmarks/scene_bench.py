@@ -56,7 +56,8 @@ def scenes():
 
 
 def add_three_lights(objects):
-    """A point light above the middle, a sun from the side, a spot aimed at the middle."""
+    """A point light above the middle, a sun from the side, a spot aimed at the middle; all
+    hard (radius and angle 0), where the paper's methods apply."""
     corners = [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
     low = Vector([min(c[i] for c in corners) for i in range(3)])
     high = Vector([max(c[i] for c in corners) for i in range(3)])
@@ -74,6 +75,7 @@ def add_three_lights(objects):
             if kind == 'SPOT':
                 light.data.spot_size = 1.4
         else:
+            light.data.angle = 0.0
             light.rotation_euler = (0.6, 0.3, 0.8)
         scene.collection.objects.link(light)
         placed.append(light)

@@ -129,6 +129,23 @@ def polygon_integral(corners, positions, normals):
     about the normal as the point sees them."""
     relative = corners[:, :, None] - positions[:, None, :]               # (3, K, k)
     heights = np.einsum('ik,ijk->jk', normals, relative)                 # (K, k)
+    total = np.empty(positions.shape[1], np.float64)
+    across = (heights < 0.0).any(axis=0)
+    whole = ~across   # most points see all of the light above their horizon: no clipping
+    if whole.all():
+        total[:] = _whole_polygon(relative, normals)
+    else:
+        total[whole] = _whole_polygon(relative[:, :, whole], normals[:, whole])
+        total[across] = _clipped_polygon(relative[:, :, across], heights[:, across], normals[:, across])
+    return (0.5 * total).astype(positions.dtype)
+
+
+def _whole_polygon(relative, normals):
+    return _edge_terms(relative, np.roll(relative, -1, axis=1), normals).sum(axis=0)
+
+
+def _clipped_polygon(relative, heights, normals):
+    """Twice the integral, for points whose horizon cuts the polygon."""
     following = np.roll(relative, -1, axis=1)
     following_heights = np.roll(heights, -1, axis=0)
     above, next_above = heights >= 0.0, following_heights >= 0.0
@@ -144,13 +161,13 @@ def polygon_integral(corners, positions, normals):
     exit_point = np.where(leaving, crossing, 0.0).sum(axis=1)
     entry_point = np.where(entering, crossing, 0.0).sum(axis=1)
     clipped = leaving.any(axis=1)[0] & entering.any(axis=1)[0]
-    total = total + np.where(clipped, _edge_terms(exit_point, entry_point, normals), 0.0)
-    return (0.5 * total).astype(positions.dtype)
+    return total + np.where(clipped, _edge_terms(exit_point, entry_point, normals), 0.0)
 
 
 def _edge_terms(start, end, normals):
     """Each edge's angle times the cosine between the normal and the edge's plane."""
-    cross = np.cross(start, end, axis=0)
+    cross = np.stack([start[1] * end[2] - start[2] * end[1], start[2] * end[0] - start[0] * end[2],
+                      start[0] * end[1] - start[1] * end[0]])   # np.cross's axis handling costs twice this
     sine = np.sqrt(np.einsum('i...,i...->...', cross, cross))
     cosine = np.einsum('i...,i...->...', start, end)
     angle = np.arctan2(sine, cosine)

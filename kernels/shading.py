@@ -142,16 +142,35 @@ class Shader:
             self._prepared = (frame, [light.prepare(self.dtype, self.intensity, frame) for light in self.scene_lights])
         return self._prepared[1]
 
-    def shade(self, source, out=None, factors=None):
+    def soft_values(self, source):
+        """Per light, None (a hard light) or its closed form at each element of ``source``, (N,)
+        in the kernel's dtype: the same for every method, so a comparison computes it once
+        and hands it to each method's ``shade``."""
+        lights = self.prepared(source.frame)
+        values = [None if light.shape is None else np.empty(source.size, self.dtype) for light in lights]
+        if any(value is not None for value in values):
+            workspace = self._workspace(0, source.size)
+            for start in range(0, source.size, self.chunk_size):
+                stop = min(start + self.chunk_size, source.size)
+                positions, normals = self._chunk_geometry(source, start, stop, workspace)
+                for light, value in zip(lights, values):
+                    if value is not None:
+                        _soft_value(light, positions, normals, value[start:stop])
+        return values
+
+    def shade(self, source, out=None, factors=None, soft_values=None):
         """Lambert lighting of every element of ``source``: RGBA rows (N, 4) in the kernel's dtype.
 
         ``rgb = intensity * sum over lights of (light rgb * falloff * max(alpha, 0) * factor)
         + ambient``, alpha from the kernel (one of the registry's methods) for a hard light, a
         closed form for a soft one (``light_shapes``); alpha is 1.  ``factors`` holds, per
-        light, None or (N,) in [0, 1]: the fraction that reaches each element (``shadows``).
+        light, None or (N,) in [0, 1]: the fraction that reaches each element (``shadows``);
+        ``soft_values`` the soft lights' closed forms, when already computed (``soft_values``).
         Raises NotRepresentable, naming the light, where float32 cannot hold or compute a value.
         """
-        lit = list(zip(self.prepared(source.frame), factors or [None] * len(self.lights)))
+        lights = self.prepared(source.frame)
+        none = [None] * len(lights)
+        lit = list(zip(lights, factors or none, soft_values or none))
         count = source.size
         if out is None:
             out = np.empty((count, 4), self.dtype)
@@ -187,33 +206,39 @@ class Shader:
     def _overflow(self, source, start, stop, workspace, shaded, lit):
         """The error for a chunk whose light overflowed: which light it was."""
         probe = np.empty((stop - start, 4), self.dtype)
-        for pair in lit:
-            self._shade_chunk(source, start, stop, workspace, probe, [pair])
+        for terms in lit:
+            self._shade_chunk(source, start, stop, workspace, probe, [terms])
             finite = np.isfinite(probe).all(axis=1)
             if not finite.all():
-                return NotRepresentable(pair[0].name, "its light here exceeds the largest float32 colour (3.4e+38)",
+                return NotRepresentable(terms[0].name, "its light here exceeds the largest float32 colour (3.4e+38)",
                                         int(np.argmin(finite)))
         finite = np.isfinite(shaded).all(axis=1)
         return NotRepresentable(", ".join(light.name for light in self.lights),
                                 "together they exceed the largest float32 colour (3.4e+38)", int(np.argmin(finite)))
 
-    def _shade_chunk(self, source, start, stop, workspace, out, lit):
-        """Shade elements [start, stop) with ``lit``, (light, factor or None) pairs."""
+    def _chunk_geometry(self, source, start, stop, workspace):
+        """Positions and normals of elements [start, stop), (3, k) in the kernel's dtype."""
         count = stop - start
         positions, normals = source.fill(start, stop, workspace.fill_buffers(count))
-        vw = workspace.vertex.head(count)
         if positions.dtype != self.dtype:
             cast = workspace.cast.head(count)
             positions = _cast(positions, cast.p)
             normals = _cast(normals, cast.n)
+        return positions, normals
+
+    def _shade_chunk(self, source, start, stop, workspace, out, lit):
+        """Shade elements [start, stop) with ``lit``, (light, factor, soft value) triples."""
+        count = stop - start
+        positions, normals = self._chunk_geometry(source, start, stop, workspace)
+        vw = workspace.vertex.head(count)
         kernel = self.kernel
         kernel.prepare(normals, vw)
         single = len(lit) == 1
-        for number, (light, factor) in enumerate(lit):
-            if light.shape is not None:   # a soft light: its closed form, the same for every method
-                value = vw.value
-                # A zero normal (a flattened face) faces nothing.
-                np.multiply(light.shape.value(positions, normals), normals.any(axis=0), out=value)
+        for number, (light, factor, soft) in enumerate(lit):
+            if soft is not None:   # computed once for every method (``soft_values``): only read
+                value = soft[start:stop]
+            elif light.shape is not None:   # a soft light: its closed form, the same for every method
+                value = _soft_value(light, positions, normals, vw.value)
             else:
                 lw = workspace.positional.head(count) if light.positional else workspace.directional
                 r, rr = light.light_vector(positions, lw)
@@ -221,7 +246,7 @@ class Shader:
                 value = kernel.lambert(normals, r, rr, falloff, vw, lw, vw.value)
                 light.mask(value, r, falloff, lw)
             if factor is not None:
-                np.multiply(value, factor[start:stop], out=value)
+                value = np.multiply(value, factor[start:stop], out=vw.value)
             if single:
                 self._write_single(value, light.scale, vw, out)
                 return
@@ -249,6 +274,11 @@ class Shader:
             else:
                 np.add(acc[channel], self.ambient[channel], out=out[:, channel])
         out[:, 3] = 1.0
+
+
+def _soft_value(light, positions, normals, out):
+    """A soft light's closed form; a zero normal (a flattened face) faces nothing."""
+    return np.multiply(light.shape.value(positions, normals), normals.any(axis=0), out=out)
 
 
 def _cast(source, buffer):

@@ -2,7 +2,10 @@
 """Shadows: the fraction of each light that reaches each element, for every method alike.
 
 A hard light is one ray per element, towards the light; a soft light one ray per sample of
-its shape (``light_shapes``).  The fraction is ``sum(share v)`` over an element's samples,
+its shape (``light_shapes``), and where those rays disagree (some escape, some hit: the
+element is in a penumbra) ``REFINE`` times as many, the first ones among them (the sample
+sequence goes on).  Fully lit and fully shadowed elements, most of them, cost the base
+samples; penumbrae, where the noise is, get the refined count.  The fraction is ``sum(share v)`` over an element's samples,
 a sample's share of the light's value (a spot's cone and an area light's spread, which
 Cycles takes per direction, are in it) and ``v`` 1 where its ray escapes.  It multiplies the light's value in the kernels (``Shader.shade``'s ``factors``),
 stored as float16 (two bytes per element and light, a relative precision of 5e-4).  Rays are cast by whoever hands
@@ -17,6 +20,7 @@ from typing import Callable
 import numpy as np
 
 RAY_BATCH = 1 << 20   # rays at once: about 30 bytes each, so memory stays bounded
+REFINE = 4            # a penumbra's samples, as a multiple of the base samples
 FACTOR_DTYPE = np.float16
 
 
@@ -56,13 +60,29 @@ def _fractions(source, light, occlusion, count):
     for start in range(0, source.size, chunk):
         stop = min(start + chunk, source.size)
         positions, normals = source.fill(start, stop, buffers)
-        if light.shape is None:
-            directions, lengths, shares = light.ray_to(positions, normals)
-        else:
-            directions, lengths, shares = light.shape.samples(positions, normals, count)
-        fraction = (shares * _escaping(positions, directions, lengths, shares, occlusion)).sum(axis=0)
+        fraction, mixed = _sampled_fraction(light, positions, normals, occlusion, count)
+        if light.shape is not None and occlusion is not None and mixed.any():
+            refined = np.flatnonzero(mixed)
+            step = max(1, RAY_BATCH // (REFINE * count))
+            for first in range(0, len(refined), step):
+                chosen = refined[first:first + step]
+                fraction[chosen] = _sampled_fraction(light, positions[:, chosen], normals[:, chosen], occlusion,
+                                                     REFINE * count)[0]
         out[start:stop] = np.clip(fraction, 0.0, 1.0)
     return out
+
+
+def _sampled_fraction(light, positions, normals, occlusion, count):
+    """The fraction of ``light`` reaching each element (k,) from ``count`` samples, and
+    whether its rays disagreed (k,) bool."""
+    if light.shape is None:
+        directions, lengths, shares = light.ray_to(positions, normals)
+    else:
+        directions, lengths, shares = light.shape.samples(positions, normals, count)
+    escaping = _escaping(positions, directions, lengths, shares, occlusion)
+    cast = shares > 0.0
+    mixed = (escaping < 1.0).any(axis=0, where=cast) & (escaping > 0.0).any(axis=0, where=cast)
+    return (shares * escaping).sum(axis=0), mixed
 
 
 def _escaping(positions, directions, lengths, shares, occlusion):

@@ -53,7 +53,8 @@ class BakeOptions(MethodOptions):
     shadow_samples: IntProperty(name="Shadow Samples", default=BakeSettings.shadow_samples, min=1,
                                 max=BakeSettings.SHADOW_SAMPLES_MAX, soft_max=256,
                                 description="Rays per element for each soft light (a radius, an angle or an "
-                                            "area): more give smoother penumbrae and cost proportionally more")
+                                            "area), four times as many in penumbrae, where they disagree: "
+                                            "more give smoother penumbrae and cost about proportionally more")
 
 
 class BakeTargetOptions:

@@ -41,7 +41,7 @@ def build_demo_scene():
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
     scene = bpy.context.scene
     ground = _add(bpy.ops.mesh.primitive_grid_add, "Ground", (0.0, 0.0, 0.0),
-                  x_subdivisions=120, y_subdivisions=120, size=14.0)
+                  x_subdivisions=280, y_subdivisions=280, size=14.0)
     monkey = _add(bpy.ops.mesh.primitive_monkey_add, "Suzanne", (0.0, 0.0, 1.2), size=1.6)
     monkey.rotation_euler = (0.0, 0.0, math.radians(-20.0))
     _subdivide(monkey, 2)
@@ -54,7 +54,8 @@ def build_demo_scene():
     for obj in (monkey, sphere, torus):
         obj.data.shade_smooth()
 
-    _light('SUN', "Sun", (4.0, -4.0, 8.0), (0.0, 0.0, 0.0), 0.6, (1.0, 0.85, 0.7))
+    # Hard lights, where the paper's methods compute the cosine; the area light is soft.
+    _light('SUN', "Sun", (4.0, -4.0, 8.0), (0.0, 0.0, 0.0), 0.6, (1.0, 0.85, 0.7), angle=0.0)
     _light('POINT', "Point", (-4.0, -2.0, 2.5), (0.0, 0.0, 0.0), 300.0, (0.3, 0.5, 1.0),
            shadow_soft_size=0.0)
     _light('SPOT', "Spot", (3.0, 3.5, 5.0), (1.5, -0.5, 0.0), 700.0, (1.0, 0.3, 0.55),

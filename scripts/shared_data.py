@@ -12,6 +12,7 @@ import shutil
 REPO = pathlib.Path(__file__).resolve().parent.parent
 SPONZA = 'crytek_sponza/crytek_sponza.obj.xz'
 DRAGON = 'stanford_dragon/dragon_vrip_res2.ply.gz'
+BUNNY = 'stanford_bunny/bun_zipper.ply'
 
 
 def data_directory():

@@ -27,6 +27,12 @@ def test_quick_benchmark_writes_its_report(tmp_path):
     meshes = {row['mesh'] for row in report['end_to_end']}
     assert {"grid 10,000", "grid 1,000,000"} <= meshes
     assert all(row['first_bake_ms'] > 0 and row['floor_ms'] > 0 and row['live_hz'] > 0 for row in report['end_to_end'])
-    assert len(report['targets']) >= 10
+    shadows = report['shadows']
+    assert shadows['live']["grid 100,000"] > 0
+    if "Crytek Sponza" in meshes:
+        sponza = shadows['sponza']
+        assert sponza['rays'] > sponza['vertices'] and sponza['first_bake_ms'] > sponza['unshadowed_first_bake_ms'] > 0
+        assert shadows['live']["Crytek Sponza"] > 0
+    assert len(report['targets']) >= 16
     assert (tmp_path / 'bench.md').read_text().startswith("# Lambert Bake performance")
     assert (tmp_path / 'bench_scaling.png').stat().st_size > 10_000

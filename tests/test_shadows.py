@@ -227,3 +227,18 @@ def test_live_relighting_casts_again_only_for_what_changed(live_stage):
     assert_shadowed_point_lights(floor, cube, [left, right])
     bpy.context.evaluated_depsgraph_get()
     assert not LIVE.pending                   # the re-bake's own writes ask for nothing
+
+
+@pytest.mark.parametrize('spread_degrees', [90.0, 45.0, 15.0])
+def test_an_area_light_with_a_spread_against_converged_cycles(stage, spread_degrees):
+    """A spread is sampled over the light, not integrated: at the default samples, the median
+    ratio within 2 %, as for the other soft lights."""
+    floor, cube = stage
+    cube.hide_render = True
+    light = add_light('AREA', location=(0.0, 0.0, 1.5), target=(0.3, 0.2, 0.0), energy=225.0, shape='SQUARE',
+                      size=1.5, spread=math.radians(spread_degrees))
+    expected = cycles(floor, [light], samples=1024)
+    got = ours(floor, shadows=False)
+    judged = expected > 0.05 * expected.max()
+    ratio = got[judged] / expected[judged]
+    assert abs(np.median(ratio) - 1.0) < 0.02, np.median(ratio)

@@ -98,4 +98,5 @@ def test_sponza_shadows_agree_with_cycles(joined_sponza, kind):
     bpy.ops.lambert_bake.bake(attribute_name="Unshadowed", shadows=False, domain='CORNER')
     unshadowed = read_colors(joined_sponza.data, "Unshadowed")[:, 0].astype(np.float64)
     share, error = agreement(got, expected, unshadowed)
+    print(f"{kind}: {share:.2%} agreement, {error:.2%} mean error")
     assert share >= 0.99 and error <= 0.02, (share, error)

@@ -141,11 +141,11 @@ def evaluate_own_writes(context):
         context.evaluated_depsgraph_get()
 
 
-def shade_checked(shader, geometry, out=None, source=None, factors=None):
+def shade_checked(shader, geometry, out=None, source=None, factors=None, soft_values=None):
     """``shader.shade`` of the geometry (or of ``source``, the same elements in another
     form), with a value float32 cannot hold reported as a BakeError naming object and light."""
     try:
-        return shader.shade(source or geometry.source, out, factors)
+        return shader.shade(source or geometry.source, out, factors, soft_values)
     except NotRepresentable as error:
         piece = geometry.source.element_piece(error.element) if error.element is not None else None
         where = f"Object '{geometry.targets[piece].obj.name}': " if piece is not None else ""

@@ -113,8 +113,8 @@ def write_reports(folder, scene, measured, read_ms, visibility_ms, runs, factor,
                         'kernel_timing': "median, the methods timed in turn, round after round",
                         'geometry_read_ms': read_ms, 'end_to_end': END_TO_END,
                         'visibility_ms': visibility_ms,
-                        'visibility': "shadows and soft lights' samples, cast once and shared by every method; "
-                                      "in no kernel or end-to-end time",
+                        'visibility': "shadows, soft lights' samples and closed forms, computed once and "
+                                      "shared by every method; in no kernel or end-to-end time",
                         'vertex_error': "absolute, linear RGB, against REFERENCE in float64",
                         'image_error': "8-bit RGB renders against the REFERENCE render",
                         'absdiff_scale': factor},

@@ -96,19 +96,21 @@ def _run(context, settings, plan, specs, folder, runs, steps):
     read_ms = (time.perf_counter() - start) * 1000.0
     truth_shader = Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient,
                           threads=settings.threads)
-    # Shadows are the same for every method: cast once, timed apart, out of the kernels' times.
-    start = time.perf_counter()
-    (factors,) = shadow_factors(context, settings, truth_shader.prepared(source.frame), [geometry.source])
-    visibility_ms = (time.perf_counter() - start) * 1000.0
-    truth = shade_checked(truth_shader, geometry, source=source, factors=factors)
     shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
                for spec in specs]
+    # Shadows and soft lights' closed forms are the same for every method: computed once,
+    # timed apart, out of the kernels' times.
+    start = time.perf_counter()
+    (factors,) = shadow_factors(context, settings, truth_shader.prepared(source.frame), [geometry.source])
+    terms = {'factors': factors, 'soft_values': shaders[0].soft_values(source)}
+    visibility_ms = (time.perf_counter() - start) * 1000.0
+    truth = shade_checked(truth_shader, geometry, source=source, factors=factors)
     for shader in shaders:   # every value checked before the first is timed or written
-        shade_checked(shader, geometry, source=source, factors=factors)
-    kernel_ms = _kernel_times(shaders, source, factors, runs * KERNEL_ROUNDS_PER_RUN)
+        shade_checked(shader, geometry, source=source, **terms)
+    kernel_ms = _kernel_times(shaders, source, terms, runs * KERNEL_ROUNDS_PER_RUN)
     measured = []
     for spec, shader, times in zip(specs, shaders, kernel_ms):
-        measured.append(_measure(spec, shader, times, source, factors, geometry, truth, settings, read_ms, runs))
+        measured.append(_measure(spec, shader, times, source, terms, geometry, truth, settings, read_ms, runs))
         steps.advance()
     scene = context.scene
     camera_name = scene.camera.name if scene.camera else None
@@ -127,21 +129,22 @@ def _run(context, settings, plan, specs, folder, runs, steps):
                                  images.openimageio().__version__)
 
 
-def _kernel_times(shaders, source, factors, rounds):
-    """Kernel times in ms, per shader, the shaders timed in turn round after round."""
+def _kernel_times(shaders, source, terms, rounds):
+    """Kernel times in ms, per shader, the shaders timed in turn round after round; ``terms``
+    are ``shade``'s shared factors and soft values."""
     rgba = np.empty((source.size, 4), np.float32)
-    seconds = round_robin({number: (lambda shader=shader: shader.shade(source, rgba, factors))
+    seconds = round_robin({number: (lambda shader=shader: shader.shade(source, rgba, **terms))
                            for number, shader in enumerate(shaders)}, rounds)
     return [[value * 1000.0 for value in seconds[number]] for number in range(len(shaders))]
 
 
-def _measure(spec, shader, kernel_ms, source, factors, geometry, truth, settings, read_ms, runs):
+def _measure(spec, shader, kernel_ms, source, terms, geometry, truth, settings, read_ms, runs):
     """End-to-end times (kernel and attribute write, plus the shared read) and vertex errors."""
     rgba = np.empty((source.size, 4), np.float32)
     end_to_end_ms = []
     for _ in range(runs):
         start = time.perf_counter()
-        shader.shade(source, rgba, factors)
+        shader.shade(source, rgba, **terms)
         write_color_batch(geometry, rgba, settings, attribute_name(spec))
         end_to_end_ms.append(read_ms + (time.perf_counter() - start) * 1000.0)
     error = np.abs(rgba[:, :3].astype(np.float64) - truth[:, :3])
