@@ -20,7 +20,7 @@ import bpy
 from .kernels.benchmark import kernel_throughput
 from .kernels.methods import METHODS, ROUNDING, TABLE_SIZE, benchmark_comparison, parse_method_specs
 from .operators.baking import BakeError, BakeSettings, bake, kind_with_article
-from .operators.baking.settings import COLOR_TYPES, DOMAINS
+from .operators.baking.settings import BAKE_TYPES, COLOR_TYPES, DOMAINS
 from .operators.comparison import compare, listed_specs, record_results, strict_json
 
 OK, BAD_INPUT, FAILURE = 0, 1, 2
@@ -101,6 +101,14 @@ def _add_bake_options(parser):
     parser.add_argument('--shadow-samples', type=int, default=defaults.shadow_samples,
                         help=f"rays per element for each soft light, four times as many in penumbrae "
                              f"(default {defaults.shadow_samples})")
+    parser.add_argument('--bake-type', type=str.upper, choices=list(BAKE_TYPES), default=defaults.bake_type,
+                        help="LIGHTING (the lights and the world) or AO (ambient occlusion, as grey)")
+    parser.add_argument('--world', action=argparse.BooleanOptionalAction, default=defaults.world,
+                        help="light with the scene's world (default: on)")
+    parser.add_argument('--world-samples', type=int, default=defaults.world_samples,
+                        help=f"rays per element towards the world and for AO (default {defaults.world_samples})")
+    parser.add_argument('--ao-distance', type=float, default=defaults.ao_distance,
+                        help="how far meshes occlude in an AO bake; 0, the default, takes the world's AO distance")
     parser.add_argument('--replace', action='store_true',
                         help="replace an attribute of that name that is not a color attribute of this kind")
 
@@ -306,13 +314,15 @@ def _work(args, output):
         settings = BakeSettings(method=args.method, table_size=args.table_size, rounding=args.rounding,
                                 domain=args.domain, color_type=args.color_type, attribute_name=args.attribute,
                                 intensity=args.intensity, ambient=args.ambient, threads=args.threads,
-                                replace=args.replace, shadows=args.shadows, shadow_samples=args.shadow_samples)
+                                replace=args.replace, shadows=args.shadows, shadow_samples=args.shadow_samples,
+                                bake_type=args.bake_type, world=args.world, world_samples=args.world_samples,
+                                ao_distance=args.ao_distance)
         result = bake(bpy.context, settings, objects, progress, light_names)
         for warning in result.warnings:
             output.info(f"  warning: {warning}")
         output.info(f"  {result.summary(settings)}")
         return {'objects': result.objects, 'elements': result.elements, 'lights': result.lights,
-                'milliseconds': result.milliseconds, 'warnings': result.warnings}
+                'world': result.world, 'milliseconds': result.milliseconds, 'warnings': result.warnings}
     return _compare(args, output, objects, light_names, progress)
 
 

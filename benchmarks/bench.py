@@ -15,9 +15,12 @@ Usage: scripts/bench.sh [--out DIR] [--quick] [--no-cycles] [--only SECTION ...]
 4. Shadows (``shadow_bench``): three hard lights on the Sponza against Cycles on its separate
    objects and joined, soft lights on the Stanford bunny against Cycles at equal error, and
    live relighting with shadows.
+5. World light and ambient occlusion (``world_bench``): the Sponza under a uniform sky, a
+   sky image with a sun, and AO, against converged Cycles at equal error; the temporary
+   memory of a 10M-vertex world bake.
 Prints a table and writes DIR/bench.md, DIR/bench.json and DIR/bench_scaling.png (default
 DIR: out/bench).  --quick skips the 10M grid and Cycles and uses fewer rounds; --only runs
-some sections (kernels, scenes, shadows).
+some sections (kernels, scenes, shadows, world).
 """
 
 import os
@@ -74,13 +77,29 @@ TARGETS = [
      lambda r: r['shadows']['live']["grid 100,000"] >= 20),
     ("Live relighting with shadows >= 10 Hz on the Sponza",
      lambda r: r['shadows']['live']["Crytek Sponza"] >= 10),
+    ("World: the Sponza's world light at the default samples within 3 s (its 393 objects)",
+     lambda r: r['world']['cases']['uniform']['separate_ms'] <= 3000),
+    ("World: median ratio within 2 % of converged Cycles at the default samples, every case",
+     lambda r: all(abs(_default(case)['median_ratio'] - 1.0) <= 0.02 for case in r['world']['cases'].values())),
+    ("World: mean absolute error within 3 % of converged Cycles at the default samples, every case",
+     lambda r: all(_default(case)['error'] <= 0.03 for case in r['world']['cases'].values())),
+    ("World: at least 5x faster than Cycles at equal error, every case",
+     lambda r: min(case['speedup'] for case in r['world']['cases'].values()) >= 5),
+    ("World: 10M vertices at the default samples, temporary memory <= 256 MB",
+     lambda r: r['world']['memory']['vertices'] == 10_000_000 and r['world']['memory']['temporary_mb'] <= 256),
 ]
-SECTIONS = ('kernels', 'scenes', 'shadows')
+SECTIONS = ('kernels', 'scenes', 'shadows', 'world')
 
 
 def _kernel(report, method, kind, lights, threads):
     return next(row for row in report['kernels'] if row['method'] == method and row['kind'] == kind
                 and row['lights'] == lights and row['threads'] == threads)
+
+
+def _default(case):
+    """A world case's row at the default samples."""
+    from lambert_bake.operators.baking import BakeSettings
+    return next(row for row in case['ours'] if row['samples'] == BakeSettings.world_samples)
 
 
 def _scene(report, name):
@@ -120,6 +139,9 @@ def main(argv=None):
         import shadow_bench
         report['shadows'] = shadow_bench.figures(max(3, rounds // 2 + 1), not (args.quick or args.no_cycles),
                                                  progress)
+    if 'world' in args.only:
+        import world_bench
+        report['world'] = world_bench.figures(3, not (args.quick or args.no_cycles), args.quick, progress)
     report['targets'] = [(text, _judge(check, report)) for text, check in TARGETS]
     args.out.mkdir(parents=True, exist_ok=True)
     bench_report.write(report, args.out)

@@ -48,6 +48,8 @@ def markdown(report):
         lines += end_to_end_markdown(report)
     if 'shadows' in report:
         lines += shadows_markdown(report['shadows'])
+    if 'world' in report:
+        lines += world_markdown(report['world'])
     lines += ["", "## Targets", ""]
     lines += _table(["target", "result"], report['targets'])
     return "\n".join(lines)
@@ -185,4 +187,32 @@ def _soft_lights_markdown(soft):
         cells += [f"{row['equal_error_ms']:.0f} ({_samples(row)})", f"{row['speedup']:.1f}x"]
         rows.append(cells)
     lines += _table(header, rows)
+    return lines
+
+
+def world_markdown(world):
+    lines = ["", "## World light and ambient occlusion", ""]
+    for case in world.get('cases', {}).values():
+        lines += _world_case_markdown(case)
+    memory = world['memory']
+    lines += ["", f"Memory: a first bake of a {memory['vertices']:,}-vertex grid under a uniform sky at the default "
+              f"samples took {memory['seconds']:.0f} s and {memory['temporary_mb']:.0f} MB of temporary memory "
+              f"beyond the geometry it keeps ({memory['kept_mb']:.0f} MB) and its output ({memory['output_mb']:.0f} "
+              f"MB); peak {memory['peak_mb']:.0f} MB."]
+    return lines
+
+
+def _world_case_markdown(case):
+    lines = [f"Crytek Sponza, {case['label']}: against Cycles at {case['reference_samples']} samples on the Sponza "
+             f"joined, in face corners ({case['corners']:,}; {case['reference_ms'] / 1000.0:.0f} s), whose own "
+             f"noise is about {case['reference_noise']:.2%}. On the {case['objects']} separate objects' vertices, "
+             f"Lambert Bake's default took {case['separate_ms']:.0f} ms and Cycles at 1 sample "
+             f"{case['cycles_separate_ms'] / 1000.0:.1f} s.", ""]
+    rows = [[f"Lambert Bake, {row['samples']} samples", f"{row['seconds'] * 1000.0:.0f}",
+             f"{row['median_ratio']:.3f}", f"{row['error']:.2%}"] for row in case['ours']]
+    rows += [[f"Cycles, {row['samples']} sample{'s' if row['samples'] > 1 else ''}", f"{row['seconds'] * 1000.0:.0f}",
+              f"{row['median_ratio']:.3f}", f"{row['error']:.2%}"] for row in case['cycles']]
+    rows.append([f"Cycles at Lambert Bake's default error ({_samples(case)})", f"{case['equal_error_ms']:.0f}", "", ""])
+    lines += _table(["bake (joined, face corners)", "ms", "median ratio", "error"], rows)
+    lines += ["", f"At equal error, Lambert Bake's default is {case['speedup']:.1f}x faster than Cycles.", ""]
     return lines

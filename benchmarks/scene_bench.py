@@ -84,6 +84,7 @@ def add_three_lights(objects):
 
 
 def select(objects):
+    bpy.context.view_layer.update()   # objects just linked have no base to select before it
     for obj in bpy.context.view_layer.objects:
         obj.select_set(obj in objects)
     bpy.context.view_layer.objects.active = objects[0]

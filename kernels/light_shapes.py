@@ -91,16 +91,16 @@ def _normalized(weights):
         return np.where(total > 0.0, weights / total, 0.0).astype(weights.dtype)
 
 
-def _unit_columns(vectors):
+def unit_columns(vectors):
     length = np.sqrt(np.einsum('i...,i...->...', vectors, vectors))
     return vectors / np.maximum(length, np.finfo(vectors.dtype).tiny), length
 
 
-def _perpendicular_frame(axis):
+def perpendicular_frame(axis):
     """Two unit vectors (3, k) perpendicular to the unit columns of ``axis`` and to each other."""
     helper = np.where(np.abs(axis[0]) < 0.9, 1.0, 0.0).astype(axis.dtype)
     other = np.stack([helper, 1.0 - helper, np.zeros_like(helper)])
-    first, _ = _unit_columns(np.cross(axis, other, axis=0))
+    first, _ = unit_columns(np.cross(axis, other, axis=0))
     return first, np.cross(axis, first, axis=0)
 
 
@@ -185,7 +185,7 @@ class Sphere:
         self.attenuated = light.kind == 'SPOT'   # Cycles takes a spot's cone per direction
 
     def _towards(self, positions):
-        axis, distance = _unit_columns(self.light.position - positions)
+        axis, distance = unit_columns(self.light.position - positions)
         if self.soft_falloff:
             sin2 = self.radius ** 2 / (self.radius ** 2 + distance * distance)
         else:
@@ -202,12 +202,12 @@ class Sphere:
         samples; a spot's cone is taken in each sample's direction."""
         axis, distance, sin2 = self._towards(positions)
         u, v = rotated_points(count, positions)
-        first, second = _perpendicular_frame(axis)
+        first, second = perpendicular_frame(axis)
         if self.soft_falloff:   # points of the disk that faces the element
             x, y = concentric_disk(u, v)
             targets = (self.light.position[:, :, None] + self.radius * (x[None] * first[:, None] + y[None] * second[:, None])
                        - positions[:, None, :])
-            directions, lengths = _unit_columns(targets)
+            directions, lengths = unit_columns(targets)
         else:                    # directions of the cone the sphere fills
             cos_s = np.sqrt(1.0 - sin2)
             cos_a = 1.0 - u * (1.0 - cos_s)
@@ -238,7 +238,7 @@ class Cone:
     def samples(self, positions, normals, count):
         u, v = rotated_points(count, positions)
         axis = np.broadcast_to(self.light.vector, positions.shape)
-        first, second = _perpendicular_frame(np.ascontiguousarray(axis))
+        first, second = perpendicular_frame(np.ascontiguousarray(axis))
         cos_a = 1.0 - u * (1.0 - self.cos_half)
         sin_a = np.sqrt(np.maximum(1.0 - cos_a * cos_a, 0.0))
         phi = 2.0 * math.pi * v
@@ -319,7 +319,7 @@ class Polygon:
 
     def _towards(self, points, positions, normals):
         """Rays to points (3, S, k) of the light, and each point's cos cos_e / d^2."""
-        directions, lengths = _unit_columns(points - positions[:, None, :])
+        directions, lengths = unit_columns(points - positions[:, None, :])
         self._emitted = np.maximum(-np.einsum('i,isk->sk', self.emission[:, 0], directions), 0.0)
         weights = np.maximum(np.einsum('ik,isk->sk', normals, directions), 0.0) * self._emitted
         with np.errstate(divide='ignore'):

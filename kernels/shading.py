@@ -158,19 +158,22 @@ class Shader:
                         _soft_value(light, positions, normals, value[start:stop])
         return values
 
-    def shade(self, source, out=None, factors=None, soft_values=None):
+    def shade(self, source, out=None, factors=None, soft_values=None, world=None):
         """Lambert lighting of every element of ``source``: RGBA rows (N, 4) in the kernel's dtype.
 
-        ``rgb = intensity * sum over lights of (light rgb * falloff * max(alpha, 0) * factor)
-        + ambient``, alpha from the kernel (one of the registry's methods) for a hard light, a
-        closed form for a soft one (``light_shapes``); alpha is 1.  ``factors`` holds, per
-        light, None or (N,) in [0, 1]: the fraction that reaches each element (``shadows``);
-        ``soft_values`` the soft lights' closed forms, when already computed (``soft_values``).
+        ``rgb = intensity * (sum over lights of (light rgb * falloff * max(alpha, 0) * factor)
+        + world) + ambient``, alpha from the kernel (one of the registry's methods) for a hard
+        light, a closed form for a soft one (``light_shapes``); alpha is 1.  ``factors`` holds,
+        per light, None or (N,) in [0, 1]: the fraction that reaches each element (``shadows``);
+        ``soft_values`` the soft lights' closed forms, when already computed (``soft_values``);
+        ``world`` the world's light (``world.WorldTerm``) or None.
         Raises NotRepresentable, naming the light, where float32 cannot hold or compute a value.
         """
         lights = self.prepared(source.frame)
         none = [None] * len(lights)
         lit = list(zip(lights, factors or none, soft_values or none))
+        if world is not None:   # the world is one more term of the sum, with its own scale
+            lit.append((_WORLD, (world.scale * self.intensity).astype(self.dtype), world.factors))
         count = source.size
         if out is None:
             out = np.empty((count, 4), self.dtype)
@@ -233,9 +236,11 @@ class Shader:
         vw = workspace.vertex.head(count)
         kernel = self.kernel
         kernel.prepare(normals, vw)
-        single = len(lit) == 1
+        single = len(lit) == 1 and lit[0][0] is not _WORLD
         for number, (light, factor, soft) in enumerate(lit):
-            if soft is not None:   # computed once for every method (``soft_values``): only read
+            if light is _WORLD:
+                value, scale = soft[:, start:stop], factor
+            elif soft is not None:   # computed once for every method (``soft_values``): only read
                 value = soft[start:stop]
             elif light.shape is not None:   # a soft light: its closed form, the same for every method
                 value = _soft_value(light, positions, normals, vw.value)
@@ -245,15 +250,17 @@ class Shader:
                 falloff = light.falloff(rr, lw)
                 value = kernel.lambert(normals, r, rr, falloff, vw, lw, vw.value)
                 light.mask(value, r, falloff, lw)
-            if factor is not None:
-                value = np.multiply(value, factor[start:stop], out=vw.value)
+            if light is not _WORLD:
+                scale = light.scale
+                if factor is not None:
+                    value = np.multiply(value, factor[start:stop], out=vw.value)
             if single:
-                self._write_single(value, light.scale, vw, out)
+                self._write_single(value, scale, vw, out)
                 return
             if number == 0:
-                np.multiply(light.scale, value, out=vw.acc)
+                np.multiply(scale, value, out=vw.acc)
             else:
-                np.add(vw.acc, np.multiply(light.scale, value, out=vw.weighted), out=vw.acc)
+                np.add(vw.acc, np.multiply(scale, value, out=vw.weighted), out=vw.acc)
         self._write(vw.acc if lit else None, vw, out)
 
     def _write_single(self, value, scale, vw, out):
@@ -274,6 +281,14 @@ class Shader:
             else:
                 np.add(acc[channel], self.ambient[channel], out=out[:, channel])
         out[:, 3] = 1.0
+
+
+class _World:
+    """The world's place in a ``shade`` sum: (this, its scale (3, 1), its factors (C, N))."""
+    name = "the world"
+
+
+_WORLD = _World()
 
 
 def _soft_value(light, positions, normals, out):

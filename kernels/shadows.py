@@ -52,14 +52,20 @@ def light_factors(source, lights, occlusion=None, samples=16):
     return factors
 
 
-def _fractions(source, light, occlusion, count):
-    out = np.empty(source.size, FACTOR_DTYPE)
+def ray_chunks(source, count):
+    """(start, stop, positions, normals) of consecutive chunks of ``source``, each small enough
+    that ``count`` rays per element stay within ``RAY_BATCH``."""
     chunk = max(1, min(RAY_BATCH // count, source.size))
     buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
                               rows=np.empty((chunk, 3), np.float32), scratch=np.empty(chunk, np.float32))
     for start in range(0, source.size, chunk):
         stop = min(start + chunk, source.size)
-        positions, normals = source.fill(start, stop, buffers)
+        yield (start, stop, *source.fill(start, stop, buffers))
+
+
+def _fractions(source, light, occlusion, count):
+    out = np.empty(source.size, FACTOR_DTYPE)
+    for start, stop, positions, normals in ray_chunks(source, count):
         fraction, mixed = _sampled_fraction(light, positions, normals, occlusion, count)
         if light.shape is not None and occlusion is not None and mixed.any():
             refined = np.flatnonzero(mixed)
@@ -79,25 +85,35 @@ def _sampled_fraction(light, positions, normals, occlusion, count):
         directions, lengths, shares = light.ray_to(positions, normals)
     else:
         directions, lengths, shares = light.shape.samples(positions, normals, count)
-    escaping = _escaping(positions, directions, lengths, shares, occlusion)
+    escaping = escaping_rays(positions, directions, lengths, shares, occlusion)
     cast = shares > 0.0
     mixed = (escaping < 1.0).any(axis=0, where=cast) & (escaping > 0.0).any(axis=0, where=cast)
     return (shares * escaping).sum(axis=0), mixed
 
 
-def _escaping(positions, directions, lengths, shares, occlusion):
+def escaping_rays(positions, directions, lengths, shares, occlusion):
     """1 where a ray with a share escapes (or nothing occludes), 0 where it hits, (S, k)."""
     visible = np.ones(shares.shape, np.float32)
     if occlusion is None:
         return visible
     cast = shares > 0.0
+    if cast.all():   # every ray (the world's, mostly): no gathering
+        rays = np.ascontiguousarray(directions.reshape(3, -1).T, np.float32)
+        starts = np.broadcast_to(positions[:, None, :], directions.shape).reshape(3, -1).T
+        hits = _cast(occlusion, starts, rays, lengths.reshape(-1))
+        return np.where(hits, 0.0, 1.0).astype(np.float32).reshape(shares.shape)
     if not cast.any():
         return visible
     sample, element = np.nonzero(cast)
-    rays = directions[:, sample, element].T
-    origins = positions[:, element].T + rays * np.float32(occlusion.offset)
-    reach = np.minimum(lengths[sample, element], np.float32(occlusion.reach)) - np.float32(2.0 * occlusion.offset)
-    hits = occlusion.cast(np.ascontiguousarray(origins, np.float32), np.ascontiguousarray(rays, np.float32),
-                          np.ascontiguousarray(np.maximum(reach, 0.0), np.float32))
+    rays = np.ascontiguousarray(directions[:, sample, element].T, np.float32)
+    hits = _cast(occlusion, positions[:, element].T, rays, lengths[sample, element])
     visible[sample, element] = np.where(hits, 0.0, 1.0)
     return visible
+
+
+def _cast(occlusion, starts, rays, lengths):
+    """Hits (n,) of rays (n, 3) from ``starts`` (n, 3), moved off the surface by the offset."""
+    offset = np.float32(occlusion.offset)
+    origins = np.ascontiguousarray(starts + rays * offset, np.float32)
+    reach = np.minimum(lengths, np.float32(occlusion.reach)) - np.float32(2.0) * offset
+    return occlusion.cast(origins, rays, np.ascontiguousarray(np.maximum(reach, 0.0), np.float32))

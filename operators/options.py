@@ -10,7 +10,7 @@ the sidebar.
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
 from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE, get_method
-from .baking.settings import COLOR_TYPES, DOMAINS, BakeSettings
+from .baking.settings import BAKE_TYPES, COLOR_TYPES, DOMAINS, BakeSettings
 
 METHOD_ITEMS = [(method.identifier, method.label, method.description) for method in METHODS.values()]
 ROUNDING_ITEMS = [(mode, mode.title(), description) for mode, description in ROUNDING.choices.items()]
@@ -35,6 +35,8 @@ class MethodOptions:
 
 class BakeOptions(MethodOptions):
     """Mixin: every bake option; the bake operator's properties and the scene's settings."""
+    bake_type: EnumProperty(name="Bake Type", description="What is baked",
+                            items=_items(BAKE_TYPES), default=BakeSettings.bake_type)
     domain: EnumProperty(name="Domain", description="Where the colors are stored",
                          items=_items(DOMAINS), default=BakeSettings.domain)
     color_type: EnumProperty(name="Color Type", description="How the colors are stored",
@@ -55,6 +57,18 @@ class BakeOptions(MethodOptions):
                                 description="Rays per element for each soft light (a radius, an angle or an "
                                             "area), four times as many in penumbrae, where they disagree: "
                                             "more give smoother penumbrae and cost about proportionally more")
+    world: BoolProperty(name="World", default=BakeSettings.world,
+                        description="Light with the scene's world, as Cycles does: a Background colour or an "
+                                    "equirectangular Environment Texture, stopped by every mesh that casts "
+                                    "shadows")
+    world_samples: IntProperty(name="World Samples", default=BakeSettings.world_samples, min=1,
+                               max=BakeSettings.SHADOW_SAMPLES_MAX, soft_max=1024,
+                               description="Rays per element towards the world, and for ambient occlusion: "
+                                           "cosine-weighted and stratified, the same every bake")
+    ao_distance: FloatProperty(name="AO Distance", default=BakeSettings.ao_distance, min=0.0, soft_max=100.0,
+                               subtype='DISTANCE', unit='LENGTH',
+                               description="How far a mesh occludes in an Ambient Occlusion bake; 0 takes the "
+                                           "world's AO distance, as Cycles' AO bake does")
 
 
 class BakeTargetOptions:
@@ -81,8 +95,12 @@ def draw_bake_options(layout, options):
     """The bake options of ``options`` (the operator, or the scene's settings)."""
     layout.use_property_split = True
     layout.use_property_decorate = False
-    layout.prop(options, "method")
-    table = layout.column()
+    layout.prop(options, "bake_type")
+    lighting = options.bake_type == 'LIGHTING'
+    method = layout.column()
+    method.enabled = lighting   # ambient occlusion has no Lambert cosine to compute
+    method.prop(options, "method")
+    table = method.column()
     # Table size and rounding mean nothing to a method without a table.
     table.enabled = get_method(options.method).uses_table
     table.prop(options, "table_size")
@@ -92,8 +110,15 @@ def draw_bake_options(layout, options):
     if options.color_type == 'BYTE_COLOR':
         layout.label(text="Byte colors are sRGB and clamped to 0..1", icon='INFO')
     layout.prop(options, "attribute_name")
-    layout.prop(options, "intensity")
-    layout.prop(options, "ambient")
-    layout.prop(options, "shadows")
-    layout.prop(options, "shadow_samples")   # soft spots' cones and spreads are sampled without shadows too
+    light = layout.column()
+    light.enabled = lighting
+    light.prop(options, "intensity")
+    light.prop(options, "ambient")
+    light.prop(options, "shadows")
+    light.prop(options, "shadow_samples")   # soft spots' cones and spreads are sampled without shadows too
+    light.prop(options, "world")
+    layout.prop(options, "world_samples")
+    distance = layout.column()
+    distance.enabled = not lighting
+    distance.prop(options, "ao_distance")
     layout.prop(options, "threads")

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Scene builders and readers shared by the bpy tests."""
 
+import contextlib
 import math
 
 import bmesh
@@ -113,19 +114,58 @@ def set_method_list(scene, entries):
 def cycles_bake(obj, lights, samples=None, domain='POINT'):
     """Cycles' direct diffuse light (RGB, float64) at each of ``obj``'s vertices or face
     corners, one light at a time, summed: Cycles picks one light per sample."""
-    if samples is not None:
-        bpy.context.scene.cycles.samples = samples
-    mesh = obj.data
     total = 0.0
     for light in lights:
         for other in lights:
             other.hide_render = other is not light
-        if "Cycles" in mesh.color_attributes:
-            mesh.color_attributes.remove(mesh.color_attributes["Cycles"])
-        mesh.color_attributes.active_color = mesh.color_attributes.new("Cycles", 'FLOAT_COLOR', domain)
-        select_only(obj)
-        bpy.ops.object.bake(type='DIFFUSE', pass_filter={'DIRECT'}, target='VERTEX_COLORS')
-        total = total + read_colors(mesh, "Cycles")[:, :3].astype(np.float64)
+        total = total + _cycles_colors(obj, samples, domain, type='DIFFUSE', pass_filter={'DIRECT'})
     for light in lights:
         light.hide_render = False
     return total
+
+
+def cycles_bake_world(obj, samples, bake_type='DIFFUSE', domain='POINT'):
+    """Cycles' direct diffuse light from the world alone (every light hidden), or its AO
+    bake (``bake_type`` 'AO'), RGB float64 per element."""
+    lights = [light for light in bpy.context.scene.objects if light.type == 'LIGHT' and not light.hide_render]
+    for light in lights:
+        light.hide_render = True
+    options = {'pass_filter': {'DIRECT'}} if bake_type == 'DIFFUSE' else {}
+    try:
+        return _cycles_colors(obj, samples, domain, type=bake_type, **options)
+    finally:
+        for light in lights:
+            light.hide_render = False
+
+
+def _cycles_colors(obj, samples, domain, **bake_options):
+    if samples is not None:
+        bpy.context.scene.cycles.samples = samples
+    mesh = obj.data
+    if "Cycles" in mesh.color_attributes:
+        mesh.color_attributes.remove(mesh.color_attributes["Cycles"])
+    mesh.color_attributes.active_color = mesh.color_attributes.new("Cycles", 'FLOAT_COLOR', domain)
+    select_only(obj)
+    bpy.ops.object.bake(target='VERTEX_COLORS', **bake_options)
+    return read_colors(mesh, "Cycles")[:, :3].astype(np.float64)
+
+
+@contextlib.contextmanager
+def live_session(obj):
+    """Live relighting on `obj` for the block's length."""
+    from lambert_bake.operators.baking.live import LIVE
+    select_only(obj)
+    assert bpy.ops.lambert_bake.live_toggle() == {'FINISHED'}
+    try:
+        yield LIVE
+    finally:
+        LIVE.stop()
+        LIVE.rates.clear()
+
+
+def relight():
+    """A redraw's evaluation, then the timer's re-bake."""
+    from lambert_bake.operators.baking import live
+    bpy.context.evaluated_depsgraph_get()
+    assert live.LIVE.pending
+    live.run_pending()

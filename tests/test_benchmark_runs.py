@@ -33,6 +33,7 @@ def test_quick_benchmark_writes_its_report(tmp_path):
         sponza = shadows['sponza']
         assert sponza['rays'] > sponza['vertices'] and sponza['first_bake_ms'] > sponza['unshadowed_first_bake_ms'] > 0
         assert shadows['live']["Crytek Sponza"] > 0
-    assert len(report['targets']) >= 16
+    assert report['world']['memory']['vertices'] == 100_000 and report['world']['memory']['peak_mb'] > 0
+    assert len(report['targets']) >= 21
     assert (tmp_path / 'bench.md').read_text().startswith("# Lambert Bake performance")
     assert (tmp_path / 'bench_scaling.png').stat().st_size > 10_000

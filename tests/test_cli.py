@@ -99,6 +99,9 @@ def test_save_as_and_objects(shot, tmp_path):
     (['bake', '{shot}', '--intensity', '1e39'], "The bake's intensity is beyond 1e+30"),
     (['bake', '{shot}', '--ambient', '0,inf,0'], "The bake's ambient colour is not finite"),
     (['bake', '{shot}', '--threads', '-2'], "Threads must be 0 (every core) or more, not -2"),
+    (['bake', '{shot}', '--world-samples', '0'], "World samples must be from 1 to 4,096, not 0"),
+    (['bake', '{shot}', '--ao-distance', '-1'], "The AO distance must be 0 (the world's) or a positive"),
+    (['bake', '{shot}', '--bake-type', 'NORMALS'], "invalid choice"),
     (['compare', '{shot}', '--methods', '', '--out', '{tmp}'], "The method list is empty"),
     (['bake', '{shot}', '--objects', 'Lamp'], "'Lamp' is a light, not a mesh"),
     (['bake', '{tmp}'], "is a directory, not a .blend file"),
@@ -116,6 +119,28 @@ def test_no_lights_is_bad_input(scene, tmp_path):
     done = run('bake', path, '--json')
     assert done.returncode == 1 and "No lights" in done.stderr
     assert summary(done)['files'][0]['exit'] == 1
+
+
+def test_a_world_lit_file_and_its_ambient_occlusion(scene, tmp_path):
+    """No light, a world: the lighting bake takes the world's colour times strength, exactly
+    on an open floor; the AO bake of the same floor is exactly 1 (nothing occludes it)."""
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=4, y_subdivisions=4, size=2.0)
+    world = bpy.data.worlds.new("Sky")
+    if bpy.app.version < (5, 0, 0):
+        world.use_nodes = True
+    world.node_tree.nodes['Background'].inputs['Color'].default_value = (0.25, 0.5, 1.0, 1.0)
+    bpy.context.scene.world = world
+    path = tmp_path / "sky.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    done = run('bake', path, '--json', '--save', '--world-samples', '8')
+    assert done.returncode == 0, done.stderr
+    assert summary(done)['files'][0]['world'] == "Sky" and summary(done)['files'][0]['lights'] == 0
+    done = run('bake', path, '--bake-type', 'ao', '--attribute', 'AO', '--ao-distance', '0.5', '--save')
+    assert done.returncode == 0, done.stderr
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    mesh = bpy.data.objects["Grid"].data
+    assert np.array_equal(read_colors(mesh, "LambertBake")[:, :3], np.broadcast_to([0.25, 0.5, 1.0], (25, 3)))
+    assert np.array_equal(read_colors(mesh, "AO"), np.ones((25, 4), np.float32))
 
 
 def test_a_broken_file_does_not_stop_the_batch(shot, tmp_path):

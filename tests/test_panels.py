@@ -130,15 +130,20 @@ def context_for(scene):
 
 @pytest.mark.parametrize('method', ['REFERENCE', 'SQRT_TABLE', 'INTEGRATED', 'FAST_RSQRT'])
 @pytest.mark.parametrize('color_type', ['FLOAT_COLOR', 'BYTE_COLOR'])
-def test_bake_options_grey_out_what_does_not_apply(scene, method, color_type):
+@pytest.mark.parametrize('bake_type', ['LIGHTING', 'AO'])
+def test_bake_options_grey_out_what_does_not_apply(scene, method, color_type, bake_type):
     settings = scene.lambert_bake
-    settings.method, settings.color_type = method, color_type
+    settings.method, settings.color_type, settings.bake_type = method, color_type, bake_type
     layout = LayoutDouble()
     draw_bake_options(layout, settings)
     drawn = {name: enabled for kind, name, enabled, *_ in layout.log if kind == 'prop'}
-    assert set(drawn) == {'method', 'table_size', 'rounding', 'domain', 'color_type', 'attribute_name',
-                          'intensity', 'ambient', 'threads', 'shadows', 'shadow_samples'}
-    assert drawn['table_size'] == drawn['rounding'] == (method in ('SQRT_TABLE', 'INTEGRATED'))
+    assert set(drawn) == {'bake_type', 'method', 'table_size', 'rounding', 'domain', 'color_type', 'attribute_name',
+                          'intensity', 'ambient', 'threads', 'shadows', 'shadow_samples', 'world', 'world_samples',
+                          'ao_distance'}
+    lighting = bake_type == 'LIGHTING'
+    assert drawn['table_size'] == drawn['rounding'] == (lighting and method in ('SQRT_TABLE', 'INTEGRATED'))
+    assert drawn['method'] == drawn['intensity'] == drawn['shadows'] == drawn['world'] == lighting
+    assert drawn['ao_distance'] == (not lighting) and drawn['world_samples'] and drawn['domain']
     assert any("sRGB" in text for text in layout.names('label')) == (color_type == 'BYTE_COLOR')
 
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
-from helpers import add_light, analytic_point, cycles_bake, read_colors, select_only, world_vertices
-from lambert_bake.operators.baking import live as live_module
+from helpers import (add_light, analytic_point, cycles_bake, live_session, read_colors, relight, select_only,
+                     world_vertices)
 from lambert_bake.operators.baking.live import LIVE
 from lambert_bake.operators.rays import engine as ray_engine
 
@@ -194,36 +194,26 @@ def live_stage(stage):
     floor, cube = stage
     lights = [add_light('POINT', "Left", location=(-1.1, 0.3, 4.0), energy=300.0),
               add_light('POINT', "Right", location=(1.3, -0.4, 3.5), energy=200.0)]
-    select_only(floor)
-    assert bpy.ops.lambert_bake.live_toggle() == {'FINISHED'}
-    yield floor, cube, lights
-    LIVE.stop()
-    LIVE.rates.clear()
-
-
-def relight():
-    """A redraw's evaluation, then the timer's re-bake."""
-    bpy.context.evaluated_depsgraph_get()
-    assert LIVE.pending
-    live_module.run_pending()
+    with live_session(floor):
+        yield floor, cube, lights
 
 
 def test_live_relighting_casts_again_only_for_what_changed(live_stage):
     floor, cube, (left, right) = live_stage
     bpy.context.evaluated_depsgraph_get()
-    casts = LIVE.shadows.casts
+    casts = LIVE.visibility.casts
     assert_shadowed_point_lights(floor, cube, [left, right])
     left.location = (-0.4, 0.9, 3.0)          # one light moves: its rays only
     relight()
-    assert LIVE.shadows.casts == casts + 1
+    assert LIVE.visibility.casts == casts + 1
     assert_shadowed_point_lights(floor, cube, [left, right])
     right.data.energy, right.data.color = 120.0, (1.0, 0.5, 0.2)   # power and colour: no ray
     relight()
-    assert LIVE.shadows.casts == casts + 1
+    assert LIVE.visibility.casts == casts + 1
     assert_shadowed_point_lights(floor, cube, [left, right])
     cube.location.x -= 0.7                    # a caster moves: every light's rays
     relight()
-    assert LIVE.shadows.casts == casts + 3
+    assert LIVE.visibility.casts == casts + 3
     assert_shadowed_point_lights(floor, cube, [left, right])
     bpy.context.evaluated_depsgraph_get()
     assert not LIVE.pending                   # the re-bake's own writes ask for nothing

@@ -3,15 +3,16 @@
 
 A depsgraph handler only notes that a re-bake is wanted, and a timer runs it: a burst of
 updates (a light dragged across the viewport) before the timer fires makes one re-bake.
-The handler asks for one on any update of a light, a collection or the scene (a light
-added, deleted or hidden), of a live object (moved, edited, its modifiers changed) and of
+The handler asks for one on any update of a light, the world or its image, a collection or
+the scene (a light added, deleted or hidden, another world chosen), of a live object (moved, edited, its modifiers changed) and of
 any other mesh (a caster of shadows); it
 ignores what the re-bake itself causes: a bake evaluates its own writes before it returns,
 while the handler is told to look away.  Geometry comes from the cache, which checks it
-against Blender, so a re-bake reads only what changed.  Shadows are kept per light
-(``rays.visibility.KeptShadows``) with the ray engine: cast again only for a light that moved
-or changed its shape, or for every light once a caster may have changed; a change of power
-or colour casts nothing.  The engine's temporary datablocks live while relighting does.
+against Blender, so a re-bake reads only what changed.  Shadows are kept per light, and the
+world's light (``rays.visibility.KeptVisibility``) with the ray engine: cast again only for a
+light that moved or changed its shape, a world whose image or mapping changed, or for
+everything once a caster may have changed; a change of power, colour or strength casts
+nothing.  The engine's temporary datablocks live while relighting does.
 
 Live objects are followed by identity (``session_uid``), not by name: a renamed object keeps
 relighting, and another that takes its old name is never written.  Deleting a live object
@@ -29,12 +30,14 @@ import bpy
 from bpy.app.handlers import persistent
 
 from ...kernels.methods import MethodSpec
-from ..rays.visibility import KeptShadows
+from ..rays.visibility import KeptVisibility
 from .errors import BakeError
 from .geometry_cache import CASTING
 from .pipeline import bake
 from .settings import BakeSettings
 
+# Datablocks whose every update may change the light (a world's nodes update it, and its image).
+_RELIGHTING_TYPES = (bpy.types.Light, bpy.types.World, bpy.types.Image, bpy.types.Collection, bpy.types.Scene)
 HISTORY = 12          # re-bake rates kept per method, for the panel
 EDIT_MODE_POLL = 0.25  # seconds between looks at a paused relighting's objects
 
@@ -47,7 +50,7 @@ class LiveRelight:
         self._baking = False
         self.rebakes = 0
         self.message = ""
-        self.shadows = KeptShadows()   # each light's shadows, cast again only when it changes
+        self.visibility = KeptVisibility()   # each light's shadows and the world's light, cast again on a change
         self.rates = collections.defaultdict(lambda: collections.deque(maxlen=HISTORY))
 
     @property
@@ -69,7 +72,7 @@ class LiveRelight:
         """A bake, during which (it evaluates its own writes before it returns) the handler looks away."""
         self._baking = True
         try:
-            return bake(context, settings, objects, shadows=self.shadows)
+            return bake(context, settings, objects, kept=self.visibility)
         finally:
             self._baking = False
 
@@ -81,15 +84,15 @@ class LiveRelight:
                 bpy.app.timers.unregister(timer)
         self.pending = self.paused = False
         self.message = message
-        self.shadows.close()
+        self.visibility.close()
 
     def note_updates(self, depsgraph):
-        """Ask for a re-bake when a light, a collection, the scene or a live object changed."""
+        """Ask for a re-bake when a light, the world, a collection, the scene or a live object changed."""
         if self._baking:
             return
         for update in depsgraph.updates:
             original = update.id.original
-            if isinstance(original, (bpy.types.Light, bpy.types.Collection, bpy.types.Scene)) or (
+            if isinstance(original, _RELIGHTING_TYPES) or (
                     isinstance(original, bpy.types.Object) and (original.type in ('LIGHT', *CASTING)
                                                                 or original.session_uid in self.objects)):
                 return self.request()
@@ -173,7 +176,7 @@ def _on_undo(*_):
     """Undoing past the toggle stops relighting; otherwise the restored state is re-baked."""
     if not LIVE.running:
         return
-    LIVE.shadows.close()   # the undo took the ray engine's datablocks with it
+    LIVE.visibility.close()   # the undo took the ray engine's datablocks with it
     if not bpy.context.scene.lambert_bake.live:
         LIVE.stop()
     else:

@@ -22,7 +22,8 @@ from .errors import BakeError
 from .geometry_cache import CACHE
 from .progress import Progress
 from .scene import evaluated_mesh, scene_lights
-from ..rays.visibility import shadow_factors
+from .world import scene_world
+from ..rays.visibility import occlusion_values, visibility
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
 BATCH_ELEMENTS = 1 << 20
@@ -33,17 +34,21 @@ class BakeResult:
     objects: list = field(default_factory=list)
     elements: int = 0
     lights: int = 0
+    world: str = None   # the world's name, when its light is baked
     milliseconds: float = 0.0
     warnings: list = field(default_factory=list)
     largest_batch: int = 0  # elements shaded together at most: the output's size in memory
 
     def summary(self, settings):
         unit = "vertices" if settings.domain == 'POINT' else "face corners"
+        baked = f"Baked {self.elements:,} {unit} on {len(self.objects)} object(s)"
+        if settings.bake_type == 'AO':
+            return f"{baked} with ambient occlusion ({settings.world_samples} rays) in {self.milliseconds:.1f} ms"
         method = settings.method
         if method != 'REFERENCE':
             method += f" ({settings.table_size:,} entries, {settings.rounding.lower()})"
-        return (f"Baked {self.elements:,} {unit} on {len(self.objects)} object(s) from {self.lights} "
-                f"light(s) with {method} in {self.milliseconds:.1f} ms")
+        world = f" and the world '{self.world}'" if self.world else ""
+        return f"{baked} from {self.lights} light(s){world} with {method} in {self.milliseconds:.1f} ms"
 
 
 @dataclass
@@ -61,6 +66,7 @@ class BakePlan:
     targets: list
     lights: list
     warnings: list
+    world: object = None   # a kernels.world.World, when the bake lights with it
 
 
 @dataclass
@@ -90,48 +96,78 @@ def plan_bake(context, settings, objects=None, attribute_names=None, light_names
     warnings = []
     meshes = _mesh_objects(context, objects, warnings)
     depsgraph = context.evaluated_depsgraph_get()
-    lights = scene_lights(context.view_layer, depsgraph, light_names)
-    if not lights:
-        raise BakeError("No lights: add a light that is enabled for renders, in a collection enabled for "
-                        "renders and not excluded from the view layer")
+    lights, world = [], None
+    if settings.bake_type == 'LIGHTING':
+        lights = scene_lights(context.view_layer, depsgraph, light_names)
+        world = scene_world(context.scene, warnings) if settings.world else None
+        if not lights and world is None:
+            raise BakeError("No lights: add a light that is enabled for renders, in a collection enabled for "
+                            "renders and not excluded from the view layer, or give the scene a world "
+                            "(with the World option on)")
     names = attribute_names or [settings.attribute_name]
     targets = [_check(obj, depsgraph, settings, names) for obj in meshes]
     # A mesh without vertices gets nothing written, not even an empty attribute.
-    return BakePlan([target for target in targets if target.size], lights, warnings)
+    return BakePlan([target for target in targets if target.size], lights, warnings, world)
 
 
-def bake(context, settings, objects=None, progress=None, light_names=None, shadows=None):
+def bake(context, settings, objects=None, progress=None, light_names=None, kept=None):
     """Bake ``objects`` (default: the selected objects) and return a BakeResult.
 
     ``progress(done, total)`` is called after each object is read and after each is
-    written (``total`` is twice the objects).  Shadows come from ``shadows`` when given (live
-    relighting keeps them: ``rays.visibility.KeptShadows``), else are cast for the bake.
-    Raises BakeError, having changed nothing, when the input is bad.
+    written (``total`` is twice the objects).  What rays give (shadows, the world's light)
+    comes from ``kept`` when given (live relighting keeps it: ``rays.visibility.KeptVisibility``),
+    else is cast for the bake.  Raises BakeError, having changed nothing, when the input is bad.
     """
     start = time.perf_counter()
     settings.check()
     kernel = build_checked_kernel(settings.method, settings.table_size, settings.rounding)
     plan = plan_bake(context, settings, objects, light_names=light_names)
-    shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
-    result = BakeResult(lights=len(plan.lights), warnings=plan.warnings)
+    result = BakeResult(lights=len(plan.lights), warnings=plan.warnings,
+                        world=plan.world.name if plan.world else None)
     steps = Progress(progress, 2 * len(plan.targets))
     batches = read_geometry_batches(list(_batches(plan.targets)), settings.domain, steps.advance)
-    factors = (shadows.factors if shadows else shadow_factors)(
-        context, settings, shader.prepared(batches[0].source.frame) if batches else [],
-        [geometry.source for geometry in batches])
-    if len(batches) > 1:
-        scratch = np.empty((max(geometry.source.size for geometry in batches), 4), np.float32)
-        for geometry, factor in zip(batches, factors):
-            shade_checked(shader, geometry, scratch[:geometry.source.size], factors=factor)
-    for geometry, factor in zip(batches, factors):
-        rgba = shade_checked(shader, geometry, factors=factor)
-        write_color_batch(geometry, rgba, settings, settings.attribute_name, steps.advance)
+    if settings.bake_type == 'AO':
+        colors = _occlusion_colors(context, settings, batches)
+    else:
+        shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
+        colors = _lighting_colors(context, settings, shader, plan, batches, kept)
+    for geometry, rgba in zip(batches, colors):
+        write_color_batch(geometry, rgba(), settings, settings.attribute_name, steps.advance)
         result.objects += [target.obj.name for target in geometry.targets]
         result.elements += geometry.source.size
         result.largest_batch = max(result.largest_batch, geometry.source.size)
     evaluate_own_writes(context)
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
+
+
+def _lighting_colors(context, settings, shader, plan, batches, kept):
+    """Per batch, a function that shades it; every batch shaded (checked) once before the
+    first is written, when there are several."""
+    sources = [geometry.source for geometry in batches]
+    lights = shader.prepared(sources[0].frame) if sources else []
+    terms = (kept.terms if kept else visibility)(context, settings, lights, plan.world, sources)
+    if len(batches) > 1:
+        scratch = np.empty((max(source.size for source in sources), 4), np.float32)
+        for geometry, visible in zip(batches, terms):
+            shade_checked(shader, geometry, scratch[:geometry.source.size], factors=visible.factors,
+                          world=visible.world)
+    return [lambda geometry=geometry, visible=visible: shade_checked(
+        shader, geometry, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
+
+
+def _occlusion_colors(context, settings, batches):
+    """Per batch, a function that gives its ambient occlusion as grey RGBA rows."""
+    distance = settings.occlusion_distance(context.scene)
+    values = occlusion_values(context, settings, [geometry.source for geometry in batches], distance)
+    return [lambda value=value: grey(value) for value in values]
+
+
+def grey(values):
+    """RGBA rows (N, 4) float32 with ``values`` in red, green and blue, and alpha 1."""
+    rgba = np.ones((len(values), 4), np.float32)
+    rgba[:, :3] = values[:, None]
+    return rgba
 
 
 def evaluate_own_writes(context):
@@ -141,11 +177,11 @@ def evaluate_own_writes(context):
         context.evaluated_depsgraph_get()
 
 
-def shade_checked(shader, geometry, out=None, source=None, factors=None, soft_values=None):
+def shade_checked(shader, geometry, out=None, source=None, factors=None, soft_values=None, world=None):
     """``shader.shade`` of the geometry (or of ``source``, the same elements in another
     form), with a value float32 cannot hold reported as a BakeError naming object and light."""
     try:
-        return shader.shade(source or geometry.source, out, factors, soft_values)
+        return shader.shade(source or geometry.source, out, factors, soft_values, world)
     except NotRepresentable as error:
         piece = geometry.source.element_piece(error.element) if error.element is not None else None
         where = f"Object '{geometry.targets[piece].obj.name}': " if piece is not None else ""

@@ -24,6 +24,13 @@ COLOR_TYPES = {
     'BYTE_COLOR': ("Byte", "8-bit sRGB color: values are clamped to 0..1 and stored gamma encoded"),
 }
 
+BAKE_TYPES = {
+    'LIGHTING': ("Lighting", "The lights' and the world's direct light, as Cycles' Diffuse bake with Direct "
+                             "only"),
+    'AO': ("Ambient Occlusion", "The share of each element's sky that no mesh hides within the AO distance, "
+                                "as grey, as Cycles' Ambient Occlusion bake"),
+}
+
 
 @dataclass(frozen=True)
 class BakeSettings:
@@ -39,8 +46,13 @@ class BakeSettings:
     replace: bool = False
     shadows: bool = True
     shadow_samples: int = 16
+    bake_type: str = 'LIGHTING'
+    world: bool = True
+    world_samples: int = 64
+    ao_distance: float = 0.0   # 0: the world's AO distance
 
     SHADOW_SAMPLES_MAX = 4096
+    AO_DISTANCE_DEFAULT = 10.0   # without a world: Blender's default AO distance
 
     def check(self):
         """Raise BakeError for a setting no bake can use, as a light's NaN is refused."""
@@ -51,8 +63,20 @@ class BakeSettings:
                 raise BakeError(f"The bake's {label} is beyond {MAX_MAGNITUDE:g}")
         if self.threads < 0:
             raise BakeError(f"Threads must be 0 (every core) or more, not {self.threads}")
-        if not 1 <= self.shadow_samples <= self.SHADOW_SAMPLES_MAX:
-            raise BakeError(f"Shadow samples must be from 1 to {self.SHADOW_SAMPLES_MAX:,}, not {self.shadow_samples}")
+        for label, samples in (("Shadow", self.shadow_samples), ("World", self.world_samples)):
+            if not 1 <= samples <= self.SHADOW_SAMPLES_MAX:
+                raise BakeError(f"{label} samples must be from 1 to {self.SHADOW_SAMPLES_MAX:,}, not {samples}")
+        if self.bake_type not in BAKE_TYPES:
+            raise BakeError(f"Bake type must be one of {', '.join(BAKE_TYPES)}, not {self.bake_type!r}")
+        if not (math.isfinite(self.ao_distance) and 0.0 <= self.ao_distance <= MAGNITUDE_LIMIT):
+            raise BakeError(f"The AO distance must be 0 (the world's) or a positive distance up to "
+                            f"{MAX_MAGNITUDE:g}, not {self.ao_distance}")
+
+    def occlusion_distance(self, scene):
+        """The AO bake's distance in world units: the option, or else the world's AO distance."""
+        if self.ao_distance > 0.0:
+            return self.ao_distance
+        return scene.world.light_settings.distance if scene.world else self.AO_DISTANCE_DEFAULT
 
     @classmethod
     def from_properties(cls, owner):

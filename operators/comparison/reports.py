@@ -28,6 +28,8 @@ def scene_facts(plan, geometry, settings, resolution, anti_aliasing, camera):
         'shadow_samples': settings.shadow_samples,
         'lights': [{'name': light.name, 'type': light.kind} for light in plan.lights],
         'light_count': len(plan.lights),
+        'world': plan.world.name if plan.world else None,
+        'world_samples': settings.world_samples,
         'resolution': list(resolution),
         'anti_aliasing': anti_aliasing,
         'camera': camera,
@@ -113,7 +115,7 @@ def write_reports(folder, scene, measured, read_ms, visibility_ms, runs, factor,
                         'kernel_timing': "median, the methods timed in turn, round after round",
                         'geometry_read_ms': read_ms, 'end_to_end': END_TO_END,
                         'visibility_ms': visibility_ms,
-                        'visibility': "shadows, soft lights' samples and closed forms, computed once and "
+                        'visibility': "shadows, the world's light, soft lights' samples and closed forms, computed once and "
                                       "shared by every method; in no kernel or end-to-end time",
                         'vertex_error': "absolute, linear RGB, against REFERENCE in float64",
                         'image_error': "8-bit RGB renders against the REFERENCE render",
@@ -136,7 +138,7 @@ def markdown(report):
     lines = [
         "# Lambert Bake comparison", "",
         f"{scene['object_count']} objects, {scene['vertices']:,} {scene['domain'].lower()} elements, "
-        f"{scene['light_count']} lights; renders {scene['resolution'][0]} x {scene['resolution'][1]}, "
+        f"{scene['light_count']} lights{' and the world ' + repr(scene['world']) if scene['world'] else ''}; renders {scene['resolution'][0]} x {scene['resolution'][1]}, "
         f"anti-aliasing {scene['anti_aliasing']}, camera: {scene['camera'] or 'temporary, framed on the selection'}.",
         f"Blender {environment_['blender']}, numpy {environment_['numpy']}, OpenImageIO "
         f"{environment_['openimageio']}, {environment_['cpu']} ({environment_['cores']} cores).", "",

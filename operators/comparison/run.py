@@ -24,7 +24,7 @@ from ..baking import BakeError
 from ..baking.pipeline import (build_checked_kernel, evaluate_own_writes, plan_bake, read_geometry_batch,
                                shade_checked, write_color_batch)
 from ..baking.progress import Progress
-from ..rays.visibility import shadow_factors
+from ..rays.visibility import visibility
 from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
 
@@ -69,7 +69,8 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
     Raises BakeError before any work on bad input."""
     settings.check()
     specs = checked_specs(specs)
-    settings = replace(settings, color_type='FLOAT_COLOR')
+    # The methods differ in lighting only: an AO setting compares the lighting.
+    settings = replace(settings, color_type='FLOAT_COLOR', bake_type='LIGHTING')
     names = [attribute_name(spec) for spec in specs]
     plan = plan_bake(context, settings, objects, attribute_names=names, light_names=light_names)
     if not plan.targets:
@@ -98,13 +99,13 @@ def _run(context, settings, plan, specs, folder, runs, steps):
                           threads=settings.threads)
     shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
                for spec in specs]
-    # Shadows and soft lights' closed forms are the same for every method: computed once,
-    # timed apart, out of the kernels' times.
+    # Shadows, the world's light and soft lights' closed forms are the same for every method:
+    # computed once, timed apart, out of the kernels' times.
     start = time.perf_counter()
-    (factors,) = shadow_factors(context, settings, truth_shader.prepared(source.frame), [geometry.source])
-    terms = {'factors': factors, 'soft_values': shaders[0].soft_values(source)}
+    (visible,) = visibility(context, settings, truth_shader.prepared(source.frame), plan.world, [geometry.source])
+    terms = {'factors': visible.factors, 'world': visible.world, 'soft_values': shaders[0].soft_values(source)}
     visibility_ms = (time.perf_counter() - start) * 1000.0
-    truth = shade_checked(truth_shader, geometry, source=source, factors=factors)
+    truth = shade_checked(truth_shader, geometry, source=source, factors=visible.factors, world=visible.world)
     for shader in shaders:   # every value checked before the first is timed or written
         shade_checked(shader, geometry, source=source, **terms)
     kernel_ms = _kernel_times(shaders, source, terms, runs * KERNEL_ROUNDS_PER_RUN)

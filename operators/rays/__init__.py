@@ -1,11 +1,12 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The ray engine, one for every feature that needs rays (shadows now; the world's light and
-ambient occlusion cast through it too).
+"""The ray engine, one for every feature that needs rays: shadows, the world's light and
+ambient occlusion.
 
 - ``casters``: the meshes a Cycles render shows, as triangles in the bake's frame.
 - ``engine``: ``RayEngine``, rays cast by Blender's Geometry Nodes Raycast node, in a
   temporary scene that leaves nothing behind.
-- ``visibility``: ``shadow_factors``, each light's fraction at each element for a bake.
+- ``visibility``: what rays give a bake: each light's fraction, the world's light, ambient
+  occlusion.
 """
 
 import bpy

@@ -1,0 +1,172 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The world as a light, and ambient occlusion: what reaches each element from the sky.
+
+Beyond the paper, whose light is a point.  A world is a radiance ``L(d)`` in every
+direction ``d``: uniform (a Background colour times its strength) or an equirectangular
+image (an Environment Texture, looked up as Cycles does: ``sky``).  The bake's value, as
+Cycles' DIFFUSE/DIRECT bake gives it, is
+
+    (1 / pi) * integral over the hemisphere of L(d) V(d) cos(theta) dd
+
+with ``V`` 1 where a ray escapes every caster.  Every estimate is deterministic: its sample
+points are the R2 sequence rotated per element (``light_shapes.rotated_points``), stratified
+(a Hammersley set did better on a straight occluder's edge, worse on a sky's horizon).
+
+- A uniform world, and ambient occlusion (the mean of ``V`` over rays that end at a
+  distance: Cycles' AO bake), draw directions with the density ``cos(theta) / pi`` (the
+  points mapped onto the unit disk and lifted onto the hemisphere, Malley's method): every
+  direction weighs the same, and an unoccluded element gets exactly ``L``.
+- An image draws half its directions so and half from the image's light (``sky.Sky``),
+  combined by the balance heuristic (multiple importance sampling, as Cycles does): a small
+  bright sun is found by the rays drawn towards it.  An element that most of its
+  cosine-drawn rays leave takes the unoccluded light (``Sky.unoccluded``) less the light
+  of its blocked rays: the same expectation, with the noise of the blocked rays only, and
+  none at all where nothing is in the way.
+"""
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+
+from .light_shapes import concentric_disk, perpendicular_frame, rotated_points
+from .shadows import FACTOR_DTYPE, escaping_rays, ray_chunks
+from .sky import Sky, equirectangular, look_up
+
+SKY_SHARE = 0.5   # of an image world's rays, those drawn from its light, for a light all in a sun
+
+
+@dataclass(frozen=True, eq=False)
+class World:
+    """The world's radiance: ``rgb`` (colour times strength) for a uniform world, or
+    ``pixels`` (H, W, 3) float32 linear, bottom row first, times ``rgb``; a direction is
+    taken through ``mapping`` (3, 3) and moved by ``translation`` (3,) before the look-up
+    (the texture's Mapping node).  ``signature`` names what the sampled light depends on,
+    besides ``rgb``: the same signature, the same term (live relighting keeps it)."""
+    name: str
+    rgb: tuple
+    pixels: np.ndarray = None
+    mapping: np.ndarray = field(default_factory=lambda: np.eye(3))
+    translation: tuple = (0.0, 0.0, 0.0)
+    signature: tuple = ()
+
+    @property
+    def uniform(self):
+        return self.pixels is None
+
+    def radiance(self, directions):
+        """The image's value (3, ...) in world directions (3, ...), before ``rgb``."""
+        turned = np.einsum('ij,j...->i...', self.mapping.astype(directions.dtype), directions)
+        turned = turned + np.asarray(self.translation, directions.dtype).reshape((3,) + (1,) * (directions.ndim - 1))
+        return look_up(self.pixels, *equirectangular(turned)).astype(directions.dtype)
+
+
+@dataclass(frozen=True)
+class WorldTerm:
+    """The world's light at every element: ``scale (3, 1) * factors (C, N)``, C 1 (a uniform
+    world: the fraction of its light that reaches each element, exactly 1 where nothing is in
+    the way) or 3 (an image: each channel's mean over the samples, over the largest)."""
+    scale: np.ndarray
+    factors: np.ndarray
+
+    def times(self, rgb):
+        """The term of a world ``rgb`` times brighter: its colour and strength, which cast no ray."""
+        return WorldTerm(self.scale * np.asarray(rgb, np.float32).reshape(3, 1), self.factors)
+
+
+def cosine_directions(positions, normals, count):
+    """``count`` cosine-weighted directions about each element's normal, (3, count, k), and
+    which elements face anything (a zero normal, a flattened face, faces nothing), (k,)."""
+    axis, facing = _axes(normals)
+    return _hemisphere(rotated_points(count, positions), axis).astype(positions.dtype), facing
+
+
+def _axes(normals):
+    """Unit normals (3, k), up where a normal is zero, and which are not zero (k,)."""
+    length = np.sqrt(np.einsum('ij,ij->j', normals, normals))
+    facing = length > 0.0
+    axis = np.where(facing, normals / np.where(facing, length, 1.0), np.array([[0.0], [0.0], [1.0]], normals.dtype))
+    return axis, facing
+
+
+def _hemisphere(points, axis):
+    """Points (2, S, k) of the unit square as cosine-weighted directions about ``axis`` (3, k)."""
+    x, y = concentric_disk(points[0], points[1])
+    z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
+    first, second = perpendicular_frame(axis)
+    return x[None] * first[:, None] + y[None] * second[:, None] + z[None] * axis[:, None]
+
+
+def _visible_means(source, occlusion, samples, reach):
+    """Per element, the mean of V over cosine-weighted rays ``reach`` long, (1, N) float32."""
+    means = np.zeros((1, source.size), np.float32)
+    for start, stop, positions, normals in ray_chunks(source, samples):
+        directions, facing = cosine_directions(positions, normals, samples)
+        cast = np.broadcast_to(facing.astype(np.float32), directions.shape[1:])
+        lengths = np.full(cast.shape, reach, np.float32)
+        means[0, start:stop] = (escaping_rays(positions, directions, lengths, cast, occlusion) * cast).mean(axis=0)
+    return means
+
+
+def _image_means(source, world, occlusion, samples, reach):
+    """Per element, the image world's light (3, N) float32 (see the module)."""
+    sky = Sky.of(world)
+    drawn = samples - int(samples * SKY_SHARE * sky.concentration) if sky is not None else samples   # cosine-drawn
+    means = np.zeros((3, source.size), np.float32)
+    for start, stop, positions, normals in ray_chunks(source, samples):
+        axis, facing = _axes(normals)
+        points = rotated_points(samples, positions)   # the first for the cosine, the rest for the sky
+        directions = _hemisphere(points[:, :drawn], axis)
+        if drawn < samples:
+            directions = np.concatenate([directions, sky.sample(*points[:, drawn:])], axis=1)
+        cosines = np.einsum('ik,isk->sk', axis, directions)
+        cast = ((cosines > 0.0) & facing).astype(np.float32)
+        lengths = np.full(cast.shape, reach, np.float32)
+        escaping = escaping_rays(positions, directions, lengths, cast, occlusion) * cast
+        # An open element sums its blocked rays' light, any other its escaping rays': only
+        # those rays are looked up.
+        open_ = escaping[:drawn].mean(axis=0) >= 0.5 if sky is not None else np.zeros(stop - start, bool)
+        counted = np.where(open_, cast - escaping, escaping) > 0.0
+        sample, element = np.nonzero(counted)
+        light = np.zeros((3,) + counted.shape, np.float32)
+        light[:, sample, element] = (world.radiance(directions[:, sample, element])
+                                     * _weights(cosines[sample, element], directions[:, sample, element], sky, drawn,
+                                                samples))
+        summed = light.sum(axis=1)
+        means[:, start:stop] = summed
+        if open_.any():
+            means[:, start + np.flatnonzero(open_)] = np.maximum(sky.unoccluded(axis[:, open_]) - summed[:, open_], 0.0)
+    return means
+
+
+def _weights(cosines, directions, sky, drawn, samples):
+    """Each sample's weight (S, k): ``(cos / pi) / sum over techniques of count * density``,
+    the balance heuristic; 1 / samples when every direction is cosine-drawn."""
+    if drawn == samples:
+        return np.float32(1.0 / samples)
+    cosine_density = np.maximum(cosines, 0.0) / np.float32(math.pi)
+    total = drawn * cosine_density + (samples - drawn) * sky.density(directions)
+    return np.where(total > 0.0, cosine_density / np.where(total > 0.0, total, 1.0), 0.0).astype(np.float32)
+
+
+def world_term(source, world, occlusion, samples):
+    """The world's light at every element of ``source``, before ``world.rgb`` (a WorldTerm to
+    take ``times(world.rgb)``), cast with ``occlusion`` (None: nothing in the way) at
+    ``samples`` rays per element."""
+    unit = np.ones((3, 1), np.float32)
+    if world.uniform:
+        if occlusion is None:   # all of it reaches every element that faces anything
+            means = _visible_means(source, None, 1, 0.0)
+        else:
+            means = _visible_means(source, occlusion, samples, occlusion.reach)
+        return WorldTerm(unit, means.astype(FACTOR_DTYPE))
+    means = _image_means(source, world, occlusion, samples, math.inf if occlusion is None else occlusion.reach)
+    peak = means.max(axis=1, keepdims=True)
+    peak = np.where(peak > 0.0, peak, 1.0).astype(np.float32)
+    return WorldTerm(unit * peak, (means / peak).astype(FACTOR_DTYPE))
+
+
+def ambient_occlusion(source, occlusion, samples, distance):
+    """Per element, the share of its cosine-weighted rays that travel ``distance`` (frame
+    units) without a hit, (N,) float32: Cycles' AO bake."""
+    return _visible_means(source, occlusion, samples, min(distance, occlusion.reach))[0]

@@ -1,0 +1,62 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The README's world pictures: the Crytek Sponza's atrium (the paper's view) lit by a sky
+alone (the procedural sky image of ``procedural_sky``, without its sun), then by the same
+sky and a sun light through the open roof, baked into face corners after its long edges
+were cut (the bake is sampled at the mesh's corners: the model's floor is a few large
+faces), each rendered with Workbench (flat lighting, attribute color).
+
+Usage: python scripts/render_world.py [--out DIR]
+Writes DIR/sponza_sky.png and DIR/sponza_sky_sun.png (default DIR: out/world); Blender
+prints each bake's summary.
+"""
+
+import argparse
+import pathlib
+import sys
+import tempfile
+
+import bpy
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from addon_loader import REPO, load_lambert_bake  # noqa: E402
+from procedural_sky import image_world  # noqa: E402
+from render_shadows import LONGEST_EDGE, add_sun, cut_long_edges  # noqa: E402
+from reproduce_paper import build_scene  # noqa: E402
+from shared_data import SPONZA, data_directory  # noqa: E402
+
+SKY_ROTATION = (0.0, 0.0, 0.5)
+SKY_STRENGTH = 1.0
+
+
+def bake_and_render(scene, path):
+    from lambert_bake.operators.comparison.renders import render_to
+    if bpy.ops.lambert_bake.bake(domain='CORNER', shadows=True, world=True) != {'FINISHED'}:
+        sys.exit("the bake failed")
+    render_to(scene, path)
+    print(f"{path.name}: written", file=sys.stderr)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--out', type=pathlib.Path, default=REPO / 'out' / 'world')
+    args = parser.parse_args(argv)
+    if not (data_directory() / SPONZA).exists():
+        sys.exit(f"{data_directory() / SPONZA} is absent: the Crytek Sponza lives in ../shared/data")
+    load_lambert_bake(register=True)
+    from lambert_bake.operators.comparison.renders import setup_attribute_render
+    meshes = build_scene(tempfile.mkdtemp())
+    scene = bpy.context.scene
+    bpy.data.objects["Atrium Light"].hide_render = True   # the sky alone, then with the sun
+    image_world(scene, SKY_ROTATION, SKY_STRENGTH, sun=0.0)
+    scene.lambert_bake.threads = 0
+    scene.lambert_bake.ambient = (0.0, 0.0, 0.0)   # the sky is the ambient light now
+    setup_attribute_render(scene)
+    cut_long_edges(meshes, LONGEST_EDGE)
+    args.out.mkdir(parents=True, exist_ok=True)
+    bake_and_render(scene, args.out / "sponza_sky.png")
+    add_sun()
+    bake_and_render(scene, args.out / "sponza_sky_sun.png")
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,201 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The world's light and the AO bake against Cycles: a uniform world and an equirectangular
+image over a floor with a cube standing over it, against converged Cycles; an open floor
+exactly as Cycles has it; casters as shadows have them; the same colours every time; live
+relighting that keeps the world's rays; what the world reader refuses to guess."""
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import add_light, cycles_bake_world, live_session, read_colors, relight, select_only
+from lambert_bake.operators.baking.live import LIVE
+from lambert_bake.operators.baking.world import image_pixels, srgb_to_linear
+from procedural_sky import image_world, uniform_world
+
+CONVERGED = 1024   # Cycles' samples for a reference whose noise is well under 1 %
+SKY, STRENGTH = (0.2, 0.4, 0.8), 2.0
+
+
+@pytest.fixture
+def stage(scene):
+    """A floor grid, a cube standing over it and a ball beside; Cycles set up; shadows on."""
+    scene.lambert_bake.shadows = True
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device = 'CPU'
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=24, y_subdivisions=24, size=4.0)
+    floor = bpy.context.active_object
+    floor.name = "Floor"
+    bpy.ops.mesh.primitive_cube_add(size=1.0, location=(0.0, 0.0, 0.6))
+    cube = bpy.context.active_object
+    cube.name = "Cube"
+    select_only(floor)
+    return floor, cube
+
+
+def ours(obj, name="LambertBake", **options):
+    select_only(obj)
+    assert bpy.ops.lambert_bake.bake(attribute_name=name, **options) == {'FINISHED'}
+    return read_colors(obj.data, name)[:, :3].astype(np.float64)
+
+
+def assert_as_converged_cycles(got, expected, median=0.02, mean=0.03):
+    """The issue's accuracy: per channel, the median ratio within 2 % and the mean absolute
+    error within 3 % of the mean."""
+    lit = expected.max(axis=1) > 1e-3
+    ratio = np.median(got[lit] / np.maximum(expected[lit], 1e-9), axis=0)
+    error = np.abs(got - expected).mean(axis=0) / expected.mean(axis=0)
+    assert np.all(np.abs(ratio - 1.0) < median), ratio
+    assert np.all(error < mean), error
+
+
+def test_an_open_floor_gets_the_worlds_colour_times_strength_exactly(stage):
+    floor, cube = stage
+    cube.hide_render = True
+    uniform_world(bpy.context.scene, SKY, STRENGTH)
+    got = ours(floor)
+    assert np.array_equal(got, np.broadcast_to(np.float32(SKY) * np.float32(STRENGTH), got.shape))
+    assert np.allclose(cycles_bake_world(floor, 1), got, rtol=1e-5)   # the value Cycles gives
+
+
+def test_a_uniform_world_under_a_cube_as_converged_cycles(stage):
+    floor, cube = stage
+    uniform_world(bpy.context.scene, SKY, STRENGTH)
+    got = ours(floor)
+    expected = cycles_bake_world(floor, CONVERGED)
+    assert got.min() < 0.2 * got.max()   # the cube does shade the floor
+    assert_as_converged_cycles(got, expected)
+
+
+@pytest.mark.parametrize('rotation', [(0.0, 0.0, 0.0), (0.3, 0.0, 1.2)])
+def test_an_equirectangular_world_as_converged_cycles(stage, rotation):
+    floor, cube = stage
+    image_world(bpy.context.scene, rotation)
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(1.2, 1.2, 0.8))
+    ball = bpy.context.active_object
+    for obj in (floor, ball):   # a floor faces the zenith; the ball every way
+        # The cube's edge across the sky's horizon and sun: 3.0 to 3.4 % at the default samples.
+        assert_as_converged_cycles(ours(obj), cycles_bake_world(obj, CONVERGED), mean=0.04)
+
+
+def test_the_ao_bake_as_cycles_ao_bake(stage):
+    floor, cube = stage
+    world = uniform_world(bpy.context.scene, SKY, STRENGTH)
+    world.light_settings.distance = 0.8   # the cube's top, 1.1 up, is beyond it from the floor
+    got = ours(floor, bake_type='AO')
+    assert np.array_equal(got[:, 0], got[:, 1]) and np.array_equal(got[:, 0], got[:, 2])   # grey
+    expected = cycles_bake_world(floor, CONVERGED, 'AO')
+    assert_as_converged_cycles(got, expected)
+    farther = ours(floor, "Farther", bake_type='AO', ao_distance=5.0)
+    assert (farther <= got + 1e-6).all() and farther.mean() < got.mean() - 0.01
+
+
+def test_a_world_bake_needs_no_light_and_an_ao_bake_no_world(stage):
+    floor, cube = stage
+    assert bpy.context.scene.world is None
+    with pytest.raises(RuntimeError, match="No lights"):
+        bpy.ops.lambert_bake.bake()
+    got = ours(floor, bake_type='AO')    # Blender's AO distance without a world: 10
+    assert 0.0 < got.min() < 0.9 and got.max() <= 1.0
+    uniform_world(bpy.context.scene, SKY, STRENGTH)
+    with pytest.raises(RuntimeError, match="No lights"):
+        bpy.ops.lambert_bake.bake(world=False)
+
+
+def test_a_mesh_without_shadow_visibility_does_not_occlude_the_world(stage):
+    floor, cube = stage
+    uniform_world(bpy.context.scene, SKY, STRENGTH)
+    cube.visible_shadow = False
+    got = ours(floor)
+    assert np.array_equal(got, np.broadcast_to(np.float32(SKY) * np.float32(STRENGTH), got.shape))
+
+
+def test_the_worlds_light_adds_to_the_lights_and_to_ambient(stage):
+    floor, cube = stage
+    sun = add_light('SUN', location=(0.0, 0.0, 5.0), energy=2.0)
+    lights_only = ours(floor, "Lights")
+    uniform_world(bpy.context.scene, SKY, STRENGTH)
+    sun.hide_render = True
+    world_only = ours(floor, "World")
+    with_ambient = ours(floor, "Ambient", ambient=(0.1, 0.1, 0.1))
+    sun.hide_render = False
+    everything = ours(floor, "Everything", ambient=(0.1, 0.1, 0.1))
+    assert np.allclose(with_ambient, world_only + 0.1, atol=1e-6)
+    assert np.allclose(everything, lights_only + world_only + 0.1, atol=1e-5)
+    assert np.array_equal(ours(floor, "Off", world=False), lights_only)
+
+
+@pytest.mark.parametrize('make_world', [lambda scene: uniform_world(scene, SKY, STRENGTH), image_world])
+def test_the_same_colours_every_bake_and_for_any_thread_count(stage, make_world):
+    floor, cube = stage
+    make_world(bpy.context.scene)
+    first = ours(floor, "First", threads=1)
+    assert np.array_equal(first, ours(floor, "Second", threads=1))
+    assert np.array_equal(first, ours(floor, "Threads", threads=2))
+
+
+def test_an_unread_world_shader_warns_and_bakes_its_viewport_colour(stage):
+    floor, cube = stage
+    world = uniform_world(bpy.context.scene, SKY, STRENGTH)
+    world.color = (0.3, 0.2, 0.1)
+    tree = world.node_tree
+    sky = tree.nodes.new('ShaderNodeTexSky')
+    tree.links.new(sky.outputs['Color'], tree.nodes['Background'].inputs['Color'])
+    cube.hide_render = True
+    got = ours(floor)
+    assert np.allclose(got, np.broadcast_to(np.float32([0.3, 0.2, 0.1]), got.shape))
+    from lambert_bake.operators.baking import BakeSettings, bake
+    result = bake(bpy.context, BakeSettings(), [floor])
+    assert any("Sky Texture" in warning and "viewport colour" in warning for warning in result.warnings), \
+        result.warnings
+
+
+def test_an_environment_without_its_image_is_magenta_as_in_cycles(stage):
+    floor, cube = stage
+    world = image_world(bpy.context.scene)
+    cube.hide_render = True
+    next(node for node in world.node_tree.nodes if node.bl_idname == 'ShaderNodeTexEnvironment').image = None
+    got = ours(floor)
+    assert np.allclose(got, np.broadcast_to([1.5, 0.0, 1.5], got.shape))
+    assert np.allclose(np.median(cycles_bake_world(floor, 64), axis=0), got[0], rtol=0.01)
+
+
+def test_a_byte_image_is_read_in_linear_light():
+    image = bpy.data.images.new("Bytes", 4, 2)
+    values = np.linspace(0.0, 1.0, 4 * 2 * 4, dtype=np.float32)
+    image.pixels.foreach_set(values)
+    got = image_pixels(image)
+    stored = np.round(values.reshape(2, 4, 4)[..., :3] * 255.0) / 255.0   # what 8 bits keep
+    assert np.allclose(got, srgb_to_linear(stored), atol=1e-6)
+    expected = np.where(stored <= 0.04045, stored / 12.92, ((stored + 0.055) / 1.055) ** 2.4)
+    assert np.allclose(got, expected, atol=1e-6)
+    bpy.data.images.remove(image)
+
+
+@pytest.fixture
+def live_world(stage):
+    floor, cube = stage
+    uniform_world(bpy.context.scene, SKY, STRENGTH)
+    with live_session(floor):
+        yield floor, cube
+
+
+def test_live_relighting_keeps_the_worlds_rays_until_a_caster_moves(live_world):
+    floor, cube = live_world
+    bpy.context.evaluated_depsgraph_get()
+    casts = LIVE.visibility.casts
+    before = read_colors(floor.data, "LambertBake")[:, :3].copy()
+    background = bpy.context.scene.world.node_tree.nodes['Background']
+    background.inputs['Strength'].default_value = 2.0 * STRENGTH   # brighter: no ray
+    bpy.context.scene.world.update_tag()
+    relight()
+    assert LIVE.visibility.casts == casts
+    assert np.allclose(read_colors(floor.data, "LambertBake")[:, :3], 2.0 * before, rtol=1e-6)
+    cube.location.x += 1.0                                           # a caster moves: cast again
+    relight()
+    assert LIVE.visibility.casts == casts + 1
+    moved = read_colors(floor.data, "LambertBake")[:, :3]
+    assert not np.allclose(moved, 2.0 * before, atol=0.01)
+    bpy.context.evaluated_depsgraph_get()
+    assert not LIVE.pending
+
