@@ -83,6 +83,8 @@ TARGETS = [
      lambda r: all(abs(_default(case)['median_ratio'] - 1.0) <= 0.02 for case in r['world']['cases'].values())),
     ("World: mean absolute error within 3 % of converged Cycles at the default samples, every case",
      lambda r: all(_default(case)['error'] <= 0.03 for case in r['world']['cases'].values())),
+    ("World: ... the same with the reference's own noise taken out in quadrature",
+     lambda r: all(_default(case)['error_less_noise'] <= 0.03 for case in r['world']['cases'].values())),
     ("World: at least 5x faster than Cycles at equal error, every case",
      lambda r: min(case['speedup'] for case in r['world']['cases'].values()) >= 5),
     ("World: 10M vertices at the default samples, temporary memory <= 256 MB",

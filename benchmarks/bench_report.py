@@ -192,6 +192,8 @@ def _soft_lights_markdown(soft):
 
 def world_markdown(world):
     lines = ["", "## World light and ambient occlusion", ""]
+    if 'plane' in world:
+        lines += _plane_markdown(world['plane'])
     for case in world.get('cases', {}).values():
         lines += _world_case_markdown(case)
     memory = world['memory']
@@ -202,17 +204,33 @@ def world_markdown(world):
     return lines
 
 
+def _plane_markdown(plane):
+    cases = list(plane.values())
+    counts = [row['samples'] for row in cases[0]['ours']]
+    lines = ["The floor under a cube (625 vertices) against Cycles at 1024 samples: median ratio, error, and in "
+             "brackets the error less the reference's noise (stated in the last column).", ""]
+    rows = [[label] + [f"{row['median_ratio']:.3f}, {row['error']:.2%} ({row['error_less_noise']:.2%})"
+                       for row in case['ours']] + [f"{case['reference_noise']:.2%}"]
+            for label, case in zip(("uniform sky", "sky image", "AO"), cases)]
+    return lines + _table(["world"] + [f"{count} samples" for count in counts] + ["Cycles' noise"], rows) + [""]
+
+
 def _world_case_markdown(case):
+    separate = {row['samples']: row['seconds'] for row in case['separate']}
     lines = [f"Crytek Sponza, {case['label']}: against Cycles at {case['reference_samples']} samples on the Sponza "
-             f"joined, in face corners ({case['corners']:,}; {case['reference_ms'] / 1000.0:.0f} s), whose own "
-             f"noise is about {case['reference_noise']:.2%}. On the {case['objects']} separate objects' vertices, "
-             f"Lambert Bake's default took {case['separate_ms']:.0f} ms and Cycles at 1 sample "
+             f"joined, in face corners ({case['corners']:,}; {case['reference_ms'] / 1000.0:.0f} s), "
+             f"whose own noise is about {case['reference_noise']:.2%}; the errors include it, and are given with it "
+             f"taken out in quadrature. Cycles at 1 sample on the {case['objects']} separate objects: "
              f"{case['cycles_separate_ms'] / 1000.0:.1f} s.", ""]
     rows = [[f"Lambert Bake, {row['samples']} samples", f"{row['seconds'] * 1000.0:.0f}",
-             f"{row['median_ratio']:.3f}", f"{row['error']:.2%}"] for row in case['ours']]
+             f"{separate[row['samples']] * 1000.0:.0f}", f"{row['median_ratio']:.3f}", f"{row['error']:.2%}",
+             f"{row['error_less_noise']:.2%}"] for row in case['ours']]
     rows += [[f"Cycles, {row['samples']} sample{'s' if row['samples'] > 1 else ''}", f"{row['seconds'] * 1000.0:.0f}",
-              f"{row['median_ratio']:.3f}", f"{row['error']:.2%}"] for row in case['cycles']]
-    rows.append([f"Cycles at Lambert Bake's default error ({_samples(case)})", f"{case['equal_error_ms']:.0f}", "", ""])
-    lines += _table(["bake (joined, face corners)", "ms", "median ratio", "error"], rows)
+              "", f"{row['median_ratio']:.3f}", f"{row['error']:.2%}", f"{row['error_less_noise']:.2%}"]
+             for row in case['cycles']]
+    rows.append([f"Cycles at Lambert Bake's default error ({_samples(case)})", f"{case['equal_error_ms']:.0f}", "", "",
+                 "", ""])
+    lines += _table(["bake", "ms, joined (corners)", f"ms, {case['objects']} objects (vertices)", "median ratio", "error",
+                     "error less noise"], rows)
     lines += ["", f"At equal error, Lambert Bake's default is {case['speedup']:.1f}x faster than Cycles.", ""]
     return lines

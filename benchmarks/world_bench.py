@@ -6,19 +6,24 @@
 - Cycles bakes the Sponza joined into one object (it prepares the scene again per baked
   object, so separate objects flatter us), in face corners: a reference at
   ``REFERENCE_SAMPLES``, and a ladder of sample counts, each timed and compared with the
-  reference.  Face corners, because the model is flat-shaded: Cycles lights each corner by
-  its face and averages a vertex's corners, while a vertex bake lights the vertex by its
-  averaged normal, which the sky (unlike a point light) does not forgive at creases.  Its
-  time on the 393 separate objects at 1 sample is stated too.  The reference's own
+  reference.  Face corners, because the model is flat-shaded: Cycles lights a corner by its
+  face's normal and rejects light from below the face, a vertex bake lights a vertex by its
+  averaged normal, and the sky (unlike a point light) does not forgive the difference at
+  creases (18 % apart, measured).  Cycles takes about 1.5 s a sample here, so the reference
+  is what this machine affords, not converged: its noise is estimated (below) and taken
+  out of the errors in quadrature as well.  Its time on the 393 separate objects at 1
+  sample is stated too.  The reference's own
   noise is estimated from the ladder's last bake (noise falls as one over the square root of
   the samples, so the reference's error is ``1 / sqrt(1 + REFERENCE_SAMPLES / last)`` of
   their difference) and stated beside every figure, which includes it.
-- Lambert Bake at several sample counts on the same joined mesh's corners, and at the
-  same counts on the 393 separate objects' vertices (as artists have them; the default's
+- Lambert Bake at several sample counts on the same joined mesh, and at the same counts
+  on the 393 separate objects' vertices (as artists have them; the default's
   time is the speed target): time (a first bake: Blender computes normals, the ray engine builds its tree)
   and accuracy.
 - Cycles' time at Lambert Bake's error at the default samples, interpolated on the ladder.
 - Memory: a 10M-vertex grid under a uniform sky at the default samples.
+- The small scene of the tests (a floor grid with a cube standing over it) against Cycles
+  at ``PLANE_REFERENCE`` samples, converged there, at every sample count of ours.
 
 Errors are on the red channel over the vertices whose reference exceeds 1 % of its
 maximum: the median of the ratio to the reference, and the mean absolute error over the mean.
@@ -37,9 +42,10 @@ from scene_bench import first_bake_memory, grid_mesh, select, timed
 from shadow_bench import at_equal_error, first_bake, read_red, relative_error
 from shared_data import SPONZA, data_directory, import_mesh_file
 
-CYCLES_SAMPLES = (1, 4, 16, 64, 256)
-REFERENCE_SAMPLES = 1024
-OUR_SAMPLES = (16, 32, BakeSettings.world_samples, 128, 256)
+CYCLES_SAMPLES = (1, 4, 16, 64)
+REFERENCE_SAMPLES = 256
+OUR_SAMPLES = (16, 32, BakeSettings.world_samples)
+PLANE_REFERENCE = 1024
 AO_DISTANCE = 300.0
 SKY_COLOUR = (0.4, 0.6, 1.0)
 CASES = {
@@ -68,6 +74,7 @@ def cycles_world(objects, samples, bake_type, domain='CORNER'):
     "Cycles" on ``domain``, and its red channel."""
     scene = bpy.context.scene
     scene.cycles.samples = samples
+    scene.cycles.seed = samples   # each count its own noise, not a prefix of the reference's
     for obj in objects:
         colors = obj.data.color_attributes
         if "Cycles" in colors:
@@ -79,16 +86,20 @@ def cycles_world(objects, samples, bake_type, domain='CORNER'):
     return seconds, read_red(objects, "Cycles")
 
 
-def accuracy(values, reference):
+def accuracy(values, reference, reference_noise=0.0):
+    """The median ratio, the error, and the error with the reference's noise taken out."""
     judged = reference > 0.01 * reference.max()
-    return {'median_ratio': float(np.median(values[judged] / reference[judged])),
-            'error': relative_error(values, reference)}
+    error = relative_error(values, reference)
+    return {'median_ratio': float(np.median(values[judged] / reference[judged])), 'error': error,
+            'error_less_noise': math.sqrt(max(error * error - reference_noise * reference_noise, 0.0))}
 
 
 def settings_for(case, samples, domain='CORNER'):
+    name = f"LambertBake {domain.title()}"
     if case == 'ao':
-        return BakeSettings(bake_type='AO', world_samples=samples, ao_distance=AO_DISTANCE, domain=domain)
-    return BakeSettings(world_samples=samples, domain=domain)
+        return BakeSettings(bake_type='AO', world_samples=samples, ao_distance=AO_DISTANCE, domain=domain,
+                            attribute_name=name)
+    return BakeSettings(world_samples=samples, domain=domain, attribute_name=name)
 
 
 def case_figures(case, rounds, progress):
@@ -99,34 +110,37 @@ def case_figures(case, rounds, progress):
     if case == 'ao':
         bpy.context.scene.world.light_settings.distance = AO_DISTANCE
     select(objects)
-    separate = [{'samples': samples, 'seconds': first_bake(settings_for(case, samples, 'POINT'), rounds)}
+    separate = [{'samples': samples, 'seconds': first_bake(settings_for(case, samples, 'POINT'),
+                                                           rounds if samples == BakeSettings.world_samples else 1)}
                 for samples in OUR_SAMPLES]
     cycles_separate_ms = cycles_world(objects, 1, bake_type, 'POINT')[0] * 1000.0
     mesh = joined(objects)
-    reference_seconds, reference = cycles_world(mesh, REFERENCE_SAMPLES, bake_type)
-    progress(f"  world: {label}: the Cycles reference done")
-    cycles = []
-    for samples in CYCLES_SAMPLES:
-        seconds, values = cycles_world(mesh, samples, bake_type)
-        cycles.append({'samples': samples, 'seconds': seconds, **accuracy(values, reference)})
-        last = values
-    difference = relative_error(last, reference)
-    ours = []
+    baked = []
     for samples in OUR_SAMPLES:
         settings = settings_for(case, samples)
         select(mesh)
         seconds = first_bake(settings, 1)   # seconds each: more rounds would not change the picture
-        ours.append({'samples': samples, 'seconds': seconds,
-                     **accuracy(read_red(mesh, settings.attribute_name), reference)})
+        baked.append((samples, seconds, read_red(mesh, settings.attribute_name)))
+    reference_seconds, reference = cycles_world(mesh, REFERENCE_SAMPLES, bake_type)
+    progress(f"  world: {label}: the Cycles reference done")
+    ladder = [(samples, *cycles_world(mesh, samples, bake_type)) for samples in CYCLES_SAMPLES]
+    noise = relative_error(ladder[-1][2], reference) / math.sqrt(1.0 + REFERENCE_SAMPLES / CYCLES_SAMPLES[-1])
+    cycles = [{'samples': samples, 'seconds': seconds, **accuracy(values, reference, noise)}
+              for samples, seconds, values in ladder]
+    ours = [{'samples': samples, 'seconds': seconds, **accuracy(values, reference, noise)}
+            for samples, seconds, values in baked]
     mine = next(row for row in ours if row['samples'] == BakeSettings.world_samples)
     samples, cycles_seconds, extrapolated = at_equal_error(mine['error'], cycles)
-    progress(f"  world: {label} done")
+    progress(f"  world: {label} done: median ratio {mine['median_ratio']:.3f}, error {mine['error']:.2%} "
+             f"({mine['error_less_noise']:.2%} less the reference's noise of {noise:.2%}), "
+             f"{cycles_seconds / mine['seconds']:.1f}x Cycles at equal error, {separate[-1]['seconds']:.2f} s on the "
+             f"separate objects")
     separate_ms = next(row for row in separate if row['samples'] == BakeSettings.world_samples)['seconds'] * 1000.0
     return {'label': label, 'corners': len(reference), 'objects': len(objects), 'separate': separate,
             'separate_ms': separate_ms,
             'cycles_separate_ms': cycles_separate_ms,
             'reference_samples': REFERENCE_SAMPLES, 'reference_ms': reference_seconds * 1000.0,
-            'reference_noise': difference / math.sqrt(1.0 + REFERENCE_SAMPLES / CYCLES_SAMPLES[-1]),
+            'reference_noise': noise,
             'cycles': cycles, 'ours': ours, 'equal_error_samples': samples, 'equal_error_ms': cycles_seconds * 1000.0,
             'equal_error_extrapolated': extrapolated, 'speedup': cycles_seconds / mine['seconds']}
 
@@ -141,9 +155,47 @@ def memory(vertices=10_000_000):
     return {'vertices': vertices, 'seconds': time.perf_counter() - start, **figures}
 
 
+def floor_and_cube():
+    """The tests' stage: a 4 m floor of 625 vertices, a 1 m cube standing 0.1 m over it."""
+    bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=True)
+    scene = bpy.context.scene
+    scene.render.engine, scene.cycles.device = 'CYCLES', 'CPU'
+    bpy.ops.mesh.primitive_cube_add(size=1.0, location=(0.0, 0.0, 0.6))
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=24, y_subdivisions=24, size=4.0)
+    return [bpy.context.active_object]
+
+
+def plane_figures():
+    """Error per sample count on the floor under the cube, each case against Cycles at
+    ``PLANE_REFERENCE`` samples, whose noise is estimated from a second seed."""
+    rows = {}
+    for case in CASES:
+        floor = floor_and_cube()
+        make_world = CASES[case][1] if case != 'image' else (lambda scene: image_world(scene, (0.3, 0.0, 1.2)))
+        make_world(bpy.context.scene)
+        bake_type = 'AO' if case == 'ao' else 'DIFFUSE'
+        if case == 'ao':
+            bpy.context.scene.world.light_settings.distance = 0.8
+        reference = cycles_world(floor, PLANE_REFERENCE, bake_type, 'POINT')[1]
+        other = cycles_world(floor, PLANE_REFERENCE + 1, bake_type, 'POINT')[1]   # another seed
+        noise = relative_error(other, reference) / math.sqrt(2.0)
+        ours = []
+        for samples in OUR_SAMPLES:
+            settings = BakeSettings(bake_type='AO' if case == 'ao' else 'LIGHTING', world_samples=samples,
+                                    ao_distance=0.8, shadows=True)
+            select(floor)
+            bake(bpy.context, settings)
+            ours.append({'samples': samples, **accuracy(read_red(floor, settings.attribute_name), reference, noise)})
+        rows[case] = {'reference_noise': noise, 'ours': ours}
+    return rows
+
+
 def figures(rounds, with_cycles, quick, progress=print):
     """The section: one entry per case (with Cycles only) and the memory figure."""
     result = {}
+    if with_cycles:
+        result['plane'] = plane_figures()
+        progress("  world: the floor under a cube done")
     if with_cycles and (data_directory() / SPONZA).exists():
         result['cases'] = {case: case_figures(case, rounds, progress) for case in CASES}
     result['memory'] = memory(100_000 if quick else 10_000_000)

@@ -1,9 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The README's world pictures: the Crytek Sponza's atrium (the paper's view) lit by a sky
 alone (the procedural sky image of ``procedural_sky``, without its sun), then by the same
-sky and a sun light through the open roof, baked into face corners after its long edges
-were cut (the bake is sampled at the mesh's corners: the model's floor is a few large
-faces), each rendered with Workbench (flat lighting, attribute color).
+sky and a sun light through the open roof, baked into face corners at the default World
+Samples after its edges longer than 1 m were cut (the bake is sampled at the mesh's
+corners: the model's floor is a few large faces), each rendered with Workbench (flat lighting, attribute color).
 
 Usage: python scripts/render_world.py [--out DIR]
 Writes DIR/sponza_sky.png and DIR/sponza_sky_sun.png (default DIR: out/world); Blender
@@ -20,12 +20,13 @@ import bpy
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from addon_loader import REPO, load_lambert_bake  # noqa: E402
 from procedural_sky import image_world  # noqa: E402
-from render_shadows import LONGEST_EDGE, add_sun, cut_long_edges  # noqa: E402
+from render_shadows import add_sun, cut_long_edges  # noqa: E402
 from reproduce_paper import build_scene  # noqa: E402
 from shared_data import SPONZA, data_directory  # noqa: E402
 
 SKY_ROTATION = (0.0, 0.0, 0.5)
 SKY_STRENGTH = 1.0
+LONGEST_EDGE = 100.0   # centimetres: the sky's light varies slowly; finer costs rays
 
 
 def bake_and_render(scene, path):
