@@ -14,6 +14,8 @@ import numpy as np
 from ..baking.geometry_cache import CASTING
 from ..baking.scene import collection_render_objects, render_enabled_objects
 
+CHUNK = 1 << 20   # caster vertices moved into the frame at once
+
 
 def caster_instances(view_layer, depsgraph):
     """(evaluated object, world matrix) of every caster, in the depsgraph's order."""
@@ -57,12 +59,18 @@ def caster_triangles(instances, frame):
         finally:
             if temporary:
                 obj.to_mesh_clear()
-        world = co.reshape(-1, 3).astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
-        positions.append(frame.point(world).astype(np.float32))
-        triangles.append(corners.reshape(-1, 3) + offset)
-        offset += len(world)
+        co = co.reshape(-1, 3)
+        for start in range(0, len(co), CHUNK):   # float64 a chunk at a time: memory stays bounded
+            world = co[start:start + CHUNK].astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
+            co[start:start + CHUNK] = frame.point(world)
+        corners += offset
+        positions.append(co)
+        triangles.append(corners.reshape(-1, 3))
+        offset += len(co)
     if not positions:
         return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32)
+    if len(positions) == 1:
+        return positions[0], triangles[0]
     return np.concatenate(positions), np.concatenate(triangles)
 
 
