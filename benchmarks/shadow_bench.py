@@ -94,6 +94,17 @@ def cycles_setup(samples):
     scene.cycles.device, scene.cycles.samples = 'CPU', samples
 
 
+def fresh_cycles_attribute(objects, domain):
+    """An empty "Cycles" color attribute on each of ``objects``, active for Cycles to bake
+    into, and the objects selected."""
+    for obj in objects:
+        colors = obj.data.color_attributes
+        if "Cycles" in colors:
+            colors.remove(colors["Cycles"])
+        colors.active_color = colors.new("Cycles", 'FLOAT_COLOR', domain)
+    select(objects)
+
+
 def cycles_bake(objects, samples, domain='POINT', lights=None):
     """Seconds of Cycles' DIFFUSE/DIRECT bake into "Cycles" on ``objects``, with ``lights``
     only (default: all), and its red channel."""
@@ -101,12 +112,7 @@ def cycles_bake(objects, samples, domain='POINT', lights=None):
     every = [obj for obj in bpy.context.scene.objects if obj.type == 'LIGHT']
     for light in every:
         light.hide_render = lights is not None and light not in lights
-    for obj in objects:
-        colors = obj.data.color_attributes
-        if "Cycles" in colors:
-            colors.remove(colors["Cycles"])
-        colors.active_color = colors.new("Cycles", 'FLOAT_COLOR', domain)
-    select(objects)
+    fresh_cycles_attribute(objects, domain)
     seconds = timed(lambda: bpy.ops.object.bake(type='DIFFUSE', pass_filter={'DIRECT'}, target='VERTEX_COLORS'))
     for light in every:
         light.hide_render = False

@@ -39,7 +39,7 @@ import numpy as np
 from lambert_bake.operators.baking import BakeSettings, bake
 from procedural_sky import image_world, uniform_world
 from scene_bench import first_bake_memory, grid_mesh, select, timed
-from shadow_bench import at_equal_error, first_bake, read_red, relative_error
+from shadow_bench import at_equal_error, first_bake, fresh_cycles_attribute, read_red, relative_error
 from shared_data import SPONZA, data_directory, import_mesh_file
 
 CYCLES_SAMPLES = (1, 4, 16, 64)
@@ -75,12 +75,7 @@ def cycles_world(objects, samples, bake_type, domain='CORNER'):
     scene = bpy.context.scene
     scene.cycles.samples = samples
     scene.cycles.seed = samples   # each count its own noise, not a prefix of the reference's
-    for obj in objects:
-        colors = obj.data.color_attributes
-        if "Cycles" in colors:
-            colors.remove(colors["Cycles"])
-        colors.active_color = colors.new("Cycles", 'FLOAT_COLOR', domain)
-    select(objects)
+    fresh_cycles_attribute(objects, domain)
     options = {'pass_filter': {'DIRECT'}} if bake_type == 'DIFFUSE' else {}
     seconds = timed(lambda: bpy.ops.object.bake(type=bake_type, target='VERTEX_COLORS', **options))
     return seconds, read_red(objects, "Cycles")

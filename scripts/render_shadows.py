@@ -51,9 +51,10 @@ def cut_long_edges(objects, longest):
         mesh.free()
 
 
-def bake_and_render(scene, path, shadows):
+def bake_and_render(scene, path, **options):
+    """Bake the selected meshes into face corners with ``options`` and render to ``path``."""
     from lambert_bake.operators.comparison.renders import render_to
-    if bpy.ops.lambert_bake.bake(domain='CORNER', shadows=shadows) != {'FINISHED'}:
+    if bpy.ops.lambert_bake.bake(domain='CORNER', **options) != {'FINISHED'}:
         sys.exit("the bake failed")
     render_to(scene, path)
     print(f"{path.name}: written", file=sys.stderr)
@@ -73,10 +74,10 @@ def main(argv=None):
     scene.lambert_bake.threads = 0
     setup_attribute_render(scene)
     args.out.mkdir(parents=True, exist_ok=True)
-    bake_and_render(scene, args.out / "sponza_no_shadows.png", False)
-    bake_and_render(scene, args.out / "sponza_shadows.png", True)
+    bake_and_render(scene, args.out / "sponza_no_shadows.png", shadows=False)
+    bake_and_render(scene, args.out / "sponza_shadows.png", shadows=True)
     cut_long_edges(meshes, LONGEST_EDGE)
-    bake_and_render(scene, args.out / "sponza_shadows_cut.png", True)
+    bake_and_render(scene, args.out / "sponza_shadows_cut.png", shadows=True)
 
 
 if __name__ == '__main__':

@@ -20,21 +20,13 @@ import bpy
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from addon_loader import REPO, load_lambert_bake  # noqa: E402
 from procedural_sky import image_world  # noqa: E402
-from render_shadows import add_sun, cut_long_edges  # noqa: E402
+from render_shadows import add_sun, bake_and_render, cut_long_edges  # noqa: E402
 from reproduce_paper import build_scene  # noqa: E402
 from shared_data import SPONZA, data_directory  # noqa: E402
 
 SKY_ROTATION = (0.0, 0.0, 0.5)
 SKY_STRENGTH = 1.0
 LONGEST_EDGE = 100.0   # centimetres: the sky's light varies slowly; finer costs rays
-
-
-def bake_and_render(scene, path):
-    from lambert_bake.operators.comparison.renders import render_to
-    if bpy.ops.lambert_bake.bake(domain='CORNER', shadows=True, world=True) != {'FINISHED'}:
-        sys.exit("the bake failed")
-    render_to(scene, path)
-    print(f"{path.name}: written", file=sys.stderr)
 
 
 def main(argv=None):
@@ -54,9 +46,9 @@ def main(argv=None):
     setup_attribute_render(scene)
     cut_long_edges(meshes, LONGEST_EDGE)
     args.out.mkdir(parents=True, exist_ok=True)
-    bake_and_render(scene, args.out / "sponza_sky.png")
+    bake_and_render(scene, args.out / "sponza_sky.png", shadows=True, world=True)
     add_sun()
-    bake_and_render(scene, args.out / "sponza_sky_sun.png")
+    bake_and_render(scene, args.out / "sponza_sky_sun.png", shadows=True, world=True)
 
 
 if __name__ == '__main__':
