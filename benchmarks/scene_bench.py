@@ -3,6 +3,7 @@
 alternatives: Cycles at 1 sample and a per-vertex mathutils loop."""
 
 import math
+import resource
 import statistics
 import tempfile
 import time
@@ -163,16 +164,20 @@ def live_rate(objects, cycles):
 
 def first_bake_memory(settings):
     """Peak memory a first bake allocates beyond the mesh it keeps (the geometry cache) and
-    its output (RGBA per element of a batch), from tracemalloc, which numpy reports to."""
+    its output (RGBA per element of a batch), from tracemalloc, which numpy reports to; and
+    how much the bake raised the process's peak resident memory (Blender's own allocations
+    too: the ray engine's meshes and their ray-casting tree)."""
     CACHE.clear()
+    process_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     tracemalloc.start()
     result = bake(bpy.context, settings)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     kept = CACHE.nbytes()
     output = result.largest_batch * 4 * 4
+    process_growth = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - process_peak) * 1024   # kB on Linux
     return {'peak_mb': peak / 2**20, 'kept_mb': kept / 2**20, 'output_mb': output / 2**20,
-            'temporary_mb': (peak - kept - output) / 2**20}
+            'temporary_mb': (peak - kept - output) / 2**20, 'process_peak_growth_mb': process_growth / 2**20}
 
 
 def cycles_bake(objects):

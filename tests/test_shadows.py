@@ -12,7 +12,7 @@ from mathutils import Vector
 from helpers import (add_light, analytic_point, cycles_bake, live_session, read_colors, relight, select_only,
                      world_vertices)
 from lambert_bake.operators.baking.live import LIVE
-from lambert_bake.operators.rays import engine as ray_engine
+from lambert_bake.operators.rays import casters as ray_casters, engine as ray_engine
 
 
 @pytest.fixture
@@ -96,6 +96,22 @@ def test_an_instanced_caster_casts(stage):
     assert (got == 0.0).mean() > 0.03
     share, error = agreement(got, cycles(floor, [light]), ours(floor, shadows=False, attribute_name="Unshadowed"))
     assert share >= 0.99 and error <= 0.02, (share, error)
+
+
+def test_a_large_caster_copied_by_blender_and_casters_in_several_meshes_shadow_as_cycles(stage, monkeypatch):
+    floor, cube = stage
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32, radius=0.5, location=(-1.0, 0.6, 1.0),
+                                         rotation=(0.3, 0.2, 0.5), scale=(1.0, 0.6, 0.8))
+    light = add_light('POINT', location=(-0.5, 0.4, 4.0), energy=300.0)
+    gathered = ours(floor)
+    # The ball (1,986 vertices) copied by Blender; the floor (1,681) and the cube gathered apart.
+    monkeypatch.setattr(ray_casters, 'GROUP', 1700)
+    got = ours(floor)
+    share, error = agreement(got, cycles(floor, [light]), ours(floor, shadows=False, attribute_name="Unshadowed"))
+    assert share >= 0.99 and error <= 0.02, (share, error)
+    assert np.mean(got == gathered) >= 0.999
+    ball_shadow = (got == 0.0) & (world_vertices(floor)[0][:, 0] < -0.6)
+    assert ball_shadow.mean() > 0.02
 
 
 def test_shadows_are_the_same_every_bake_and_for_any_thread_count(stage):

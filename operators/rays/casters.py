@@ -6,15 +6,18 @@ in collections enabled for renders and not excluded, instanced or not, hidden in
 viewport or not, with their modifiers, except objects whose Shadow ray visibility is off
 (``Object.visible_shadow``, Cycles' own switch; the side-by-side layout's copies and labels
 have it off).  Their triangles are Blender's own triangulation, in world space through float64,
-then in the bake's frame.
+then in the bake's frame; a caster of more than ``GROUP`` vertices is Blender's own copy,
+moved into the frame by one float32 matrix (the float64 product of the frame and its own).
 """
 
+import bpy
+from mathutils import Matrix
 import numpy as np
 
 from ..baking.geometry_cache import CASTING
 from ..baking.scene import collection_render_objects, render_enabled_objects
 
-CHUNK = 1 << 20   # caster vertices moved into the frame at once
+GROUP = 1 << 20   # caster vertices gathered through numpy into one temporary mesh
 
 
 def caster_instances(view_layer, depsgraph):
@@ -43,6 +46,49 @@ def caster_instances(view_layer, depsgraph):
     return found
 
 
+def caster_meshes(instances, frame, new_mesh):
+    """The casters as temporary meshes in ``frame``, yielded one by one.
+
+    Casters are gathered through numpy into meshes of up to ``GROUP`` vertices; a larger one is
+    copied and moved into the frame by Blender itself.  So numpy's temporaries stay bounded by
+    ``GROUP``, whatever the scene's size.  ``new_mesh(positions, triangles)`` makes a mesh.
+    Yields (mesh, low, high): its bounding box in the frame (a larger caster's from its
+    bounding box).
+    """
+    group, size = [], 0
+    for obj, matrix in instances:
+        count = len(obj.data.vertices) if obj.type == 'MESH' else 0
+        if count > GROUP:
+            yield _moved_copy(obj, matrix, frame)
+            continue
+        if group and size + count > GROUP:
+            yield _gathered(group, frame, new_mesh)
+            group, size = [], 0
+        group.append((obj, matrix))
+        size += count
+    if group:
+        yield _gathered(group, frame, new_mesh)
+
+
+def _gathered(instances, frame, new_mesh):
+    positions, triangles = caster_triangles(instances, frame)
+    if not len(triangles):
+        return None, None, None
+    return new_mesh(positions, triangles), positions.min(axis=0), positions.max(axis=0)
+
+
+def _moved_copy(obj, matrix, frame):
+    """Blender's copy of a large mesh caster, moved into the frame in place (float32 there,
+    from the float64 product of the frame and the object's matrix)."""
+    mesh = bpy.data.meshes.new_from_object(obj)
+    linear, translation, _ = frame.transform(matrix)
+    moved = np.identity(4)
+    moved[:3, :3], moved[:3, 3:] = linear, translation
+    mesh.transform(Matrix(moved.tolist()))
+    corners = frame.point(np.array(obj.bound_box, np.float64) @ matrix[:3, :3].T + matrix[:3, 3])
+    return mesh, corners.min(axis=0), corners.max(axis=0)
+
+
 def caster_triangles(instances, frame):
     """(positions (V, 3) float32, triangles (T, 3) int32) of the casters, in ``frame``."""
     positions, triangles, offset = [], [], 0
@@ -60,9 +106,8 @@ def caster_triangles(instances, frame):
             if temporary:
                 obj.to_mesh_clear()
         co = co.reshape(-1, 3)
-        for start in range(0, len(co), CHUNK):   # float64 a chunk at a time: memory stays bounded
-            world = co[start:start + CHUNK].astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
-            co[start:start + CHUNK] = frame.point(world)
+        world = co.astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
+        co[:] = frame.point(world)
         corners += offset
         positions.append(co)
         triangles.append(corners.reshape(-1, 3))

@@ -3,10 +3,11 @@
 
 Rays are the points of a temporary mesh (position: the origin; ``ray_direction`` and
 ``ray_length`` attributes); a Geometry Nodes modifier casts them against a temporary mesh
-of the casters' triangles (``casters.caster_triangles``, in the bake's frame, so float32
-keeps its precision) and stores ``ray_hit``, which ``foreach_get`` reads back.  The
-Raycast node is C++, threaded, and keeps its tree on the caster mesh from one evaluation to
-the next, so rays cost a fraction of a microsecond; they go in batches of ``RAY_BATCH``.
+of the casters (``casters.caster_meshes``, in the bake's frame, so float32 keeps its
+precision; several such meshes are joined once by a second modifier) and stores ``ray_hit``,
+which ``foreach_get`` reads back.  The Raycast node is C++, threaded, and keeps its tree on
+the caster mesh from one evaluation to the next, so rays cost a fraction of a microsecond;
+they go in batches of ``RAY_BATCH``.
 
 Everything lives in a temporary scene of its own, evaluated through ``temp_override``: the
 user's scene gains nothing.  Its datablocks are runtime data (never saved), named with a
@@ -21,7 +22,7 @@ import numpy as np
 
 from ...kernels.shadows import RAY_BATCH
 from ..baking.geometry_cache import CACHE
-from .casters import caster_instances, caster_triangles
+from .casters import caster_instances, caster_meshes
 
 PREFIX = ".LambertBake Rays"
 TAG = "lambert_bake_temporary"
@@ -43,10 +44,7 @@ class RayEngine:
         self._depsgraph = None
         try:
             instances = caster_instances(context.view_layer, context.evaluated_depsgraph_get())
-            positions, triangles = caster_triangles(instances, frame)
-            self.triangles = len(triangles)
-            self.diagonal = float(np.linalg.norm(np.ptp(positions, axis=0))) if len(positions) else 0.0
-            self._build(positions, triangles)
+            self._build(instances, frame)
         except BaseException:
             self.close()
             raise
@@ -57,21 +55,38 @@ class RayEngine:
         self._made.append(datablock)
         return datablock
 
-    def _build(self, positions, triangles):
+    def _build(self, instances, frame):
         self.scene = self._keep(bpy.data.scenes.new(PREFIX))
-        caster = self._keep(bpy.data.objects.new(PREFIX + " Casters", self._keep(_triangle_mesh(positions, triangles))))
-        self.scene.collection.objects.link(caster)
+        casters, lows, highs = [], [], []
+        for mesh, low, high in caster_meshes(instances, frame, _triangle_mesh):
+            if mesh is not None:
+                casters.append(self._keep(bpy.data.objects.new(PREFIX + " Casters", self._keep(mesh))))
+                lows.append(low)
+                highs.append(high)
+        self.casting = any(len(caster.data.polygons) for caster in casters)
+        self.diagonal = float(np.linalg.norm(np.max(highs, axis=0) - np.min(lows, axis=0))) if casters else 0.0
+        for caster in casters:
+            self.scene.collection.objects.link(caster)
+        target = casters[0] if len(casters) == 1 else self._joined(casters)
         self.rays = self._keep(bpy.data.meshes.new(PREFIX))
         ray_object = self._keep(bpy.data.objects.new(PREFIX, self.rays))
-        ray_object.modifiers.new("Raycast", 'NODES').node_group = self._keep(_raycast_tree(caster))
+        ray_object.modifiers.new("Raycast", 'NODES').node_group = self._keep(_raycast_tree(target))
         self.scene.collection.objects.link(ray_object)
         self.ray_object = ray_object
+
+    def _joined(self, casters):
+        """An object whose evaluated mesh joins ``casters``: evaluated once, it keeps the
+        Raycast node's tree between casts as a single caster mesh does."""
+        joined = self._keep(bpy.data.objects.new(PREFIX + " Joined", self._keep(bpy.data.meshes.new(PREFIX + " Joined"))))
+        joined.modifiers.new("Join", 'NODES').node_group = self._keep(_join_tree(casters))
+        self.scene.collection.objects.link(joined)
+        return joined
 
     def cast(self, origins, directions, lengths):
         """Hits (n,) bool of rays from ``origins`` along ``directions`` (n, 3) float32 for
         ``lengths`` (n,): a triangle at distance 0 is a hit, so start the rays off the surface."""
         hits = np.zeros(len(origins), bool)
-        if not self.triangles:
+        if not self.casting:
             return hits
         for start in range(0, len(origins), RAY_BATCH):
             stop = min(start + RAY_BATCH, len(origins))
@@ -140,18 +155,38 @@ def _triangle_mesh(positions, triangles):
     return mesh
 
 
-def _raycast_tree(caster):
-    """Points -> Raycast(position, ray_direction, ray_length) against ``caster`` -> ray_hit."""
-    tree = bpy.data.node_groups.new(PREFIX, 'GeometryNodeTree')
+def _geometry_tree(name):
+    """A Geometry Nodes tree with a geometry input and output: (tree, group input, group output)."""
+    tree = bpy.data.node_groups.new(name, 'GeometryNodeTree')
     tree.interface.new_socket("Geometry", in_out='INPUT', socket_type='NodeSocketGeometry')
     tree.interface.new_socket("Geometry", in_out='OUTPUT', socket_type='NodeSocketGeometry')
+    return tree, tree.nodes.new('NodeGroupInput'), tree.nodes.new('NodeGroupOutput')
+
+
+def _object_geometry(tree, obj):
+    """An Object Info node's geometry output for ``obj``, in its own space."""
+    info = tree.nodes.new('GeometryNodeObjectInfo')
+    info.transform_space = 'ORIGINAL'
+    info.inputs['Object'].default_value = obj
+    return _socket(info.outputs, "Geometry")
+
+
+def _join_tree(casters):
+    """Nothing in -> the casters' meshes joined."""
+    tree, _, group_out = _geometry_tree(PREFIX + " Join")
+    join = tree.nodes.new('GeometryNodeJoinGeometry')
+    for caster in reversed(casters):   # a multi-input socket puts the latest link first
+        tree.links.new(_object_geometry(tree, caster), join.inputs["Geometry"])
+    tree.links.new(join.outputs["Geometry"], _socket(group_out.inputs, "Geometry"))
+    return tree
+
+
+def _raycast_tree(caster):
+    """Points -> Raycast(position, ray_direction, ray_length) against ``caster`` -> ray_hit."""
+    tree, group_in, group_out = _geometry_tree(PREFIX)
     nodes, links = tree.nodes, tree.links
-    group_in, group_out = nodes.new('NodeGroupInput'), nodes.new('NodeGroupOutput')
-    target = nodes.new('GeometryNodeObjectInfo')
-    target.transform_space = 'ORIGINAL'
-    target.inputs['Object'].default_value = caster
     cast = nodes.new('GeometryNodeRaycast')
-    links.new(_socket(target.outputs, "Geometry"), _socket(cast.inputs, "Target Geometry"))
+    links.new(_object_geometry(tree, caster), _socket(cast.inputs, "Target Geometry"))
     links.new(nodes.new('GeometryNodeInputPosition').outputs["Position"], _socket(cast.inputs, "Source Position"))
     for name, data_type, socket in ((DIRECTION, 'FLOAT_VECTOR', "Ray Direction"), (LENGTH, 'FLOAT', "Ray Length")):
         attribute = nodes.new('GeometryNodeInputNamedAttribute')
