@@ -20,7 +20,7 @@ import bpy
 from .kernels.benchmark import kernel_throughput
 from .kernels.methods import METHODS, ROUNDING, TABLE_SIZE, benchmark_comparison, parse_method_specs
 from .operators.baking import BakeError, BakeSettings, bake, kind_with_article
-from .operators.baking.settings import BAKE_TYPES, COLOR_TYPES, DOMAINS
+from .operators.baking.settings import BAKE_TYPES, BLEND_MODES, CHANNELS, COLOR_TYPES, DOMAINS
 from .operators.comparison import compare, listed_specs, record_results, strict_json
 
 OK, BAD_INPUT, FAILURE = 0, 1, 2
@@ -109,6 +109,13 @@ def _add_bake_options(parser):
                         help=f"rays per element towards the world and for AO (default {defaults.world_samples})")
     parser.add_argument('--ao-distance', type=float, default=defaults.ao_distance,
                         help="how far meshes occlude in an AO bake; 0, the default, takes the world's AO distance")
+    parser.add_argument('--blend-mode', type=str.upper, choices=list(BLEND_MODES), default=defaults.blend_mode,
+                        help="REPLACE the attribute's values (default), MULTIPLY or ADD them with the bake")
+    parser.add_argument('--channel', type=str.upper, choices=list(CHANNELS), default=defaults.channel,
+                        help="RGB (default), or one of R, G, B, A taking the bake's luminance; the other channels "
+                             "keep their values")
+    parser.add_argument('--normalize', action=argparse.BooleanOptionalAction, default=defaults.normalize,
+                        help="scale the bake so that its brightest value is 1 (default: off)")
     parser.add_argument('--replace', action='store_true',
                         help="replace an attribute of that name that is not a color attribute of this kind")
 
@@ -316,13 +323,15 @@ def _work(args, output):
                                 intensity=args.intensity, ambient=args.ambient, threads=args.threads,
                                 replace=args.replace, shadows=args.shadows, shadow_samples=args.shadow_samples,
                                 bake_type=args.bake_type, world=args.world, world_samples=args.world_samples,
-                                ao_distance=args.ao_distance)
+                                ao_distance=args.ao_distance, blend_mode=args.blend_mode, channel=args.channel,
+                                normalize=args.normalize)
         result = bake(bpy.context, settings, objects, progress, light_names)
         for warning in result.warnings:
             output.info(f"  warning: {warning}")
         output.info(f"  {result.summary(settings)}")
         return {'objects': result.objects, 'elements': result.elements, 'lights': result.lights,
-                'world': result.world, 'milliseconds': result.milliseconds, 'warnings': result.warnings}
+                'world': result.world, 'milliseconds': result.milliseconds, 'normalization': result.normalization,
+                'clamped': result.clamped, 'warnings': result.warnings}
     return _compare(args, output, objects, light_names, progress)
 
 

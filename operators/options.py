@@ -10,7 +10,7 @@ the sidebar.
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
 from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE, get_method
-from .baking.settings import BAKE_TYPES, COLOR_TYPES, DOMAINS, BakeSettings
+from .baking.settings import BAKE_TYPES, BLEND_MODES, CHANNELS, COLOR_TYPES, DOMAINS, BakeSettings
 
 METHOD_ITEMS = [(method.identifier, method.label, method.description) for method in METHODS.values()]
 ROUNDING_ITEMS = [(mode, mode.title(), description) for mode, description in ROUNDING.choices.items()]
@@ -43,6 +43,14 @@ class BakeOptions(MethodOptions):
                              items=_items(COLOR_TYPES), default=BakeSettings.color_type)
     attribute_name: StringProperty(name="Attribute", description="Color attribute to bake into; "
                                    "created when missing", default=BakeSettings.attribute_name)
+    blend_mode: EnumProperty(name="Blend", description="How the bake combines with the values the attribute "
+                             "already has (a new attribute takes the bake)",
+                             items=_items(BLEND_MODES), default=BakeSettings.blend_mode)
+    channel: EnumProperty(name="Channel", description="Which channels take the bake; the others keep their values",
+                          items=_items(CHANNELS), default=BakeSettings.channel)
+    normalize: BoolProperty(name="Normalize", default=BakeSettings.normalize,
+                            description="Scale the bake so that its brightest value is 1 (one factor for every "
+                                        "object, reported), so that 8-bit colors keep the whole range")
     intensity: FloatProperty(name="Intensity", description="Scale applied to the lights' contribution",
                              default=BakeSettings.intensity, min=0.0, soft_max=10.0)
     ambient: FloatVectorProperty(name="Ambient", description="Constant linear color added everywhere",
@@ -110,6 +118,9 @@ def draw_bake_options(layout, options):
     if options.color_type == 'BYTE_COLOR':
         layout.label(text="Byte colors are sRGB and clamped to 0..1", icon='INFO')
     layout.prop(options, "attribute_name")
+    layout.prop(options, "blend_mode")
+    layout.prop(options, "channel")
+    layout.prop(options, "normalize")
     light = layout.column()
     light.enabled = lighting
     light.prop(options, "intensity")

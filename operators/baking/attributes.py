@@ -44,6 +44,17 @@ def check_target(mesh, name, domain, color_type, replace):
     return True
 
 
+def existing_colors(mesh, name, replace):
+    """The RGBA rows (N, 4) float32, linear, that attribute ``name`` holds before the bake
+    writes it, or None when it has none (missing, or of another kind that it replaces)."""
+    attribute = mesh.color_attributes.get(name)
+    if attribute is None or replace:
+        return None
+    rgba = np.empty(len(attribute.data) * 4, np.float32)
+    attribute.data.foreach_get('color', rgba)
+    return rgba.reshape(-1, 4)
+
+
 def write_colors(mesh, name, domain, color_type, rgba, replace):
     """Store RGBA rows (float32, linear) and make the attribute the active and render color.
 

@@ -51,6 +51,7 @@ class LiveRelight:
         self.rebakes = 0
         self.message = ""
         self.visibility = KeptVisibility()   # each light's shadows and the world's light, cast again on a change
+        self.bases = {}   # each attribute's values before the session's first bake: what the blend modes start from
         self.rates = collections.defaultdict(lambda: collections.deque(maxlen=HISTORY))
 
     @property
@@ -60,6 +61,7 @@ class LiveRelight:
     def start(self, context, settings, objects):
         """Bake ``objects`` once (which checks everything: a BakeError stops nothing), then
         follow them; returns the first bake's BakeResult."""
+        self.bases = {}
         result = self._bake(context, settings, objects)
         self.objects = {obj.session_uid: obj.name for obj in objects}
         self.message = ""
@@ -72,7 +74,7 @@ class LiveRelight:
         """A bake, during which (it evaluates its own writes before it returns) the handler looks away."""
         self._baking = True
         try:
-            return bake(context, settings, objects, kept=self.visibility)
+            return bake(context, settings, objects, kept=self.visibility, bases=self.bases)
         finally:
             self._baking = False
 
@@ -85,6 +87,7 @@ class LiveRelight:
         self.pending = self.paused = False
         self.message = message
         self.visibility.close()
+        self.bases = {}
 
     def note_updates(self, depsgraph):
         """Ask for a re-bake when a light, the world, a collection, the scene or a live object changed."""

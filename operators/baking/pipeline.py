@@ -13,11 +13,12 @@ import time
 
 import numpy as np
 
+from ...kernels.blending import brightest, clamped_share, combined
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
 from ...kernels.shading import Shader
-from .attributes import check_target, write_colors
+from .attributes import check_target, existing_colors, write_colors
 from .errors import BakeError
 from .geometry_cache import CACHE
 from .progress import Progress
@@ -35,6 +36,8 @@ class BakeResult:
     elements: int = 0
     lights: int = 0
     world: str = None   # the world's name, when its light is baked
+    normalization: float = None   # the factor Normalize scaled the bake by
+    clamped: int = 0   # elements a Byte attribute clamped
     milliseconds: float = 0.0
     warnings: list = field(default_factory=list)
     largest_batch: int = 0  # elements shaded together at most: the output's size in memory
@@ -43,12 +46,16 @@ class BakeResult:
         unit = "vertices" if settings.domain == 'POINT' else "face corners"
         baked = f"Baked {self.elements:,} {unit} on {len(self.objects)} object(s)"
         if settings.bake_type == 'AO':
-            return f"{baked} with ambient occlusion ({settings.world_samples} rays) in {self.milliseconds:.1f} ms"
+            return f"{baked} with ambient occlusion ({settings.world_samples} rays) in {self._time()}"
         method = settings.method
         if method != 'REFERENCE':
             method += f" ({settings.table_size:,} entries, {settings.rounding.lower()})"
         world = f" and the world '{self.world}'" if self.world else ""
-        return f"{baked} from {self.lights} light(s){world} with {method} in {self.milliseconds:.1f} ms"
+        return f"{baked} from {self.lights} light(s){world} with {method} in {self._time()}"
+
+    def _time(self):
+        normalized = f", normalized by {self.normalization:.4g}" if self.normalization is not None else ""
+        return f"{self.milliseconds:.1f} ms{normalized}"
 
 
 @dataclass
@@ -110,13 +117,15 @@ def plan_bake(context, settings, objects=None, attribute_names=None, light_names
     return BakePlan([target for target in targets if target.size], lights, warnings, world)
 
 
-def bake(context, settings, objects=None, progress=None, light_names=None, kept=None):
+def bake(context, settings, objects=None, progress=None, light_names=None, kept=None, bases=None):
     """Bake ``objects`` (default: the selected objects) and return a BakeResult.
 
     ``progress(done, total)`` is called after each object is read and after each is
     written (``total`` is twice the objects).  What rays give (shadows, the world's light)
     comes from ``kept`` when given (live relighting keeps it: ``rays.visibility.KeptVisibility``),
-    else is cast for the bake.  Raises BakeError, having changed nothing, when the input is bad.
+    else is cast for the bake.  ``bases`` (a dict, live relighting's) keeps the values each
+    attribute had before its first bake, for the blend modes to start from every time.
+    Raises BakeError, having changed nothing, when the input is bad.
     """
     start = time.perf_counter()
     settings.check()
@@ -131,14 +140,32 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
     else:
         shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
         colors = _lighting_colors(context, settings, shader, plan, batches, kept)
+    divisor = 1.0
+    if settings.normalize:
+        colors = _kept_if_single(colors)
+        divisor = max([brightest(rgba(), settings.channel) for rgba in colors]) or 1.0   # nothing lit: as it is
+        result.normalization = 1.0 / divisor
     for geometry, rgba in zip(batches, colors):
-        write_color_batch(geometry, rgba(), settings, settings.attribute_name, steps.advance)
+        result.clamped += write_color_batch(geometry, rgba(), settings, settings.attribute_name, steps.advance,
+                                            divisor, bases)
         result.objects += [target.obj.name for target in geometry.targets]
         result.elements += geometry.source.size
         result.largest_batch = max(result.largest_batch, geometry.source.size)
     evaluate_own_writes(context)
+    if result.clamped:
+        result.warnings.append(f"Byte colors stop at 1: {result.clamped / result.elements:.1%} of the elements were "
+                               f"brighter and are clamped; turn on Normalize, or lower the Intensity")
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
+
+
+def _kept_if_single(colors):
+    """One batch's colours shaded once and kept (Normalize looks at them before they are
+    written); several batches are shaded again rather than all kept in memory."""
+    if len(colors) != 1:
+        return colors
+    rgba = colors[0]()
+    return [lambda: rgba]
 
 
 def _lighting_colors(context, settings, shader, plan, batches, kept):
@@ -233,13 +260,31 @@ def read_pieces(targets, domain, advance=None):
     return pieces
 
 
-def write_color_batch(geometry, rgba, settings, name, advance=None):
-    """Write RGBA rows (one per element of ``geometry``) into attribute ``name`` of each mesh."""
+def write_color_batch(geometry, rgba, settings, name, advance=None, divisor=1.0, bases=None):
+    """Write the bake's RGBA rows (one per element of ``geometry``), over ``divisor``, into
+    attribute ``name`` of each mesh, in the settings' channel and blend mode; returns how
+    many elements a Byte attribute clamped.  ``bases``: see ``bake``."""
+    clamped = 0
     for target, start, stop in geometry.slices():
-        write_colors(target.obj.data, name, settings.domain, settings.color_type, rgba[start:stop],
-                     target.replace[name])
+        mesh, replace = target.obj.data, target.replace[name]
+        existing = _base(bases, mesh, name, replace)
+        out = combined(rgba[start:stop], existing, settings.blend_mode, settings.channel, divisor)
+        if settings.color_type == 'BYTE_COLOR':
+            clamped += round(clamped_share(out, settings.channel) * len(out))
+        write_colors(mesh, name, settings.domain, settings.color_type, out, replace)
         if advance:
             advance()
+    return clamped
+
+
+def _base(bases, mesh, name, replace):
+    """The values the bake blends with: the attribute's now, or those kept in ``bases``."""
+    if bases is None:
+        return existing_colors(mesh, name, replace)
+    key = (mesh.name_full, name)
+    if key not in bases:
+        bases[key] = existing_colors(mesh, name, replace)
+    return bases[key]
 
 
 def kind_with_article(object_type):

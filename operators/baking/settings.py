@@ -24,6 +24,21 @@ COLOR_TYPES = {
     'BYTE_COLOR': ("Byte", "8-bit sRGB color: values are clamped to 0..1 and stored gamma encoded"),
 }
 
+BLEND_MODES = {
+    'REPLACE': ("Replace", "The bake replaces the attribute's values"),
+    'MULTIPLY': ("Multiply", "The attribute's values times the bake: light on painted colours"),
+    'ADD': ("Add", "The attribute's values plus the bake"),
+}
+CHANNELS = {
+    'RGB': ("RGB", "Red, green and blue take the bake's colour; an existing attribute keeps its alpha"),
+    'R': ("R", "Red takes the bake's luminance (linear, Rec. 709 weights); the other channels keep their values"),
+    'G': ("G", "Green takes the bake's luminance (linear, Rec. 709 weights); the other channels keep their "
+               "values"),
+    'B': ("B", "Blue takes the bake's luminance (linear, Rec. 709 weights); the other channels keep their values"),
+    'A': ("A", "Alpha takes the bake's luminance (linear, Rec. 709 weights); the other channels keep their "
+               "values"),
+}
+
 BAKE_TYPES = {
     'LIGHTING': ("Lighting", "The lights' and the world's direct light, as Cycles' Diffuse bake with Direct "
                              "only"),
@@ -50,6 +65,9 @@ class BakeSettings:
     world: bool = True
     world_samples: int = 64
     ao_distance: float = 0.0   # 0: the world's AO distance
+    blend_mode: str = 'REPLACE'
+    channel: str = 'RGB'
+    normalize: bool = False
 
     SHADOW_SAMPLES_MAX = 4096
     AO_DISTANCE_DEFAULT = 10.0   # without a world: Blender's default AO distance
@@ -66,8 +84,10 @@ class BakeSettings:
         for label, samples in (("Shadow", self.shadow_samples), ("World", self.world_samples)):
             if not 1 <= samples <= self.SHADOW_SAMPLES_MAX:
                 raise BakeError(f"{label} samples must be from 1 to {self.SHADOW_SAMPLES_MAX:,}, not {samples}")
-        if self.bake_type not in BAKE_TYPES:
-            raise BakeError(f"Bake type must be one of {', '.join(BAKE_TYPES)}, not {self.bake_type!r}")
+        for label, value, choices in (("Bake type", self.bake_type, BAKE_TYPES),
+                                      ("Blend mode", self.blend_mode, BLEND_MODES), ("Channel", self.channel, CHANNELS)):
+            if value not in choices:
+                raise BakeError(f"{label} must be one of {', '.join(choices)}, not {value!r}")
         if not (math.isfinite(self.ao_distance) and 0.0 <= self.ao_distance <= MAGNITUDE_LIMIT):
             raise BakeError(f"The AO distance must be 0 (the world's) or a positive distance up to "
                             f"{MAX_MAGNITUDE:g}, not {self.ao_distance}")

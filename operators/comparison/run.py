@@ -70,7 +70,8 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
     settings.check()
     specs = checked_specs(specs)
     # The methods differ in lighting only: an AO setting compares the lighting.
-    settings = replace(settings, color_type='FLOAT_COLOR', bake_type='LIGHTING')
+    settings = replace(settings, color_type='FLOAT_COLOR', bake_type='LIGHTING', blend_mode='REPLACE', channel='RGB',
+                       normalize=False)
     names = [attribute_name(spec) for spec in specs]
     plan = plan_bake(context, settings, objects, attribute_names=names, light_names=light_names)
     if not plan.targets:

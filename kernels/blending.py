@@ -1,0 +1,55 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""How a bake enters a color attribute: scaled, put into one channel or all three, and
+blended with the values the attribute had.
+
+Not in the paper: this is the artist's side of the bake, after eqs. 1-5 have given each
+element its light.  Values are linear; a one-channel bake takes the light's luminance with
+Rec. 709's weights (those of Blender's linear scene colours).
+"""
+
+import numpy as np
+
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722], np.float32)   # Rec. 709, linear
+# What a new attribute holds before the bake: Blender's own start for a new color attribute.
+NEW_ATTRIBUTE = (1.0, 1.0, 1.0, 1.0)
+
+
+def baked_values(rgba, channel):
+    """What the bake puts in: its RGB (N, 3), or its luminance (N, 1) for one channel."""
+    if channel == 'RGB':
+        return rgba[:, :3]
+    return (rgba[:, :3] @ LUMINANCE)[:, None]
+
+
+def brightest(rgba, channel):
+    """The largest value the bake puts in, over every element and channel (0 for none)."""
+    values = baked_values(rgba, channel)
+    return float(values.max()) if values.size else 0.0
+
+
+def combined(rgba, existing, blend_mode, channel, divisor=1.0):
+    """RGBA rows (N, 4) float32 to write: the bake ``rgba`` (N, 4) over ``divisor`` (Normalize
+    divides by the brightest value, which so becomes exactly 1), in ``channel``, blended by
+    ``blend_mode`` with ``existing`` (N, 4) (None: a new attribute, which the bake replaces).
+    Every channel the bake does not take keeps its value, an RGB bake's alpha too."""
+    out = np.empty((len(rgba), 4), np.float32)
+    out[:] = NEW_ATTRIBUTE if existing is None else existing
+    columns = slice(0, 3) if channel == 'RGB' else slice('RGBA'.index(channel), 'RGBA'.index(channel) + 1)
+    values = baked_values(rgba, channel)
+    if divisor != 1.0:
+        values = values / np.float32(divisor)
+    if existing is None or blend_mode == 'REPLACE':
+        out[:, columns] = values
+    elif blend_mode == 'MULTIPLY':
+        out[:, columns] *= values
+    else:
+        out[:, columns] += values
+    return out
+
+
+def clamped_share(rgba, channel):
+    """The share of rows whose written channels leave 0..1, where 8-bit storage clamps them."""
+    columns = rgba[:, :3] if channel == 'RGB' else rgba[:, ['RGBA'.index(channel)]]
+    if not len(columns):
+        return 0.0
+    return float(np.mean(np.any((columns > 1.0) | (columns < 0.0), axis=1)))
