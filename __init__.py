@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Lambert Bake: direct diffuse lighting baked into color attributes with numpy kernels.
 
-Registration only: the scene's settings, the engine's handlers, the operators, the panels
-and the ``lambert_bake`` command line.  Both functions can run any number of times.
+Registration only: the scene's settings, the engine's handlers, the operators and their menu
+entries, the panels and the ``lambert_bake`` command line.  Both functions can run any number of times.
 """
 
 import bpy
@@ -23,6 +23,7 @@ def register():
             bpy.utils.register_class(cls)
     bpy.types.Scene.lambert_bake = PointerProperty(type=settings.LAMBERT_BAKE_PG_settings)
     baking.register()
+    bake.register_menus()
     if _cli_command is None:
         _cli_command = bpy.utils.register_cli_command("lambert_bake", cli.main)
 
@@ -32,6 +33,7 @@ def unregister():
     if _cli_command is not None:
         bpy.utils.unregister_cli_command(_cli_command)
         _cli_command = None
+    bake.unregister_menus()
     baking.unregister()
     if hasattr(bpy.types.Scene, 'lambert_bake'):
         del bpy.types.Scene.lambert_bake

@@ -20,7 +20,8 @@ import bpy
 from .kernels.benchmark import kernel_throughput
 from .kernels.methods import METHODS, ROUNDING, TABLE_SIZE, benchmark_comparison, parse_method_specs
 from .operators.baking import BakeError, BakeSettings, bake, kind_with_article
-from .operators.baking.settings import BAKE_TYPES, BLEND_MODES, CHANNELS, COLOR_TYPES, DOMAINS
+from .operators.baking.scene import view_layer_meshes
+from .operators.baking.settings import BAKE_TYPES, BLEND_MODES, CHANNELS, COLOR_TYPES, DOMAINS, TOPOLOGY_MODIFIERS
 from .operators.comparison import compare, listed_specs, record_results, strict_json
 
 OK, BAD_INPUT, FAILURE = 0, 1, 2
@@ -116,6 +117,10 @@ def _add_bake_options(parser):
                              "keep their values")
     parser.add_argument('--normalize', action=argparse.BooleanOptionalAction, default=defaults.normalize,
                         help="scale the bake so that its brightest value is 1 (default: off)")
+    parser.add_argument('--topology-modifiers', type=str.upper, choices=list(TOPOLOGY_MODIFIERS),
+                        default=defaults.topology_modifiers,
+                        help="BEFORE (default): a mesh whose modifiers change its topology is baked as it is before "
+                             "them, with a warning; REFUSE: an error")
     parser.add_argument('--replace', action='store_true',
                         help="replace an attribute of that name that is not a color attribute of this kind")
 
@@ -291,7 +296,7 @@ def _scope(args):
     """The mesh objects and light names the arguments name, checked against the file."""
     view_layer = bpy.context.view_layer
     if args.objects == 'all':
-        objects = [obj for obj in view_layer.objects if obj.type == 'MESH']
+        objects = view_layer_meshes(view_layer)
     else:
         names = [name.strip() for name in args.objects.split(',') if name.strip()]
         unknown = [name for name in names if name not in bpy.data.objects]
@@ -324,7 +329,7 @@ def _work(args, output):
                                 replace=args.replace, shadows=args.shadows, shadow_samples=args.shadow_samples,
                                 bake_type=args.bake_type, world=args.world, world_samples=args.world_samples,
                                 ao_distance=args.ao_distance, blend_mode=args.blend_mode, channel=args.channel,
-                                normalize=args.normalize)
+                                normalize=args.normalize, topology_modifiers=args.topology_modifiers)
         result = bake(bpy.context, settings, objects, progress, light_names)
         for warning in result.warnings:
             output.info(f"  warning: {warning}")

@@ -1,28 +1,29 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The Bake operator: Lambert lighting of the selected meshes into a color attribute."""
+"""The Bake operators: Lambert lighting of the selected meshes, or of every mesh of the view
+layer, into a color attribute; and their entries in the Object and Vertex Paint menus."""
 
 import bpy
 
 from .baking import BakeError, BakeSettings, bake
 from .baking.progress import window_progress
+from .baking.scene import view_layer_meshes
 from .options import BakeOptions, BakeTargetOptions, draw_bake_options, take_unset_options
-from .poll import ObjectModeOperator
+from .poll import BakeModeOperator
 
 
-class LAMBERT_BAKE_OT_bake(ObjectModeOperator, BakeOptions, BakeTargetOptions, bpy.types.Operator):
-    """Bake direct diffuse (Lambert) lighting from the scene's lights into a color attribute \
-of the selected meshes"""
-    bl_idname = "lambert_bake.bake"
-    bl_label = "Bake Lambert Lighting"
+class _Bake(BakeModeOperator, BakeOptions, BakeTargetOptions):
     bl_options = {'REGISTER', 'UNDO'}
-    action = "bake"
+
+    def objects(self, context):
+        """The objects to bake; None: the selected ones."""
+        return None
 
     def execute(self, context):
         take_unset_options(self, context.scene.lambert_bake)
         settings = BakeSettings.from_properties(self)
         try:
             with window_progress(context) as progress:
-                result = bake(context, settings, progress=progress)
+                result = bake(context, settings, self.objects(context), progress=progress)
         except BakeError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
@@ -36,4 +37,42 @@ of the selected meshes"""
         self.layout.prop(self, "replace")
 
 
-classes = (LAMBERT_BAKE_OT_bake,)
+class LAMBERT_BAKE_OT_bake(_Bake, bpy.types.Operator):
+    """Bake direct diffuse (Lambert) lighting from the scene's lights into a color attribute \
+of the selected meshes"""
+    bl_idname = "lambert_bake.bake"
+    bl_label = "Bake Lambert Lighting"
+
+
+class LAMBERT_BAKE_OT_bake_all(_Bake, bpy.types.Operator):
+    """Bake direct diffuse (Lambert) lighting into a color attribute of every mesh of the view \
+layer, selected or not, hidden or not"""
+    bl_idname = "lambert_bake.bake_all"
+    bl_label = "Bake Lambert Lighting (All Meshes)"
+
+    def objects(self, context):
+        return view_layer_meshes(context.view_layer)
+
+
+def draw_menu_entries(menu, _context):
+    menu.layout.separator()
+    menu.layout.operator(LAMBERT_BAKE_OT_bake.bl_idname, icon='LIGHT')
+    menu.layout.operator(LAMBERT_BAKE_OT_bake_all.bl_idname, icon='LIGHT')
+
+
+MENUS = ('VIEW3D_MT_object', 'VIEW3D_MT_paint_vertex')
+
+
+def register_menus():
+    for name in MENUS:
+        menu = getattr(bpy.types, name)
+        menu.remove(draw_menu_entries)   # registering again must not add a second entry
+        menu.append(draw_menu_entries)
+
+
+def unregister_menus():
+    for name in MENUS:
+        getattr(bpy.types, name).remove(draw_menu_entries)
+
+
+classes = (LAMBERT_BAKE_OT_bake, LAMBERT_BAKE_OT_bake_all)

@@ -10,7 +10,7 @@ the sidebar.
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, FloatVectorProperty, IntProperty, StringProperty
 
 from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE, get_method
-from .baking.settings import BAKE_TYPES, BLEND_MODES, CHANNELS, COLOR_TYPES, DOMAINS, BakeSettings
+from .baking.settings import BAKE_TYPES, BLEND_MODES, CHANNELS, COLOR_TYPES, DOMAINS, TOPOLOGY_MODIFIERS, BakeSettings
 
 METHOD_ITEMS = [(method.identifier, method.label, method.description) for method in METHODS.values()]
 ROUNDING_ITEMS = [(mode, mode.title(), description) for mode, description in ROUNDING.choices.items()]
@@ -51,6 +51,9 @@ class BakeOptions(MethodOptions):
     normalize: BoolProperty(name="Normalize", default=BakeSettings.normalize,
                             description="Scale the bake so that its brightest value is 1 (one factor for every "
                                         "object, reported), so that 8-bit colors keep the whole range")
+    topology_modifiers: EnumProperty(name="Topology Modifiers", description="What a mesh gets whose modifiers "
+                                     "change its topology, so that colors cannot be stored as it is evaluated",
+                                     items=_items(TOPOLOGY_MODIFIERS), default=BakeSettings.topology_modifiers)
     intensity: FloatProperty(name="Intensity", description="Scale applied to the lights' contribution",
                              default=BakeSettings.intensity, min=0.0, soft_max=10.0)
     ambient: FloatVectorProperty(name="Ambient", description="Constant linear color added everywhere",
@@ -121,6 +124,7 @@ def draw_bake_options(layout, options):
     layout.prop(options, "blend_mode")
     layout.prop(options, "channel")
     layout.prop(options, "normalize")
+    layout.prop(options, "topology_modifiers")
     light = layout.column()
     light.enabled = lighting
     light.prop(options, "intensity")

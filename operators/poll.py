@@ -20,6 +20,11 @@ def active_mesh(cls, context):
     return (obj is not None and obj.type == 'MESH') or refuse(cls, "Make a mesh the active object")
 
 
+def in_bake_mode(cls, context, action):
+    """Object Mode, or Vertex Paint, where artists also look for color bakes."""
+    return context.mode in {'OBJECT', 'PAINT_VERTEX'} or refuse(cls, f"Switch to Object or Vertex Paint Mode to {action}")
+
+
 class ObjectModeOperator:
     """Mixin: the operator runs in Object Mode only; ``action`` names it in the message."""
     action = "run"
@@ -27,3 +32,12 @@ class ObjectModeOperator:
     @classmethod
     def poll(cls, context):
         return in_object_mode(cls, context, cls.action)
+
+
+class BakeModeOperator:
+    """Mixin: the operator runs in Object or Vertex Paint Mode; ``action`` names it."""
+    action = "bake"
+
+    @classmethod
+    def poll(cls, context):
+        return in_bake_mode(cls, context, cls.action)

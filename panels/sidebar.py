@@ -33,7 +33,9 @@ class VIEW3D_PT_lambert_bake_bake(_LambertBakePanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         draw_bake_options(layout.column(), context.scene.lambert_bake)
-        layout.operator("lambert_bake.bake", icon='LIGHT')
+        row = layout.row(align=True)
+        row.operator("lambert_bake.bake", text="Bake", icon='LIGHT')
+        row.operator("lambert_bake.bake_all", text="Bake All", icon='LIGHT')
 
 
 class LAMBERT_BAKE_UL_methods(bpy.types.UIList):

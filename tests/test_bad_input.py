@@ -183,14 +183,15 @@ def test_non_finite_light_parameters(lit_sphere, setting, value):
 def test_topology_changing_modifier_is_an_error_naming_the_object(lit_sphere):
     lit_sphere.modifiers.new("Subdivision", 'SUBSURF')
     before = snapshot(lit_sphere.data)
-    assert_error("Object 'Sphere': its modifiers change the topology")
+    assert_error("Object 'Sphere': its modifiers change the topology .*Subdivision \\(Subsurf\\)",
+                 topology_modifiers='REFUSE')
     assert snapshot(lit_sphere.data) == before
 
 
 def test_edit_mode_is_refused(lit_sphere):
     bpy.ops.object.mode_set(mode='EDIT')
     try:
-        with pytest.raises(RuntimeError, match="Switch to Object Mode"):
+        with pytest.raises(RuntimeError, match="Switch to Object or Vertex Paint Mode"):
             bpy.ops.lambert_bake.bake()
     finally:
         bpy.ops.object.mode_set(mode='OBJECT')
@@ -200,7 +201,7 @@ def test_one_bad_object_stops_all_before_any_write(lit_sphere):
     other = add_sphere("Other", location=(4.0, 0.0, 0.0))
     other.modifiers.new("Subdivision", 'SUBSURF')
     select_only(lit_sphere, other)
-    assert_error("Object 'Other'")
+    assert_error("Object 'Other'", topology_modifiers='REFUSE')
     assert "LambertBake" not in lit_sphere.data.attributes
 
 

@@ -112,7 +112,7 @@ def plan_bake(context, settings, objects=None, attribute_names=None, light_names
                             "renders and not excluded from the view layer, or give the scene a world "
                             "(with the World option on)")
     names = attribute_names or [settings.attribute_name]
-    targets = [_check(obj, depsgraph, settings, names) for obj in meshes]
+    targets = [_check(obj, depsgraph, settings, names, warnings) for obj in meshes]
     # A mesh without vertices gets nothing written, not even an empty attribute.
     return BakePlan([target for target in targets if target.size], lights, warnings, world)
 
@@ -311,7 +311,7 @@ def _mesh_objects(context, objects, warnings):
     return meshes
 
 
-def _check(obj, depsgraph, settings, attribute_names):
+def _check(obj, depsgraph, settings, attribute_names, warnings):
     mesh = obj.data
     if obj.mode == 'EDIT':
         # Its mesh is being edited: what is written now, leaving Edit Mode overwrites.
@@ -320,7 +320,7 @@ def _check(obj, depsgraph, settings, attribute_names):
     if not mesh.is_editable:
         raise BakeError(f"Object '{obj.name}': its mesh '{mesh.name}' is linked from a library or "
                         f"otherwise not editable; make it local first")
-    evaluated_object, evaluated_data, shape = evaluated_mesh(obj, depsgraph)
+    evaluated_object, evaluated_data, shape = evaluated_mesh(obj, depsgraph, settings.topology_modifiers, warnings)
     replace = {name: check_target(mesh, name, settings.domain, settings.color_type, settings.replace)
                for name in attribute_names}
     size = shape[0] if settings.domain == 'POINT' else shape[3]

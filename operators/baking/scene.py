@@ -38,6 +38,11 @@ def scene_lights(view_layer, depsgraph, names=None):
     return [light for light in lights if light is not None]
 
 
+def view_layer_meshes(view_layer):
+    """Every mesh object of the view layer, hidden or not (Bake All, and ``--objects all``)."""
+    return [obj for obj in view_layer.objects if obj.type == 'MESH']
+
+
 def render_enabled_objects(layer_collection):
     """The objects of a view layer's collection tree that renders include."""
     if layer_collection.exclude or layer_collection.collection.hide_render:
@@ -103,18 +108,38 @@ def _unnormalized_area(data, matrix):
     return area * (math.pi / 4.0 if data.shape in ('DISK', 'ELLIPSE') else 1.0)
 
 
-def evaluated_mesh(obj, depsgraph):
-    """The object and mesh after modifiers and shape keys, and the topology they share;
-    an error when the modifiers change it."""
+# Modifier types that keep a mesh's topology: they move vertices or set data on them.
+TOPOLOGY_KEEPING = {'ARMATURE', 'CAST', 'CLOTH', 'COLLISION', 'CORRECTIVE_SMOOTH', 'CURVE', 'DATA_TRANSFER', 'DISPLACE',
+                    'HOOK', 'LAPLACIANDEFORM', 'LAPLACIANSMOOTH', 'LATTICE', 'MESH_CACHE', 'MESH_DEFORM',
+                    'MESH_SEQUENCE_CACHE', 'NORMAL_EDIT', 'SHRINKWRAP', 'SIMPLE_DEFORM', 'SMOOTH', 'SOFT_BODY',
+                    'SURFACE_DEFORM', 'UV_PROJECT', 'UV_WARP', 'VERTEX_WEIGHT_EDIT', 'VERTEX_WEIGHT_MIX',
+                    'VERTEX_WEIGHT_PROXIMITY', 'WARP', 'WAVE', 'WEIGHTED_NORMAL'}
+
+
+def evaluated_mesh(obj, depsgraph, topology_modifiers='BEFORE', warnings=None):
+    """The object and mesh after modifiers and shape keys, and the topology they share.
+
+    When the modifiers change the topology, the colors cannot be stored as they are
+    evaluated: with ``topology_modifiers`` 'BEFORE', the mesh as it is before its modifiers
+    is baked (in the object's place, a warning added to ``warnings``); with 'REFUSE', an error.
+    """
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.data
     shape = topology(mesh)
-    if shape != topology(obj.data):
+    if shape == topology(obj.data):
+        return evaluated, mesh, shape
+    changing = [f"{modifier.name} ({modifier.type.title().replace('_', ' ')})" for modifier in obj.modifiers
+                if modifier.show_viewport and modifier.type not in TOPOLOGY_KEEPING]
+    named = ', '.join(changing) if changing else "its modifiers"
+    if topology_modifiers == 'REFUSE':
         raise BakeError(
             f"Object '{obj.name}': its modifiers change the topology ({len(obj.data.vertices):,} vertices "
-            f"before, {len(mesh.vertices):,} after), so the colors cannot be stored on its mesh; "
-            f"apply or disable those modifiers")
-    return evaluated, mesh, shape
+            f"before, {len(mesh.vertices):,} after: {named}), so the colors cannot be stored on its mesh; "
+            f"apply or disable those modifiers, or bake before them")
+    warnings.append(f"Object '{obj.name}': {named} change the topology, so its mesh is baked as it is before its "
+                    f"modifiers: Mirror and Array show the colors of the part that exists on every copy, "
+                    f"Subdivision those of its cage; shadows still come from the evaluated mesh")
+    return evaluated, obj.data, topology(obj.data)
 
 
 def topology(mesh):

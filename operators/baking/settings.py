@@ -39,6 +39,13 @@ CHANNELS = {
                "values"),
 }
 
+TOPOLOGY_MODIFIERS = {
+    'BEFORE': ("Bake Before Them", "A mesh whose modifiers change its topology (Subdivision, Mirror, Array) is "
+                                   "baked as it is before its modifiers, with a warning; its evaluated mesh "
+                                   "still casts shadows"),
+    'REFUSE': ("Refuse", "A mesh whose modifiers change its topology is an error"),
+}
+
 BAKE_TYPES = {
     'LIGHTING': ("Lighting", "The lights' and the world's direct light, as Cycles' Diffuse bake with Direct "
                              "only"),
@@ -68,6 +75,7 @@ class BakeSettings:
     blend_mode: str = 'REPLACE'
     channel: str = 'RGB'
     normalize: bool = False
+    topology_modifiers: str = 'BEFORE'
 
     SHADOW_SAMPLES_MAX = 4096
     AO_DISTANCE_DEFAULT = 10.0   # without a world: Blender's default AO distance
@@ -85,7 +93,8 @@ class BakeSettings:
             if not 1 <= samples <= self.SHADOW_SAMPLES_MAX:
                 raise BakeError(f"{label} samples must be from 1 to {self.SHADOW_SAMPLES_MAX:,}, not {samples}")
         for label, value, choices in (("Bake type", self.bake_type, BAKE_TYPES),
-                                      ("Blend mode", self.blend_mode, BLEND_MODES), ("Channel", self.channel, CHANNELS)):
+                                      ("Blend mode", self.blend_mode, BLEND_MODES), ("Channel", self.channel, CHANNELS),
+                                      ("Topology modifiers", self.topology_modifiers, TOPOLOGY_MODIFIERS)):
             if value not in choices:
                 raise BakeError(f"{label} must be one of {', '.join(choices)}, not {value!r}")
         if not (math.isfinite(self.ao_distance) and 0.0 <= self.ao_distance <= MAGNITUDE_LIMIT):

@@ -1,0 +1,70 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Bake All, the menu entries, and baking in Vertex Paint mode, checked against the analytic
+point light."""
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import add_light, add_sphere, analytic_point, read_colors, select_only, world_vertices
+from test_conventions import refused
+
+LIGHT, POWER = (0.0, 0.0, 5.0), 500.0
+
+
+def assert_lit(obj, expected=None):
+    if expected is None:
+        expected = analytic_point(*world_vertices(obj), LIGHT, POWER)
+    np.testing.assert_allclose(read_colors(obj.data, "LambertBake")[:, :3], expected, rtol=3e-5, atol=1e-7)
+
+
+def test_bake_all_bakes_every_mesh_of_the_view_layer_selected_or_hidden_or_not(scene):
+    spheres = [add_sphere(f"Sphere {index}", location=(3.0 * index, 0.0, 0.0)) for index in range(3)]
+    add_light('POINT', location=LIGHT, energy=POWER)
+    spheres[1].hide_set(True)
+    select_only(spheres[0])
+    assert bpy.ops.lambert_bake.bake_all() == {'FINISHED'}
+    for sphere in spheres:
+        assert_lit(sphere)
+
+
+def test_bake_works_in_vertex_paint_mode_and_is_refused_in_edit_mode(scene):
+    sphere = add_sphere()
+    add_light('POINT', location=LIGHT, energy=POWER)
+    select_only(sphere)
+    bpy.ops.object.mode_set(mode='VERTEX_PAINT')
+    try:
+        assert bpy.ops.lambert_bake.bake() == {'FINISHED'}
+        # Blender's paint engine has vertex normals of its own (up to a third of a degree apart here).
+        expected = analytic_point(*world_vertices(sphere), LIGHT, POWER)
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')
+    assert_lit(sphere, expected)
+    bpy.ops.object.mode_set(mode='EDIT')
+    try:
+        refused(bpy.ops.lambert_bake.bake, "Switch to Object or Vertex Paint Mode to bake")
+        refused(bpy.ops.lambert_bake.bake_all, "Switch to Object or Vertex Paint Mode to bake")
+    finally:
+        bpy.ops.object.mode_set(mode='OBJECT')
+
+
+class _Layout:
+    def __init__(self):
+        self.operators = []
+
+    def separator(self):
+        pass
+
+    def operator(self, idname, **_):
+        self.operators.append(idname)
+
+
+@pytest.mark.parametrize('menu', ['VIEW3D_MT_object', 'VIEW3D_MT_paint_vertex'])
+def test_the_object_and_vertex_paint_menus_have_both_bakes_once(addon, menu):
+    from lambert_bake.operators import bake
+    addon.register()   # a second registration adds no second entry
+    drawn = [function for function in getattr(bpy.types, menu)._dyn_ui_initialize() if function is bake.draw_menu_entries]
+    assert len(drawn) == 1
+    layout = type("Menu", (), {'layout': _Layout()})()
+    bake.draw_menu_entries(layout, bpy.context)
+    assert layout.layout.operators == ["lambert_bake.bake", "lambert_bake.bake_all"]
