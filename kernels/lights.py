@@ -63,6 +63,17 @@ class NotRepresentable(ValueError):
 
 
 @dataclass(frozen=True)
+class LightLinks:
+    """A light-linking collection's objects (by any hashable key), as Cycles reads it: with
+    included objects, only those, less the excluded; with excluded objects only, all but them."""
+    included: frozenset = frozenset()
+    excluded: frozenset = frozenset()
+
+    def links(self, key):
+        return key not in self.excluded and (not self.included or key in self.included)
+
+
+@dataclass(frozen=True)
 class Light:
     """One light in world space, in Blender's units.
 
@@ -83,6 +94,8 @@ class Light:
     shape: str = 'SQUARE'        # area: SQUARE, RECTANGLE, DISK or ELLIPSE
     size: tuple = (0.0, 0.0)     # area: along its X and Y, before the object's scale
     spread: float = math.pi      # area
+    receivers: LightLinks = None   # light linking: the objects it lights (None: all)
+    blockers: LightLinks = None    # shadow linking: the objects that stop it (None: all casters)
 
     def __post_init__(self):
         if self.kind not in LIGHT_KINDS:
@@ -117,7 +130,7 @@ class Light:
     def geometry(self):
         """Everything but the colour and power: what shadows depend on."""
         return (self.kind, self.position, self.axes, self.spot_size, self.spot_blend, self.radius,
-                self.soft_falloff, self.angle, self.shape, self.size, self.spread)
+                self.soft_falloff, self.angle, self.shape, self.size, self.spread, self.blockers)
 
     def prepare(self, dtype, intensity=1.0, frame=IDENTITY):
         return PreparedLight(self, dtype, intensity, frame)
@@ -152,6 +165,7 @@ class PreparedLight:
         self.name = light.name
         self.kind = light.kind
         self.geometry = light.geometry()   # what its shadows depend on
+        self.receivers, self.blockers = light.receivers, light.blockers
         self.shape = None
         self.tiny = np.finfo(dtype).tiny
         axes = np.asarray(light.axes, dtype=np.float64)

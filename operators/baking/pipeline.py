@@ -17,6 +17,7 @@ from ...kernels.blending import brightest, clamped_share, combined
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
+from ...kernels.shadows import FACTOR_DTYPE
 from ...kernels.shading import Shader
 from .attributes import check_target, existing_colors, write_colors
 from .errors import BakeError
@@ -173,7 +174,8 @@ def _lighting_colors(context, settings, shader, plan, batches, kept):
     first is written, when there are several."""
     sources = [geometry.source for geometry in batches]
     lights = shader.prepared(sources[0].frame) if sources else []
-    terms = (kept.terms if kept else visibility)(context, settings, lights, plan.world, sources)
+    terms = received((kept.terms if kept else visibility)(context, settings, lights, plan.world, sources), batches,
+                     lights)
     if len(batches) > 1:
         scratch = np.empty((max(source.size for source in sources), 4), np.float32)
         for geometry, visible in zip(batches, terms):
@@ -181,6 +183,22 @@ def _lighting_colors(context, settings, shader, plan, batches, kept):
                           world=visible.world)
     return [lambda geometry=geometry, visible=visible: shade_checked(
         shader, geometry, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
+
+
+def received(visibilities, batches, lights):
+    """The visibilities with light linking: each light's fractions are 0 on the elements of
+    the objects its receivers leave out."""
+    for geometry, visible in zip(batches, visibilities):
+        for index, light in enumerate(lights):
+            if light.receivers is None:
+                continue
+            lit = np.ones(geometry.source.size, FACTOR_DTYPE)
+            for target, start, stop in geometry.slices():
+                if not light.receivers.links(target.obj.name_full):
+                    lit[start:stop] = 0.0
+            factors = visible.factors[index]
+            visible.factors[index] = lit if factors is None else factors * lit
+    return visibilities
 
 
 def _occlusion_colors(context, settings, batches):

@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from ...kernels.geometry import MeshPiece
-from ...kernels.lights import LIGHT_KINDS, Light
+from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
 from .errors import BakeError
 
 
@@ -25,7 +25,7 @@ def scene_lights(view_layer, depsgraph, names=None):
         if obj.type == 'LIGHT' and (names is None or obj.name in names):
             # A light disabled in viewports is not evaluated: its own data is what Cycles reads.
             evaluated = obj.evaluated_get(depsgraph)
-            lights.append(_checked_record(obj.name, evaluated.data, evaluated.matrix_world))
+            lights.append(_checked_record(obj.name, evaluated.data, evaluated.matrix_world, obj))
     for instance in depsgraph.object_instances:
         if not instance.is_instance or instance.object.type != 'LIGHT':
             continue
@@ -34,7 +34,7 @@ def scene_lights(view_layer, depsgraph, names=None):
             continue
         if instancer in enabled and light in collection_render_objects(instancer.instance_collection):
             lights.append(_checked_record(f"{light.name} (instanced by {instancer.name})", instance.object.data,
-                                          instance.matrix_world))
+                                          instance.matrix_world, light))
     return [light for light in lights if light is not None]
 
 
@@ -63,11 +63,32 @@ def collection_render_objects(collection):
     return objects
 
 
-def _checked_record(name, data, matrix):
-    return _light_record(name, data, np.array(matrix)) if data.type in LIGHT_KINDS else None
+def _checked_record(name, data, matrix, obj):
+    return _light_record(name, data, np.array(matrix), obj) if data.type in LIGHT_KINDS else None
 
 
-def _light_record(name, data, matrix):
+def light_links(collection):
+    """A light- or shadow-linking collection as LightLinks of object names (None: no linking).
+    Its objects and its child collections' objects (theirs too, all the way down) take the
+    state of their entry, Include or Exclude (the entries are in the order of the objects and
+    the children)."""
+    if collection is None:
+        return None
+    states = {'INCLUDE': set(), 'EXCLUDE': set()}
+    for obj, entry in zip(collection.objects, collection.collection_objects):
+        states[entry.light_linking.link_state].add(obj.name_full)
+    for child, entry in zip(collection.children, collection.collection_children):
+        states[entry.light_linking.link_state].update(obj.name_full for obj in child.all_objects)
+    return LightLinks(frozenset(states['INCLUDE']), frozenset(states['EXCLUDE']))
+
+
+def _links(obj):
+    """(receivers, blockers) of a light object's light linking."""
+    linking = obj.light_linking
+    return light_links(linking.receiver_collection), light_links(linking.blocker_collection)
+
+
+def _light_record(name, data, matrix, obj):
     kind = data.type
     power = data.energy * 2.0 ** getattr(data, 'exposure', 0.0)
     if not getattr(data, 'normalize', True):
@@ -76,8 +97,9 @@ def _light_record(name, data, matrix):
     if getattr(data, 'use_temperature', False):
         color = color * np.array(data.temperature_color, dtype=np.float64)
     try:
+        receivers, blockers = _links(obj)
         return Light(name=name, kind=kind, rgb=tuple(color * power), position=tuple(matrix[:3, 3]),
-                     axes=tuple(map(tuple, matrix[:3, :3])), **_shape(data))
+                     axes=tuple(map(tuple, matrix[:3, :3])), receivers=receivers, blockers=blockers, **_shape(data))
     except ValueError as error:
         raise BakeError(str(error)) from None
 

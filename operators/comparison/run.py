@@ -21,7 +21,7 @@ from ...kernels.benchmark import round_robin
 from ...kernels.methods import MethodSpec, ground_truth_kernel
 from ...kernels.shading import Shader, world_arrays
 from ..baking import BakeError
-from ..baking.pipeline import (build_checked_kernel, evaluate_own_writes, plan_bake, read_geometry_batch,
+from ..baking.pipeline import (build_checked_kernel, evaluate_own_writes, plan_bake, read_geometry_batch, received,
                                shade_checked, write_color_batch)
 from ..baking.progress import Progress
 from ..rays.visibility import visibility
@@ -103,7 +103,8 @@ def _run(context, settings, plan, specs, folder, runs, steps):
     # Shadows, the world's light and soft lights' closed forms are the same for every method:
     # computed once, timed apart, out of the kernels' times.
     start = time.perf_counter()
-    (visible,) = visibility(context, settings, truth_shader.prepared(source.frame), plan.world, [geometry.source])
+    lights = truth_shader.prepared(source.frame)
+    (visible,) = received(visibility(context, settings, lights, plan.world, [geometry.source]), [geometry], lights)
     terms = {'factors': visible.factors, 'world': visible.world, 'soft_values': shaders[0].soft_values(source)}
     visibility_ms = (time.perf_counter() - start) * 1000.0
     truth = shade_checked(truth_shader, geometry, source=source, factors=visible.factors, world=visible.world)

@@ -20,14 +20,15 @@ from ..baking.scene import collection_render_objects, render_enabled_objects
 GROUP = 1 << 20   # caster vertices gathered through numpy into one temporary mesh
 
 
-def caster_instances(view_layer, depsgraph):
-    """(evaluated object, world matrix) of every caster, in the depsgraph's order."""
+def caster_instances(view_layer, depsgraph, blockers=None):
+    """(evaluated object, world matrix) of every caster, in the depsgraph's order; only those
+    ``blockers`` (a light's shadow linking, by the object's name) links, when given."""
     enabled = render_enabled_objects(view_layer.layer_collection)
     found, seen = [], set()
     for instance in depsgraph.object_instances:
         obj = instance.object
         original = obj.original
-        if obj.type not in CASTING or not original.visible_shadow:
+        if obj.type not in CASTING or not original.visible_shadow or not _blocks(blockers, original):
             continue
         if instance.is_instance:
             instancer = instance.parent.original
@@ -40,10 +41,14 @@ def caster_instances(view_layer, depsgraph):
         found.append((obj, np.array(instance.matrix_world, np.float64)))
     # Hidden in the viewport, still in renders: what the depsgraph has of them.
     for original in sorted(enabled - seen, key=lambda obj: obj.name):
-        if original.type in CASTING and original.visible_shadow:
+        if original.type in CASTING and original.visible_shadow and _blocks(blockers, original):
             obj = original.evaluated_get(depsgraph)
             found.append((obj, np.array(obj.matrix_world, np.float64)))
     return found
+
+
+def _blocks(blockers, original):
+    return blockers is None or blockers.links(original.name_full)
 
 
 def caster_meshes(instances, frame, new_mesh):

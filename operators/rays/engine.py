@@ -35,15 +35,16 @@ def _socket(sockets, name):
 
 
 class RayEngine:
-    """Rays against the view layer's casters, in ``frame``; a context manager that removes
-    everything it made.  ``diagonal`` is the casters' bounding-box diagonal in frame units."""
+    """Rays against the view layer's casters (those ``blockers``, a light's shadow linking,
+    lets through; None: all), in ``frame``; a context manager that removes everything it
+    made.  ``low``, ``high`` and ``diagonal``: the casters' bounding box in frame units."""
 
-    def __init__(self, context, frame):
+    def __init__(self, context, frame, blockers=None):
         self.frame = frame
         self._made = []
         self._depsgraph = None
         try:
-            instances = caster_instances(context.view_layer, context.evaluated_depsgraph_get())
+            instances = caster_instances(context.view_layer, context.evaluated_depsgraph_get(), blockers)
             self._build(instances, frame)
         except BaseException:
             self.close()
@@ -64,7 +65,8 @@ class RayEngine:
                 lows.append(low)
                 highs.append(high)
         self.casting = any(len(caster.data.polygons) for caster in casters)
-        self.diagonal = float(np.linalg.norm(np.max(highs, axis=0) - np.min(lows, axis=0))) if casters else 0.0
+        self.low, self.high = (np.min(lows, axis=0), np.max(highs, axis=0)) if casters else (None, None)
+        self.diagonal = float(np.linalg.norm(self.high - self.low)) if casters else 0.0
         for caster in casters:
             self.scene.collection.objects.link(caster)
         target = casters[0] if len(casters) == 1 else self._joined(casters)

@@ -3,14 +3,16 @@
 each element (``kernels.shadows``), the world's light (``kernels.world``), and ambient
 occlusion, all cast by one ray engine.
 
-``visibility`` makes an engine for one call; ``KeptVisibility`` (live relighting) keeps an
-engine, each light's fractions and the world's term between re-bakes, and casts again only
-for a light that moved or changed its shape, for a world whose image or mapping changed, or
-for everything once a caster may have changed.
+``visibility`` makes the engines for one call (one for every caster, and one per set of
+shadow-linked blockers); ``KeptVisibility`` (live relighting) keeps the engines, each light's
+fractions and the world's term between re-bakes, and casts again only for a light that
+moved or changed its shape or blockers, for a world whose image or mapping changed, or for
+everything once a caster may have changed.
 """
 
-from contextlib import nullcontext
 from dataclasses import dataclass
+
+import numpy as np
 
 from ...kernels.shadows import Occlusion, light_factors
 from ...kernels.world import WorldTerm, ambient_occlusion, world_term
@@ -22,9 +24,15 @@ from .engine import RayEngine
 RAY_OFFSET = 1e-6
 
 
-def occlusion(engine):
-    """The engine as the kernels' Occlusion, its offset and reach from the casters' size."""
-    return Occlusion(engine.cast, RAY_OFFSET * engine.diagonal, 2.0 * engine.diagonal)
+def occlusion(engine, frame):
+    """The engine as the kernels' Occlusion: its offset from the casters' size, its reach
+    twice the diagonal of the casters and the baked meshes together (a light's linked
+    blockers can stand far from what they shadow)."""
+    centre = frame.point(frame.centre)   # the baked meshes lie within 1/2 of it, in frame units
+    low, high = centre - 1.0, centre + 1.0
+    if engine.casting:
+        low, high = np.minimum(low, engine.low), np.maximum(high, engine.high)
+    return Occlusion(engine.cast, RAY_OFFSET * engine.diagonal, 2.0 * float(np.linalg.norm(high - low)))
 
 
 @dataclass
@@ -35,28 +43,60 @@ class Visibility:
     world: WorldTerm = None
 
 
-def _engine(context, sources, engine, casting):
-    """``engine`` when given, else a new one for the call (removed after), or None when
-    nothing is cast."""
-    if not casting or not sources:
-        return nullcontext(None)
-    return nullcontext(engine) if engine is not None else RayEngine(context, sources[0].frame)
+class Engines:
+    """The ray engines of a bake (or of a live session): one for every caster, and one per
+    set of shadow-linked blockers a light has, each made when first needed; a context
+    manager that removes them all."""
+
+    def __init__(self):
+        self._made = {}
+
+    def blocking(self, context, frame, blockers=None):
+        """The Occlusion of the casters ``blockers`` (a LightLinks, None: all) lets through."""
+        if blockers not in self._made:
+            self._made[blockers] = RayEngine(context, frame, blockers)
+        return occlusion(self._made[blockers], frame)
+
+    def close(self):
+        for engine in self._made.values():
+            engine.close()
+        self._made.clear()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *_):
+        self.close()
 
 
-def visibility(context, settings, lights, world, sources, engine=None):
-    """Per source, its Visibility: rays cast only with ``settings.shadows``, with ``engine``
-    when given, else with one made for the call; ``world`` (a ``kernels.world.World``) or None."""
-    with _engine(context, sources, engine, settings.shadows) as rays:
-        blocking = occlusion(rays) if rays is not None else None
-        return [Visibility(light_factors(source, lights, blocking, settings.shadow_samples),
+def _blocking(context, settings, sources, engines, blockers=None):
+    """The Occlusion for lights with ``blockers``, or None when nothing is cast."""
+    if not settings.shadows or not sources:
+        return None
+    return engines.blocking(context, sources[0].frame, blockers)
+
+
+def visibility(context, settings, lights, world, sources):
+    """Per source, its Visibility: rays cast only with ``settings.shadows``, by engines made
+    for the call; ``world`` (a ``kernels.world.World``) or None."""
+    with Engines() as engines:
+        per_light = [light_factors_of(context, settings, light, sources, engines) for light in lights]
+        blocking = _blocking(context, settings, sources, engines)
+        return [Visibility([factors[number] for factors in per_light],
                            world_term(source, world, blocking, settings.world_samples).times(world.rgb)
-                           if world is not None else None) for source in sources]
+                           if world is not None else None) for number, source in enumerate(sources)]
+
+
+def light_factors_of(context, settings, light, sources, engines):
+    """Per source, the light's fractions (or None), its shadows cast against its blockers."""
+    blocking = _blocking(context, settings, sources, engines, light.blockers)
+    return [light_factors(source, [light], blocking, settings.shadow_samples)[0] for source in sources]
 
 
 def occlusion_values(context, settings, sources, distance):
     """Per source, its ambient occlusion (N,) within ``distance`` world units."""
-    with _engine(context, sources, None, True) as rays:
-        blocking = occlusion(rays)
+    with Engines() as engines:
+        blocking = engines.blocking(context, sources[0].frame) if sources else None
         return [ambient_occlusion(source, blocking, settings.world_samples, distance * source.frame.scale)
                 for source in sources]
 
@@ -70,7 +110,7 @@ class KeptVisibility:
     engine."""
 
     def __init__(self):
-        self.engine = None
+        self.engines = Engines()
         self._state = None
         self._kept = {}
         self.casts = 0   # lights and worlds whose rays were cast, for the tests and the benchmark
@@ -81,16 +121,14 @@ class KeptVisibility:
         if state != self._state or not watching():
             self.close()
             self._state = state
-        if settings.shadows and sources and self.engine is None:
-            self.engine = RayEngine(context, sources[0].frame)
-        blocking = occlusion(self.engine) if self.engine is not None else None
         kept = {}
         for light in lights:
-            kept[light.geometry] = self._cast(light.geometry, lambda light=light: [
-                light_factors(source, [light], blocking, settings.shadow_samples)[0] for source in sources])
+            kept[light.geometry] = self._cast(light.geometry, lambda light=light: light_factors_of(
+                context, settings, light, sources, self.engines))
         worlds = [None] * len(sources)
         if world is not None:   # kept before its colour and strength, which scale it
             key = ('world', world.signature)
+            blocking = _blocking(context, settings, sources, self.engines)
             kept[key] = self._cast(key, lambda: [world_term(source, world, blocking, settings.world_samples)
                                                  for source in sources])
             worlds = [term.times(world.rgb) for term in kept[key]]
@@ -105,6 +143,5 @@ class KeptVisibility:
         return self._kept[key]
 
     def close(self):
-        if self.engine is not None:
-            self.engine.close()
-        self.engine, self._state, self._kept = None, None, {}
+        self.engines.close()
+        self._state, self._kept = None, {}
