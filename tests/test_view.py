@@ -2,6 +2,7 @@
 """Side by side, solo and live relighting, through their operators and real depsgraph updates."""
 
 import bpy
+from mathutils import Euler, Matrix, Vector
 import numpy as np
 import pytest
 
@@ -43,12 +44,46 @@ def compared(scene, tmp_path):
     return sphere
 
 
+def view_spaces():
+    return [area.spaces.active for window in bpy.context.window_manager.windows for area in window.screen.areas
+            if area.type == 'VIEW_3D']
+
+
+def front_view():
+    """Every viewport looking along +Y (right is +X, up is +Z)."""
+    for space in view_spaces():
+        space.region_3d.view_rotation = Matrix(((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, 1.0, 0.0))).to_quaternion()
+
+
+def box(obj):
+    corners = [obj.matrix_world @ Vector(corner) for corner in obj.bound_box]
+    return np.min(corners, axis=0), np.max(corners, axis=0)
+
+
+def overlap(a, b):
+    return bool(np.all(a[0] <= b[1]) and np.all(b[0] <= a[1]))
+
+
+def in_view(region, obj):
+    """Whether every corner of the object's bounding box is within the viewport's narrowest
+    field, that of its 50 mm lens across 36 mm (Blender's viewport sees wider)."""
+    view = region.view_rotation.to_matrix()
+    eye = region.view_location + view.col[2] * region.view_distance
+    limit = 18.0 / 50.0
+    for corner in obj.bound_box:
+        ray = obj.matrix_world @ Vector(corner) - eye
+        depth = -ray.dot(view.col[2])
+        if depth <= 0.0 or abs(ray.dot(view.col[0])) > limit * depth or abs(ray.dot(view.col[1])) > limit * depth:
+            return False
+    return True
+
+
 @needs_oiio
 def test_side_by_side_is_laid_out_and_removed_without_a_trace(compared):
     scene = bpy.context.scene
-    spaces = [area.spaces.active for window in bpy.context.window_manager.windows for area in window.screen.areas
-              if area.type == 'VIEW_3D']
+    spaces = view_spaces()
     shading_before = [(space.shading.type, space.shading.color_type) for space in spaces]
+    views_before = [(tuple(space.region_3d.view_location), space.region_3d.view_distance) for space in spaces]
     counts, state = datablock_counts(), object_state(compared)
     assert bpy.ops.lambert_bake.side_by_side() == {'FINISHED'}
     layout = scene.lambert_bake.side_by_side
@@ -59,8 +94,6 @@ def test_side_by_side_is_laid_out_and_removed_without_a_trace(compared):
         "LambertBake_REFERENCE", "LambertBake_INTEGRATED_21", "LambertBake_SQRT_TABLE_201"]
     assert all(copy.data is not compared.data for copy in copies)
     assert "INTEGRATED 21" in labels[1].data.body and "eq. 6" in labels[1].data.body
-    xs = [copy.matrix_world.translation.x for copy in copies]
-    assert xs == sorted(xs) and xs[0] > compared.matrix_world.translation.x + compared.dimensions.x
     assert all((space.shading.type, space.shading.color_type) == ('SOLID', 'VERTEX') for space in spaces)
     with pytest.raises(RuntimeError, match="already shown"):
         bpy.ops.lambert_bake.side_by_side()
@@ -68,7 +101,35 @@ def test_side_by_side_is_laid_out_and_removed_without_a_trace(compared):
     assert datablock_counts() == counts
     assert object_state(compared) == state
     assert [(space.shading.type, space.shading.color_type) for space in spaces] == shading_before
+    assert [(tuple(space.region_3d.view_location), space.region_3d.view_distance) for space in spaces] == views_before
     assert scene.lambert_bake.side_by_side is None
+
+
+@needs_oiio
+def test_side_by_side_stands_beyond_everything_in_view_with_labels_facing_it(compared):
+    """The demo's trouble: a floor under the sphere and a block beside it, the view from the
+    front and the right."""
+    bpy.ops.mesh.primitive_plane_add(size=12.0, location=(0.0, 0.0, -1.0))
+    bpy.ops.mesh.primitive_cube_add(size=1.5, location=(2.5, 1.5, 0.0))
+    scene_objects = [obj for obj in bpy.context.view_layer.objects if obj.type == 'MESH']
+    select_only(compared)
+    region = view_spaces()[0].region_3d
+    region.view_rotation = Euler((1.1, 0.0, 0.6)).to_quaternion()
+    view = region.view_rotation.to_matrix()
+    assert bpy.ops.lambert_bake.side_by_side() == {'FINISHED'}
+    layout = list(bpy.context.scene.lambert_bake.side_by_side.objects)
+    for obj in layout:
+        assert not any(overlap(box(obj), box(other)) for other in scene_objects), obj.name
+        assert in_view(region, obj), obj.name
+    copies = [obj for obj in layout if obj.type == 'MESH']
+    along = [copy.matrix_world.translation.dot(view.col[0]) for copy in copies]
+    assert along == sorted(along)
+    for label in (obj for obj in layout if obj.type == 'FONT'):
+        facing = label.matrix_world.to_3x3().normalized().col[2]
+        assert facing.dot(view.col[2]) > 0.999   # the text's face turned to the viewer
+        others = [other for other in layout if other.type == 'FONT' and other is not label]
+        assert not any(overlap(box(label), box(other)) for other in others)
+    bpy.ops.lambert_bake.side_by_side_clear()
 
 
 @needs_oiio
@@ -78,6 +139,7 @@ def test_side_by_side_render_shows_the_methods_differ(compared, tmp_path):
     from lambert_bake.operators.comparison import images
     from lambert_bake.operators.comparison.renders import render_to, setup_attribute_render
     bpy.ops.lambert_bake.solo(attribute="LambertBake_REFERENCE")
+    front_view()
     bpy.ops.lambert_bake.side_by_side()
     scene = bpy.context.scene
     spacing = scene.lambert_bake.side_by_side.objects[0].matrix_world.translation.x - compared.location.x

@@ -1,6 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Side by side: one copy of an object per compared method, in a row, with labels; solo.
 
+The row runs along the right of the view it is made from (the 3D viewport, else the scene's
+camera), beyond everything visible, so that no copy stands inside another object; the labels
+face that view, under their copies, and the viewport is framed on the original and the row.
+
 The layout lives in a collection of its own (``scene.lambert_bake.side_by_side``), which
 survives saving the file; its copies and labels have Shadow ray visibility off, so they cast
 no shadow in a bake or a Cycles render; removing it deletes everything it added and restores the
@@ -16,6 +20,10 @@ from mathutils import Matrix, Vector
 from .run import ATTRIBUTE_PREFIX
 
 COLLECTION_NAME = "LambertBake Side by Side"
+# Blender's default viewport lens, 50 mm, across a 36 mm sensor: a wider real field only adds margin.
+FIELD_OF_VIEW = 2.0 * math.atan(18.0 / 50.0)
+# Objects with a surface to stand in; lights, cameras and empties take no room.
+SOLID_TYPES = {'MESH', 'CURVE', 'SURFACE', 'META', 'FONT', 'CURVES', 'POINTCLOUD', 'VOLUME', 'GREASEPENCIL', 'GPENCIL'}
 
 
 def compared_attributes(mesh, results):
@@ -62,46 +70,89 @@ def lay_out(context, obj):
     how many methods were laid out."""
     settings = context.scene.lambert_bake
     names = compared_attributes(obj.data, settings.compare_results)
+    view, region = _view(context)
+    occupied = [other for other in context.view_layer.objects if other.visible_get() and other.type in SOLID_TYPES]
     fonts = set(bpy.data.fonts)
     collection = bpy.data.collections.new(COLLECTION_NAME)
     context.scene.collection.children.link(collection)
     settings.side_by_side = collection
-    _add_copies(obj, names, settings.compare_results, collection)
+    _add_copies(obj, names, settings.compare_results, collection, view, occupied)
+    spaces = list(viewports(context))
     settings.layout_state = json.dumps({
-        'shading': [[space.shading.type, space.shading.color_type] for space in viewports(context)],
+        'shading': [[space.shading.type, space.shading.color_type] for space in spaces],
+        'views': [[tuple(space.region_3d.view_location), space.region_3d.view_distance] for space in spaces],
         'fonts': [font.name for font in set(bpy.data.fonts) - fonts]})
-    for space in viewports(context):
+    for space in spaces:
         space.shading.type = 'SOLID'
         space.shading.color_type = 'VERTEX'
+    if region is not None:
+        _frame_view(region, [obj] + list(collection.objects))
     return len(names)
 
 
-def _add_copies(obj, names, results, collection):
-    """Copies in a row along X, one object width and a quarter apart, labels in front, below."""
-    corners = [obj.matrix_world @ Vector(corner) for corner in obj.bound_box]
-    width = max(max(c.x for c in corners) - min(c.x for c in corners), 1e-3)
-    front = min(c.y for c in corners)
-    bottom = min(c.z for c in corners)
-    for number, name in enumerate(names, 1):
-        shift = Matrix.Translation((1.25 * width * number, 0.0, 0.0))
+def _view(context):
+    """The rotation (columns: right, up, towards the viewer) of the view the layout is made
+    from: the 3D viewport it is called from (or the first one; its camera when it looks
+    through it), else the scene's camera, else the front view; and that viewport's region
+    to frame, or None."""
+    space = context.space_data if getattr(context.space_data, 'type', None) == 'VIEW_3D' else next(
+        viewports(context), None)
+    camera = context.scene.camera
+    if space is not None and space.region_3d.view_perspective != 'CAMERA':
+        return space.region_3d.view_rotation.to_matrix(), space.region_3d
+    if camera is not None:
+        return camera.matrix_world.to_3x3().normalized(), None
+    return Matrix(((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, 1.0, 0.0))), None
+
+
+def _corners(objects):
+    return [obj.matrix_world @ Vector(corner) for obj in objects for corner in obj.bound_box]
+
+
+def _add_copies(obj, names, results, collection, view, occupied):
+    """Copies in a row along the view's right, beyond everything visible (``occupied``), a
+    quarter of the object's width apart; a label under each, facing the view."""
+    right, up = view.col[0].normalized(), view.col[1].normalized()
+    corners = _corners([obj])
+    along = [corner.dot(right) for corner in corners]
+    width = max(max(along) - min(along), 1e-3)
+    beyond = max(corner.dot(right) for corner in _corners(occupied) + corners)
+    heights = [corner.dot(up) for corner in corners]
+    centre = sum(corners, Vector()) / len(corners)
+    for number, name in enumerate(names):
+        offset = right * (beyond - min(along) + width * (0.25 + 1.25 * number))
         copy = obj.copy()
         copy.data = obj.data.copy()   # its own mesh, so that its active color is its own
         copy.name = copy.data.name = f"{obj.name} {name.removeprefix(ATTRIBUTE_PREFIX)}"
         copy.parent = None
-        copy.matrix_world = shift @ obj.matrix_world
+        copy.matrix_world = Matrix.Translation(offset) @ obj.matrix_world
         show(copy.data, name)
         copy.visible_shadow = False   # the layout casts no shadow, on the scene or on itself
         collection.objects.link(copy)
-        text = bpy.data.curves.new(f"{copy.name} label", 'FONT')
-        text.body = label_text(name, results)
-        text.size = 0.09 * width
-        text.align_x = 'CENTER'
-        label = bpy.data.objects.new(text.name, text)
-        centre_x = sum(c.x for c in corners) / len(corners) + 1.25 * width * number
-        label.location = (centre_x, front - 0.05 * width, bottom - 0.05 * width)
-        label.rotation_euler = (math.pi / 2, 0.0, 0.0)
-        label.visible_shadow = False
-        collection.objects.link(label)
+        below = up * (min(heights) - centre.dot(up) - 0.08 * width)
+        collection.objects.link(_label(f"{copy.name} label", label_text(name, results), 0.09 * width,
+                                       centre + offset + below, view))
+
+
+def _label(name, body, size, location, view):
+    """A text object facing the view, centred on ``location`` and hanging below it."""
+    text = bpy.data.curves.new(name, 'FONT')
+    text.body = body
+    text.size = size
+    text.align_x, text.align_y = 'CENTER', 'TOP'
+    label = bpy.data.objects.new(name, text)
+    label.matrix_world = Matrix.Translation(location) @ view.to_4x4()
+    label.visible_shadow = False
+    return label
+
+
+def _frame_view(region, objects):
+    """Point the viewport at the objects' bounding sphere, all of it in view."""
+    corners = _corners(objects)
+    centre = sum(corners, Vector()) / len(corners)
+    radius = max((corner - centre).length for corner in corners)
+    region.view_location = centre
+    region.view_distance = radius / math.sin(FIELD_OF_VIEW / 2.0) * 1.1
 
 
 def remove(context):
@@ -121,7 +172,11 @@ def remove(context):
         font = bpy.data.fonts.get(name)
         if font is not None and font.users == 0:
             bpy.data.fonts.remove(font)
-    for space, (shading, color) in zip(viewports(context), state.get('shading', ())):
+    spaces = list(viewports(context))
+    for space, (shading, color) in zip(spaces, state.get('shading', ())):
         space.shading.type = shading
         space.shading.color_type = color
+    for space, (location, distance) in zip(spaces, state.get('views', ())):
+        space.region_3d.view_location = location
+        space.region_3d.view_distance = distance
     settings.layout_state = ""
