@@ -39,6 +39,7 @@ def main(argv=None):
     load_lambert_bake(register=True)
     from lambert_bake.operators.baking import BakeError
     from lambert_bake.operators.comparison.images import openimageio
+    from lambert_bake.operators.comparison import side_by_side
     from lambert_bake.operators.comparison.renders import framed_camera, render_to, setup_attribute_render
     build_demo_scene()
     bpy.context.scene.lambert_bake.domain = 'CORNER'
@@ -60,9 +61,11 @@ def main(argv=None):
     if compared:
         monkey = bpy.data.objects["Suzanne"]
         bpy.context.view_layer.objects.active = monkey
+        for space in side_by_side.viewports(bpy.context):   # the row is laid out for the camera's view
+            space.region_3d.view_perspective = 'CAMERA'
         bpy.ops.lambert_bake.side_by_side()
         row = [monkey] + list(scene.lambert_bake.side_by_side.objects)
-        with framed_camera(scene, row, direction=(0.0, -1.0, 0.35)):
+        with framed_camera(scene, row, direction=tuple(scene.camera.matrix_world.col[2][:3])):
             render_to(scene, args.out / 'side_by_side.png')
         print(f"Comparison: {pathlib.Path(scene.lambert_bake.last_compare_report).parent} (see report.md)")
     bpy.ops.wm.save_mainfile()
