@@ -54,6 +54,8 @@ TARGETS = [
      lambda r: _scene(r, "grid 100,000")['live_hz'] >= 60),
     ("Live relighting >= 30 Hz on the Sponza",
      lambda r: _scene(r, "Crytek Sponza")['live_hz'] >= 30),
+    ("Blend and channel modes within 10 % of a plain re-bake (Sponza)",
+     lambda r: max(_scene(r, "Crytek Sponza")['modes_ms'].values()) <= 1.1 * _scene(r, "Crytek Sponza")['modes_ms']['plain']),
     ("10M vertices: peak temporary memory <= 64 MB",
      lambda r: _scene(r, "grid 10,000,000")['temporary_mb'] <= 64),
     ("At least 1000x faster than Cycles at 1 sample (Sponza, first bake)",

@@ -110,6 +110,11 @@ def end_to_end_markdown(report):
                       f"{row['floor_ms']:.1f}", f"{row['first_vs_floor']:.2f}", f"{row['rebake_ms']['REFERENCE']:.1f}",
                       " / ".join(f"{row['rebake_ms'][label]:.1f}" for label in list(row['rebake_ms'])[1:]),
                       f"{row['live_hz']:.0f}", f"{row['temporary_mb']:.1f}"] for row in report['end_to_end']])
+    lines += ["", "## Blend and channel modes, re-bake ms (ratio to a plain re-bake)", ""]
+    modes = list(report['end_to_end'][0]['modes_ms']) if report['end_to_end'] else []
+    lines += _table(["mesh"] + modes, [[row['mesh']] + [
+        f"{row['modes_ms'][mode]:.1f} ({row['modes_ms'][mode] / row['modes_ms']['plain']:.2f})" for mode in modes]
+        for row in report['end_to_end']])
     alternatives = report.get('alternatives')
     if alternatives:
         lines += ["", "## Alternatives on the Crytek Sponza, same lights", ""]
@@ -200,7 +205,8 @@ def world_markdown(world):
     lines += ["", f"Memory: a first bake of a {memory['vertices']:,}-vertex grid under a uniform sky at the default "
               f"samples took {memory['seconds']:.0f} s and {memory['temporary_mb']:.0f} MB of temporary memory "
               f"beyond the geometry it keeps ({memory['kept_mb']:.0f} MB) and its output ({memory['output_mb']:.0f} "
-              f"MB); peak {memory['peak_mb']:.0f} MB."]
+              f"MB); peak {memory['peak_mb']:.0f} MB. Blender's own allocations (the casters' mesh, its ray-casting "
+              f"tree, the ray mesh) raised the process's peak by {memory['process_peak_growth_mb']:.0f} MB."]
     return lines
 
 

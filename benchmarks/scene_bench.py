@@ -134,6 +134,7 @@ def end_to_end(name, builder, rounds, progress=print):
         bake(bpy.context, method_settings)
         rebakes[spec.label] = statistics.median(timed(lambda: bake(bpy.context, method_settings))
                                                 for _ in range(rounds))
+    modes = workflow_modes(rounds)
     live_hz = live_rate(objects, rounds * 4)
     memory = first_bake_memory(settings)
     operator_ms = timed(lambda: bpy.ops.lambert_bake.bake()) * 1000.0
@@ -142,7 +143,29 @@ def end_to_end(name, builder, rounds, progress=print):
             'first_bake_ms': statistics.median(first) * 1000.0, 'floor_ms': statistics.median(floors) * 1000.0,
             'first_vs_floor': statistics.median(first) / statistics.median(floors),
             'rebake_ms': {label: seconds * 1000.0 for label, seconds in rebakes.items()},
-            'operator_ms': operator_ms, 'live_hz': live_hz, **memory}, objects
+            'modes_ms': modes, 'operator_ms': operator_ms, 'live_hz': live_hz, **memory}, objects
+
+
+WORKFLOW_MODES = {
+    'plain': {},
+    'multiply': {'blend_mode': 'MULTIPLY'},
+    'add': {'blend_mode': 'ADD'},
+    'alpha': {'channel': 'A'},
+    'multiply into alpha': {'blend_mode': 'MULTIPLY', 'channel': 'A'},
+    'normalize': {'normalize': True},
+}
+
+
+def workflow_modes(rounds):
+    """Median re-bake ms of each blend and channel mode, into one attribute that already
+    exists (what they blend with), the modes taken in turn each round so that they see the
+    same machine."""
+    times = {mode: [] for mode in WORKFLOW_MODES}
+    for _ in range(rounds):
+        for mode, options in WORKFLOW_MODES.items():
+            settings = BakeSettings(shadows=False, attribute_name="Modes", **options)
+            times[mode].append(timed(lambda: bake(bpy.context, settings)))
+    return {mode: statistics.median(values) * 1000.0 for mode, values in times.items()}
 
 
 def live_rate(objects, cycles):
