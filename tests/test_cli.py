@@ -84,6 +84,21 @@ def test_save_as_and_objects(shot, tmp_path):
     assert "LambertBake" not in bpy.data.objects["Left"].data.color_attributes
 
 
+def test_a_whole_scene_into_byte_alpha_normalized(shot):
+    """The recipe: every mesh, the light's luminance into alpha of 8-bit colours, normalized."""
+    done = run('bake', shot, '--objects', 'all', '--color-type', 'BYTE_COLOR', '--channel', 'A', '--normalize',
+               '--blend-mode', 'MULTIPLY', '--attribute', 'Game', '--no-shadows', '--save', '--json')
+    assert done.returncode == 0, done.stderr
+    (record,) = summary(done)['files']
+    assert sorted(record['objects']) == ["Left", "Right"] and record['clamped'] == 0
+    bpy.ops.wm.open_mainfile(filepath=str(shot))
+    alphas = [read_colors(bpy.data.objects[name].data, "Game") for name in ("Left", "Right")]
+    assert max(values[:, 3].max() for values in alphas) == 1.0   # the brightest element, exactly
+    for values in alphas:
+        np.testing.assert_array_equal(values[:, :3], 1.0)        # a new attribute's white, kept
+    assert 0.0 < record['normalization'] < 1.0
+
+
 @pytest.mark.parametrize('arguments,message', [
     (['bake', 'missing.blend'], "no such file: missing.blend"),
     (['bake', '{shot}', '--objects', 'Nobody'], "unknown object(s): Nobody"),
