@@ -92,7 +92,7 @@ TARGETS = [
     ("World: 10M vertices at the default samples, temporary memory <= 256 MB",
      lambda r: r['world']['memory']['vertices'] == 10_000_000 and r['world']['memory']['temporary_mb'] <= 256),
 ]
-SECTIONS = ('kernels', 'scenes', 'shadows', 'world')
+SECTIONS = ('kernels', 'compiled', 'scenes', 'shadows', 'world')
 
 
 def _kernel(report, method, kind, lights, threads):
@@ -137,6 +137,9 @@ def main(argv=None):
     report = {'machine': machine(), 'kernel_vertices': args.kernel_vertices, 'rounds': rounds}
     if 'kernels' in args.only:
         kernel_section(report, args.kernel_vertices, rounds, progress)
+    if 'compiled' in args.only:
+        import compiled_bench
+        report['compiled'] = compiled_bench.figures(args.kernel_vertices, rounds, progress)
     if 'scenes' in args.only:
         scene_section(report, rounds, args.quick, args.quick or args.no_cycles, progress)
     if 'shadows' in args.only:

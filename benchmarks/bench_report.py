@@ -44,6 +44,8 @@ def markdown(report):
              "round.", ""]
     if 'kernels' in report:
         lines += kernel_markdown(report)
+    if 'compiled' in report:
+        lines += compiled_markdown(report['compiled'])
     if 'end_to_end' in report:
         lines += end_to_end_markdown(report)
     if 'shadows' in report:
@@ -98,6 +100,26 @@ def kernel_markdown(report):
                         [[f"{row['ms']:.2f}", f"{row['share']:.0%}", f"{row['ns_per_element']:.2f}",
                           row['function'], f"`{row['line']}`"] for row in profile['lines']])
         lines.append("")
+    return lines
+
+
+def compiled_markdown(compiled):
+    """The methods as compiled C loops beside numpy (``compiled_bench``), or why not."""
+    lines = ["## The methods compiled: C loops beside numpy, 1 point light, 1 thread", ""]
+    if compiled is None:
+        return lines + ["No C compiler ($CC or cc) on this machine: not measured.", ""]
+    builds = list(dict.fromkeys(row['build'] for row in compiled['rows']))
+    methods = list(dict.fromkeys(row['method'] for row in compiled['rows']))
+    cell = {(row['build'], row['method']): row for row in compiled['rows']}
+    lines += _table(["build"] + [f"{method}: M vertices/s (vs REFERENCE)" for method in methods],
+                    [[build] + [f"{cell[(build, method)]['mv_per_s']:.0f} ({cell[(build, method)]['vs_reference']:.2f}x)"
+                                for method in methods] for build in builds])
+    lines += ["", f"{compiled['vertices']:,} vertices. C scalar: `-O2 -fno-tree-vectorize`; C vectorized: `-O3 "
+              "-march=native`; both `-fno-math-errno -ffp-contract=off` (the same roundings as numpy: the outputs "
+              "are equal). SOA: the kernels' x, y, z arrays; AOS: x, y, z per vertex. numpy: the method's kernel on "
+              "the same task, chunk by chunk as a bake runs it; the bake's shading adds the colour and writes RGBA.",
+              f"numpy's REFERENCE runs at {compiled['numpy_share_of_ceiling']:.0%} of the vectorized C loop's speed "
+              f"(the bake's whole shading at {compiled['bake_share_of_ceiling']:.0%}).", ""]
     return lines
 
 

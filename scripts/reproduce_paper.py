@@ -79,14 +79,21 @@ def paper_table(report):
     return "\n".join(lines)
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--out', type=pathlib.Path, default=REPO / 'out' / 'paper')
-    parser.add_argument('--docs', type=pathlib.Path, help="copy the figures here (the README's docs/paper)")
+def sponza_arguments(argv, description, out_name, docs_help):
+    """``--out`` (default out/``out_name``) and ``--docs``, checked: the Sponza must be there;
+    then the add-on is loaded."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument('--out', type=pathlib.Path, default=REPO / 'out' / out_name)
+    parser.add_argument('--docs', type=pathlib.Path, help=docs_help)
     args = parser.parse_args(argv)
     if not (data_directory() / SPONZA).exists():
         sys.exit(f"{data_directory() / SPONZA} is absent: the Crytek Sponza lives in ../shared/data")
     load_lambert_bake(register=True)
+    return args
+
+
+def main(argv=None):
+    args = sponza_arguments(argv, __doc__.splitlines()[0], 'paper', "copy the figures here (the README's docs/paper)")
     build_scene(tempfile.mkdtemp())
     if bpy.ops.lambert_bake.compare(directory=str(args.out)) != {'FINISHED'}:
         sys.exit("the comparison failed")

@@ -139,18 +139,20 @@ def test_bake_options_grey_out_what_does_not_apply(scene, method, color_type, ba
     drawn = {name: enabled for kind, name, enabled, *_ in layout.log if kind == 'prop'}
     assert set(drawn) == {'bake_type', 'method', 'table_size', 'rounding', 'domain', 'color_type', 'attribute_name',
                           'intensity', 'ambient', 'threads', 'shadows', 'shadow_samples', 'world', 'world_samples',
-                          'ao_distance'}
+                          'ao_distance', 'blend_mode', 'channel', 'normalize', 'topology_modifiers'}
     lighting = bake_type == 'LIGHTING'
     assert drawn['table_size'] == drawn['rounding'] == (lighting and method in ('SQRT_TABLE', 'INTEGRATED'))
     assert drawn['method'] == drawn['intensity'] == drawn['shadows'] == drawn['world'] == lighting
     assert drawn['ao_distance'] == (not lighting) and drawn['world_samples'] and drawn['domain']
+    assert drawn['blend_mode'] and drawn['channel'] and drawn['normalize'] and drawn['topology_modifiers']
     assert any("sRGB" in text for text in layout.names('label')) == (color_type == 'BYTE_COLOR')
 
 
 def test_every_panel_on_a_new_scene(scene):
     context = context_for(scene)
     assert draw(sidebar.VIEW3D_PT_lambert_bake, context).names('label') == ["0 mesh(es) selected"]
-    assert "lambert_bake.bake" in draw(sidebar.VIEW3D_PT_lambert_bake_bake, context).names('operator')
+    assert {"lambert_bake.bake", "lambert_bake.bake_all"} <= set(draw(sidebar.VIEW3D_PT_lambert_bake_bake,
+                                                                      context).names('operator'))
     compare = draw(sidebar.VIEW3D_PT_lambert_bake_compare, context)
     assert "The paper's methods:" in compare.names('label') and "INTEGRATED 2001" in compare.names('label')
     assert "lambert_bake.compare" in compare.names('operator')

@@ -34,3 +34,16 @@ def test_reproduction_writes_the_papers_figures(tmp_path):
     assert f"| INTEGRATED 2001 | 0.0066 % | {by_label['INTEGRATED 2001']['image_eq6_percent']:.4f} % |" in done.stdout
     for name in ('contact_sheet.png', 'chart.png', 'INTEGRATED_21_mask.png', 'paper_table.md'):
         assert (tmp_path / 'docs' / name).exists(), name
+
+
+def test_the_brightness_sweep_interpolates_on_log_log_axes():
+    """On a power law (eq. 6 = c * brightness^2) log-log interpolation is exact."""
+    sys.path.insert(0, str(REPO / 'scripts'))
+    import brightness_sweep
+    rows = [{'mean_8bit': brightness, 'eq6_percent': {"INTEGRATED 21": 1e-5 * brightness ** 2,
+                                                      "INTEGRATED 2001": 1e-7 * brightness ** 2}}
+            for brightness in (40.0, 80.0, 160.0)]
+    assert brightness_sweep.crossing(rows, "INTEGRATED 21", 0.1) == pytest.approx(100.0)
+    assert brightness_sweep.value_at(rows, "INTEGRATED 2001", 100.0) == pytest.approx(1e-3)
+    assert brightness_sweep.crossing(rows, "INTEGRATED 21", 0.71) is None   # beyond the sweep
+    assert brightness_sweep.peak(rows, "INTEGRATED 21")['mean_8bit'] == 160.0
