@@ -51,6 +51,13 @@ static inline float fast_inverse_sqrt(float x)
     return y * scratch;
 }
 
+// std::max as a 2010 C++ programmer wrote it: fmaxf's NaN rules would cost a call or a blend
+// (the inputs hold no NaN, so the results are numpy's np.maximum).
+static inline float larger(float a, float b)
+{
+    return a > b ? a : b;
+}
+
 static inline float dot3(float ax, float ay, float az, float bx, float by, float bz)
 {
     float sum = ax * bx;
@@ -94,9 +101,9 @@ static inline float sqrt_table(float nx, float ny, float nz, float rx, float ry,
 // Paper section II.B, eq. 5: r scaled by its largest component, one root from a table over [1, 3].
 static inline float integrated(float nx, float ny, float nz, float rx, float ry, float rz, const table_t *table)
 {
-    float largest = fmaxf(fabsf(rx), fabsf(ry));
-    largest = fmaxf(largest, fabsf(rz));
-    largest = fmaxf(largest, table->guard);
+    float largest = larger(fabsf(rx), fabsf(ry));
+    largest = larger(largest, fabsf(rz));
+    largest = larger(largest, table->guard);
     float scale = 1.0f / largest;
     float rr = dot3(rx, ry, rz, rx, ry, rz);
     float falloff = rr > FLT_MIN ? rr : FLT_MIN;
