@@ -117,7 +117,8 @@ def figures(vertices=1_000_000, rounds=7, progress=print):
     """Million vertices per second of every method in every build and layout and in numpy,
     each one's ratio to REFERENCE in the same build, and numpy's REFERENCE against the
     vectorized C loop; None without a compiler."""
-    libraries = build()
+    with tempfile.TemporaryDirectory(prefix="lambert_bake_c_") as directory:   # loaded libraries outlive it
+        libraries = build(directory)
     if libraries is None:
         progress("  compiled: no C compiler ($CC or cc): section skipped")
         return None

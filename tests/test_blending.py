@@ -161,3 +161,31 @@ def test_blend_mode_and_channel_are_checked(grid):
     for settings in (BakeSettings(blend_mode='SCREEN'), BakeSettings(channel='RG')):
         with pytest.raises(BakeError, match="must be one of"):
             settings.check()
+
+
+def test_live_relighting_reads_the_base_again_after_the_mesh_is_edited(grid):
+    import bmesh
+    bpy.context.scene.lambert_bake.blend_mode = 'MULTIPLY'
+    light = next(obj for obj in bpy.context.scene.objects if obj.type == 'LIGHT')
+    with live_session(grid):
+        mesh = bmesh.new()
+        mesh.from_mesh(grid.data)
+        bmesh.ops.subdivide_edges(mesh, edges=mesh.edges[:10], cuts=1)
+        mesh.to_mesh(grid.data)
+        mesh.free()
+        grid.data.update()
+        before = read_colors(grid.data, "LambertBake").astype(np.float64)   # the edit's interpolated colours
+        light.location.x += 0.2
+        relight()
+        positions, normals = world_vertices(grid)
+        expected = before[:, :3] * analytic_point(positions, normals, light.location, POWER, LIGHT_COLOUR)
+        np.testing.assert_allclose(read_colors(grid.data, "LambertBake")[:, :3], expected, rtol=3e-5, atol=1e-7)
+
+
+def test_normalize_with_nothing_to_bake_bakes_nothing(scene):
+    empty = bpy.data.objects.new("Empty Mesh", bpy.data.meshes.new("Empty Mesh"))
+    scene.collection.objects.link(empty)
+    add_light('POINT', location=LIGHT, energy=POWER)
+    select_only(empty)
+    assert bpy.ops.lambert_bake.bake(normalize=True) == {'FINISHED'}
+    assert "LambertBake" not in empty.data.attributes

@@ -60,3 +60,4 @@ def test_a_receiver_collection_of_excluded_objects_lights_everything_else(linked
     share, error = agreement(got, cycles_bake(ball, [fill], 1)[:, 0], ours(ball, shadows=False,
                                                                             attribute_name="Unshadowed"))
     assert share >= 0.99 and error <= 0.02, (share, error)
+

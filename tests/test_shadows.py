@@ -98,6 +98,28 @@ def test_an_instanced_caster_casts(stage):
     assert share >= 0.99 and error <= 0.02, (share, error)
 
 
+def test_instances_of_different_collections_each_cast_their_own_shape(stage):
+    floor, cube = stage
+    scene = bpy.context.scene
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.3, location=(0.0, 0.0, 0.0))
+    ball = bpy.context.active_object
+    for name, obj, location in (("Blocks", cube, (-1.2, 0.8, 0.0)), ("Balls", ball, (1.2, -0.8, 1.0))):
+        collection = bpy.data.collections.new(name)
+        scene.collection.children.link(collection)
+        for owner in list(obj.users_collection):
+            owner.objects.unlink(obj)
+        collection.objects.link(obj)
+        bpy.context.view_layer.layer_collection.children[name].exclude = True
+        instancer = bpy.data.objects.new(f"{name} Instancer", None)
+        instancer.instance_type, instancer.instance_collection = 'COLLECTION', collection
+        instancer.location = location
+        scene.collection.objects.link(instancer)
+    light = add_light('POINT', location=(0.0, 0.0, 4.0), energy=300.0)
+    got = ours(floor)
+    share, error = agreement(got, cycles(floor, [light]), ours(floor, shadows=False, attribute_name="Unshadowed"))
+    assert share >= 0.99 and error <= 0.02, (share, error)
+
+
 def test_a_large_caster_copied_by_blender_and_casters_in_several_meshes_shadow_as_cycles(stage, monkeypatch):
     floor, cube = stage
     bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32, radius=0.5, location=(-1.0, 0.6, 1.0),

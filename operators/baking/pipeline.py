@@ -144,7 +144,7 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
     divisor = 1.0
     if settings.normalize:
         colors = _kept_if_single(colors)
-        divisor = max([brightest(rgba(), settings.channel) for rgba in colors]) or 1.0   # nothing lit: as it is
+        divisor = max([brightest(rgba(), settings.channel) for rgba in colors], default=0.0) or 1.0   # nothing lit
         result.normalization = 1.0 / divisor
     for geometry, rgba in zip(batches, colors):
         result.clamped += write_color_batch(geometry, rgba(), settings, settings.attribute_name, steps.advance,
@@ -285,7 +285,7 @@ def write_color_batch(geometry, rgba, settings, name, advance=None, divisor=1.0,
     clamped = 0
     for target, start, stop in geometry.slices():
         mesh, replace = target.obj.data, target.replace[name]
-        existing = _base(bases, mesh, name, replace)
+        existing = _base(bases, mesh, name, replace, settings.domain, stop - start)
         out = combined(rgba[start:stop], existing, settings.blend_mode, settings.channel, divisor)
         if settings.color_type == 'BYTE_COLOR':
             clamped += round(clamped_share(out, settings.channel) * len(out))
@@ -295,12 +295,13 @@ def write_color_batch(geometry, rgba, settings, name, advance=None, divisor=1.0,
     return clamped
 
 
-def _base(bases, mesh, name, replace):
-    """The values the bake blends with: the attribute's now, or those kept in ``bases``."""
+def _base(bases, mesh, name, replace, domain, count):
+    """The values the bake blends with: the attribute's now, or those kept in ``bases``
+    (read again when the mesh no longer has ``count`` elements: it was edited meanwhile)."""
     if bases is None:
         return existing_colors(mesh, name, replace)
-    key = (mesh.name_full, name)
-    if key not in bases:
+    key = (mesh.name_full, name, domain)
+    if key not in bases or (bases[key] is not None and len(bases[key]) != count):
         bases[key] = existing_colors(mesh, name, replace)
     return bases[key]
 

@@ -68,11 +68,12 @@ def _checked_record(name, data, matrix, obj):
 
 
 def light_links(collection):
-    """A light- or shadow-linking collection as LightLinks of object names (None: no linking).
+    """A light- or shadow-linking collection as LightLinks of object names (None: no linking,
+    and so an empty collection, which Cycles reads as none).
     Its objects and its child collections' objects (theirs too, all the way down) take the
     state of their entry, Include or Exclude (the entries are in the order of the objects and
     the children)."""
-    if collection is None:
+    if collection is None or not collection.all_objects:
         return None
     states = {'INCLUDE': set(), 'EXCLUDE': set()}
     for obj, entry in zip(collection.objects, collection.collection_objects):

@@ -38,7 +38,9 @@ def caster_instances(view_layer, depsgraph, blockers=None):
             continue
         else:
             seen.add(original)
-        found.append((obj, np.array(instance.matrix_world, np.float64)))
+        # An instance's object is Blender's one temporary, valid only during this iteration.
+        kept = original.evaluated_get(depsgraph) if instance.is_instance else obj
+        found.append((kept, np.array(instance.matrix_world, np.float64)))
     # Hidden in the viewport, still in renders: what the depsgraph has of them.
     for original in sorted(enabled - seen, key=lambda obj: obj.name):
         if original.type in CASTING and original.visible_shadow and _blocks(blockers, original):

@@ -19,20 +19,22 @@ from ...kernels.world import WorldTerm, ambient_occlusion, world_term
 from ..baking.geometry_cache import CACHE, watching
 from .engine import RayEngine
 
-# Rays start this far along, in casters' diagonals: measured against Cycles, 1e-6 kept 99.6 %
-# of the lit and shadowed vertices as Cycles has them, 1e-4 98.1 % and 1e-3 88 % (leaks at contacts).
+# Rays start this far along, in diagonals of a box around the casters and the baked meshes (at
+# least twice theirs): measured against Cycles, 1e-6 of the casters' own kept 99.6 % of the lit and
+# shadowed vertices as Cycles has them, 1e-4 98.1 % and 1e-3 88 % (leaks at contacts).
 RAY_OFFSET = 1e-6
 
 
 def occlusion(engine, frame):
-    """The engine as the kernels' Occlusion: its offset from the casters' size, its reach
-    twice the diagonal of the casters and the baked meshes together (a light's linked
-    blockers can stand far from what they shadow)."""
+    """The engine as the kernels' Occlusion, its offset and reach from the size of the
+    casters and the baked meshes together (a light's linked blockers can be small, and stand
+    far from what they shadow): the offset a fraction of that box's diagonal, the reach twice it."""
     centre = frame.point(frame.centre)   # the baked meshes lie within 1/2 of it, in frame units
     low, high = centre - 1.0, centre + 1.0
     if engine.casting:
         low, high = np.minimum(low, engine.low), np.maximum(high, engine.high)
-    return Occlusion(engine.cast, RAY_OFFSET * engine.diagonal, 2.0 * float(np.linalg.norm(high - low)))
+    diagonal = float(np.linalg.norm(high - low))
+    return Occlusion(engine.cast, RAY_OFFSET * diagonal, 2.0 * diagonal)
 
 
 @dataclass
