@@ -133,6 +133,29 @@ def test_side_by_side_stands_beyond_everything_in_view_with_labels_facing_it(com
 
 
 @needs_oiio
+def test_side_by_side_from_a_camera_view_lies_along_the_camera_and_is_undone(compared):
+    scene = bpy.context.scene
+    camera = bpy.data.objects.new("Shot", bpy.data.cameras.new("Shot"))
+    scene.collection.objects.link(camera)
+    camera.location = (6.0, -9.0, 4.0)
+    camera.rotation_euler = (Vector((0.0, 0.0, 0.0)) - camera.location).to_track_quat('-Z', 'Y').to_euler()
+    scene.camera = camera
+    region = view_spaces()[0].region_3d
+    region.view_perspective = 'CAMERA'
+    before = (tuple(region.view_location), region.view_distance, tuple(region.view_rotation))
+    assert bpy.ops.lambert_bake.side_by_side() == {'FINISHED'}
+    shot = camera.matrix_world.to_3x3().normalized()
+    copies = [obj for obj in scene.lambert_bake.side_by_side.objects if obj.type == 'MESH']
+    steps = [b.matrix_world.translation - a.matrix_world.translation for a, b in zip(copies, copies[1:])]
+    assert all(step.normalized().dot(shot.col[0]) > 0.999 for step in steps)   # along the camera's right
+    assert region.view_perspective == 'PERSP' and region.view_rotation.to_matrix().col[2].dot(shot.col[2]) > 0.999
+    assert all(in_view(region, obj) for obj in scene.lambert_bake.side_by_side.objects)
+    bpy.ops.lambert_bake.side_by_side_clear()
+    assert region.view_perspective == 'CAMERA'
+    assert (tuple(region.view_location), region.view_distance, tuple(region.view_rotation)) == before
+
+
+@needs_oiio
 def test_side_by_side_render_shows_the_methods_differ(compared, tmp_path):
     """A front orthographic view with one copy every 160 pixels: the copies' slots can be compared
     pixel for pixel, and the original, soloed to REFERENCE, matches the REFERENCE copy exactly."""

@@ -80,28 +80,34 @@ def lay_out(context, obj):
     spaces = list(viewports(context))
     settings.layout_state = json.dumps({
         'shading': [[space.shading.type, space.shading.color_type] for space in spaces],
-        'views': [[tuple(space.region_3d.view_location), space.region_3d.view_distance] for space in spaces],
+        'views': [_view_state(space.region_3d) for space in spaces],
         'fonts': [font.name for font in set(bpy.data.fonts) - fonts]})
     for space in spaces:
         space.shading.type = 'SOLID'
         space.shading.color_type = 'VERTEX'
     if region is not None:
-        _frame_view(region, [obj] + list(collection.objects))
+        _frame_view(region, view, [obj] + list(collection.objects))
     return len(names)
+
+
+def _view_state(region):
+    """What framing changes in a viewport, to restore it: location, distance, rotation, perspective."""
+    return [tuple(region.view_location), region.view_distance, tuple(region.view_rotation), region.view_perspective]
 
 
 def _view(context):
     """The rotation (columns: right, up, towards the viewer) of the view the layout is made
-    from: the 3D viewport it is called from (or the first one; its camera when it looks
+    from: the 3D viewport it is called from (or the first one; its camera's when it looks
     through it), else the scene's camera, else the front view; and that viewport's region
     to frame, or None."""
     space = context.space_data if getattr(context.space_data, 'type', None) == 'VIEW_3D' else next(
         viewports(context), None)
     camera = context.scene.camera
-    if space is not None and space.region_3d.view_perspective != 'CAMERA':
-        return space.region_3d.view_rotation.to_matrix(), space.region_3d
+    region = space.region_3d if space is not None else None
+    if region is not None and (region.view_perspective != 'CAMERA' or camera is None):
+        return region.view_rotation.to_matrix(), region
     if camera is not None:
-        return camera.matrix_world.to_3x3().normalized(), None
+        return camera.matrix_world.to_3x3().normalized(), region
     return Matrix(((1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, 1.0, 0.0))), None
 
 
@@ -146,11 +152,15 @@ def _label(name, body, size, location, view):
     return label
 
 
-def _frame_view(region, objects):
-    """Point the viewport at the objects' bounding sphere, all of it in view."""
+def _frame_view(region, view, objects):
+    """Point the viewport along ``view`` at the objects' bounding sphere, all of it in view (a
+    viewport that looked through the camera now looks the camera's way, in perspective)."""
     corners = _corners(objects)
     centre = sum(corners, Vector()) / len(corners)
     radius = max((corner - centre).length for corner in corners)
+    if region.view_perspective == 'CAMERA':
+        region.view_perspective = 'PERSP'
+    region.view_rotation = view.to_quaternion()
     region.view_location = centre
     region.view_distance = radius / math.sin(FIELD_OF_VIEW / 2.0) * 1.1
 
@@ -176,7 +186,8 @@ def remove(context):
     for space, (shading, color) in zip(spaces, state.get('shading', ())):
         space.shading.type = shading
         space.shading.color_type = color
-    for space, (location, distance) in zip(spaces, state.get('views', ())):
-        space.region_3d.view_location = location
-        space.region_3d.view_distance = distance
+    for space, (location, distance, rotation, perspective) in zip(spaces, state.get('views', ())):
+        region = space.region_3d
+        region.view_location, region.view_distance = location, distance
+        region.view_rotation, region.view_perspective = rotation, perspective
     settings.layout_state = ""
