@@ -98,19 +98,25 @@ class CMethod:
         return out
 
 
-def numpy_values(kernel, positions, normals, light, out, chunk_size=DEFAULT_CHUNK_SIZE):
-    """The same task as the C loops with the numpy kernel, chunk by chunk as a bake runs it."""
-    prepared = Light("C", 'POINT', (1.0, 1.0, 1.0), tuple(light)).prepare(np.float32)
-    workspace = Workspace(min(chunk_size, len(out)), np.float32)
-    for start in range(0, len(out), chunk_size):
-        stop = min(start + chunk_size, len(out))
-        count = stop - start
-        vw, lw = workspace.vertex.head(count), workspace.positional.head(count)
-        n = normals[:, start:stop]
-        kernel.prepare(n, vw)
-        r, rr = prepared.light_vector(positions[:, start:stop], lw)
-        out[start:stop] = kernel.lambert(n, r, rr, prepared.falloff(rr, lw), vw, lw, vw.value)
-    return out
+class NumpyTask:
+    """The same task as the C loops with a numpy kernel, chunk by chunk as a bake runs it; the
+    light is prepared and the buffers made once, as a bake's shader keeps them."""
+
+    def __init__(self, kernel, light, count, chunk_size=DEFAULT_CHUNK_SIZE):
+        self.kernel, self.chunk_size = kernel, chunk_size
+        self.light = Light("C", 'POINT', (1.0, 1.0, 1.0), tuple(light)).prepare(np.float32)
+        self.workspace = Workspace(min(chunk_size, count), np.float32)
+
+    def __call__(self, positions, normals, out):
+        for start in range(0, len(out), self.chunk_size):
+            stop = min(start + self.chunk_size, len(out))
+            count = stop - start
+            vw, lw = self.workspace.vertex.head(count), self.workspace.positional.head(count)
+            n = normals[:, start:stop]
+            self.kernel.prepare(n, vw)
+            r, rr = self.light.light_vector(positions[:, start:stop], lw)
+            out[start:stop] = self.kernel.lambert(n, r, rr, self.light.falloff(rr, lw), vw, lw, vw.value)
+        return out
 
 
 def figures(vertices=1_000_000, rounds=7, progress=print):
@@ -132,8 +138,8 @@ def figures(vertices=1_000_000, rounds=7, progress=print):
                 p, n = method.arrays(positions, normals)
                 runs[(spec.label, f"C {name} {layout.upper()}")] = (
                     lambda method=method, p=p, n=n: method(p, n, LIGHT_POSITION, out))
-        kernel = spec.build()
-        runs[(spec.label, "numpy")] = lambda kernel=kernel: numpy_values(kernel, positions, normals, LIGHT_POSITION, out)
+        task = NumpyTask(spec.build(), LIGHT_POSITION, vertices)
+        runs[(spec.label, "numpy")] = lambda task=task: task(positions, normals, out)
         shader = Shader(spec.build(), [Light("Point", 'POINT', (100.0, 90.0, 80.0), LIGHT_POSITION)])
         rgba, source = np.empty((vertices, 4), np.float32), WorldArrays(positions, normals)
         runs[(spec.label, "numpy, the bake's shading (RGBA)")] = lambda shader=shader, rgba=rgba, source=source: (

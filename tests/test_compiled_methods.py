@@ -33,8 +33,8 @@ def libraries(tmp_path_factory):
 def test_each_c_loop_computes_what_its_numpy_kernel_computes(libraries, spec, light):
     positions, normals = random_vertices(20_000, seed=3)
     normals[:, :50] *= 0.3   # some normals not of unit length: the table methods read their keys
-    expected = compiled_bench.numpy_values(spec.build(), positions, normals, light, np.empty(20_000, np.float32),
-                                           chunk_size=4096)
+    expected = compiled_bench.NumpyTask(spec.build(), light, 20_000, chunk_size=4096)(positions, normals,
+                                                                                      np.empty(20_000, np.float32))
     assert (expected > 0).mean() > 0.3 and (expected == 0).mean() > 0.1
     for name, library in libraries.items():
         for layout in compiled_bench.LAYOUTS:
