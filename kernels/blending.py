@@ -47,9 +47,7 @@ def combined(rgba, existing, blend_mode, channel, divisor=1.0):
     return out
 
 
-def clamped_share(rgba, channel):
-    """The share of rows whose written channels leave 0..1, where 8-bit storage clamps them."""
+def clamped_rows(rgba, channel):
+    """How many rows have a written channel outside 0..1, where 8-bit storage clamps it."""
     columns = rgba[:, :3] if channel == 'RGB' else rgba[:, ['RGBA'.index(channel)]]
-    if not len(columns):
-        return 0.0
-    return float(np.mean(np.any((columns > 1.0) | (columns < 0.0), axis=1)))
+    return int(np.count_nonzero(np.any((columns > 1.0) | (columns < 0.0), axis=1)))

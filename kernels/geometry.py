@@ -206,12 +206,18 @@ class MeshPieces:
         return int(np.searchsorted(self.offsets, element, side='right')) - 1
 
 
-def pieces_frame(pieces):
-    """The frame of the pieces' world bounds."""
+def pieces_bounds(pieces):
+    """(low, high) of the pieces' world bounds, float64, or None for no element."""
     bounds = [piece.world_bounds() for piece in pieces if piece.size]
     if not bounds:
-        return IDENTITY
-    return Frame.around(np.min([low for low, _ in bounds], axis=0), np.max([high for _, high in bounds], axis=0))
+        return None
+    return np.min([low for low, _ in bounds], axis=0), np.max([high for _, high in bounds], axis=0)
+
+
+def pieces_frame(pieces):
+    """The frame of the pieces' world bounds."""
+    bounds = pieces_bounds(pieces)
+    return IDENTITY if bounds is None else Frame.around(*bounds)
 
 
 class WorldArrays:

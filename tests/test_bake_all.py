@@ -1,10 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Bake All, the menu entries, and baking in Vertex Paint mode, checked against the analytic
-point light."""
+"""Bake All and baking in Vertex Paint mode, checked against the analytic point light (the
+menu entries are drawn in test_panels)."""
 
 import bpy
 import numpy as np
-import pytest
 
 from helpers import add_light, add_sphere, analytic_point, read_colors, select_only, world_vertices
 from test_conventions import refused
@@ -47,24 +46,3 @@ def test_bake_works_in_vertex_paint_mode_and_is_refused_in_edit_mode(scene):
     finally:
         bpy.ops.object.mode_set(mode='OBJECT')
 
-
-class _Layout:
-    def __init__(self):
-        self.operators = []
-
-    def separator(self):
-        pass
-
-    def operator(self, idname, **_):
-        self.operators.append(idname)
-
-
-@pytest.mark.parametrize('menu', ['VIEW3D_MT_object', 'VIEW3D_MT_paint_vertex'])
-def test_the_object_and_vertex_paint_menus_have_both_bakes_once(addon, menu):
-    from lambert_bake.operators import bake
-    addon.register()   # a second registration adds no second entry
-    drawn = [function for function in getattr(bpy.types, menu)._dyn_ui_initialize() if function is bake.draw_menu_entries]
-    assert len(drawn) == 1
-    layout = type("Menu", (), {'layout': _Layout()})()
-    bake.draw_menu_entries(layout, bpy.context)
-    assert layout.layout.operators == ["lambert_bake.bake", "lambert_bake.bake_all"]

@@ -189,3 +189,18 @@ def test_normalize_with_nothing_to_bake_bakes_nothing(scene):
     select_only(empty)
     assert bpy.ops.lambert_bake.bake(normalize=True) == {'FINISHED'}
     assert "LambertBake" not in empty.data.attributes
+
+
+def test_normalize_over_several_batches_is_the_one_batch_bake(grid, monkeypatch):
+    from lambert_bake.operators.baking import pipeline
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=10, y_subdivisions=10, size=1.0, location=(0.3, -0.2, 1.0))
+    near = bpy.context.active_object
+    select_only(grid, near)
+
+    def normalized(name):
+        assert bpy.ops.lambert_bake.bake(normalize=True, attribute_name=name) == {'FINISHED'}
+        return [read_colors(obj.data, name) for obj in (grid, near)]
+    together = normalized("One Batch")
+    monkeypatch.setattr(pipeline, 'BATCH_ELEMENTS', 100)   # each mesh its own batch
+    for apart, one in zip(normalized("Batches"), together):
+        np.testing.assert_array_equal(apart, one)

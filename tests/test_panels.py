@@ -86,6 +86,9 @@ class LayoutDouble:
         self.log.append(('operator', idname, self._is_enabled() and polls, kwargs.get('text')))
         return OperatorProperties(idname)
 
+    def separator(self, **kwargs):
+        check_call('separator', (), kwargs)
+
     def label(self, **kwargs):
         check_call('label', (), kwargs)
         self.log.append(('label', kwargs.get('text', ""), self._is_enabled()))
@@ -212,3 +215,13 @@ def test_every_property_has_a_tooltip(addon):
     missing = [f"{owner.identifier}.{prop.identifier}" for owner in owners for prop in owner.properties
                if prop.identifier not in ('rna_type', 'name') and not prop.description]
     assert not missing, missing
+
+
+@pytest.mark.parametrize('menu', ['VIEW3D_MT_object', 'VIEW3D_MT_paint_vertex'])
+def test_the_object_and_vertex_paint_menus_have_both_bakes_once(addon, menu):
+    addon.register()   # a second registration adds no second entry
+    from lambert_bake.operators import bake
+    drawn = [function for function in getattr(bpy.types, menu)._dyn_ui_initialize() if function is bake.draw_menu_entries]
+    assert len(drawn) == 1
+    assert draw(types.SimpleNamespace(draw=drawn[0]), bpy.context).names('operator') == [
+        "lambert_bake.bake", "lambert_bake.bake_all"]

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from ...kernels.blending import brightest, clamped_share, combined
+from ...kernels.blending import brightest, clamped_rows, combined
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
@@ -141,10 +141,8 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
     else:
         shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
         colors = _lighting_colors(context, settings, shader, plan, batches, kept)
-    divisor = 1.0
+    colors, divisor = _first_pass(colors, settings, batches)
     if settings.normalize:
-        colors = _kept_if_single(colors)
-        divisor = max([brightest(rgba(), settings.channel) for rgba in colors], default=0.0) or 1.0   # nothing lit
         result.normalization = 1.0 / divisor
     for geometry, rgba in zip(batches, colors):
         result.clamped += write_color_batch(geometry, rgba(), settings, settings.attribute_name, steps.advance,
@@ -160,29 +158,38 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
     return result
 
 
-def _kept_if_single(colors):
-    """One batch's colours shaded once and kept (Normalize looks at them before they are
-    written); several batches are shaded again rather than all kept in memory."""
-    if len(colors) != 1:
-        return colors
-    rgba = colors[0]()
-    return [lambda: rgba]
+def _first_pass(colors, settings, batches):
+    """(colors, Normalize's divisor).  Several batches are each shaded once before the first
+    is written, so that a value float32 cannot hold stops the bake before any write, and
+    Normalize takes their brightest value on the way; one batch that Normalize needs first
+    is shaded once and kept."""
+    if len(colors) <= 1:
+        if not (colors and settings.normalize):
+            return colors, 1.0
+        rgba = colors[0]()
+        return [lambda out=None: rgba], _divisor([brightest(rgba, settings.channel)])
+    scratch = np.empty((max(geometry.source.size for geometry in batches), 4), np.float32)
+    peaks = []
+    for geometry, rgba in zip(batches, colors):
+        shaded = rgba(scratch[:geometry.source.size])
+        if settings.normalize:
+            peaks.append(brightest(shaded, settings.channel))
+    return colors, _divisor(peaks) if settings.normalize else 1.0
+
+
+def _divisor(peaks):
+    """Normalize's divisor: the brightest value, or 1 when nothing is lit."""
+    return max(peaks) or 1.0
 
 
 def _lighting_colors(context, settings, shader, plan, batches, kept):
-    """Per batch, a function that shades it; every batch shaded (checked) once before the
-    first is written, when there are several."""
+    """Per batch, a function that shades it (into ``out`` when given)."""
     sources = [geometry.source for geometry in batches]
     lights = shader.prepared(sources[0].frame) if sources else []
     terms = received((kept.terms if kept else visibility)(context, settings, lights, plan.world, sources), batches,
                      lights)
-    if len(batches) > 1:
-        scratch = np.empty((max(source.size for source in sources), 4), np.float32)
-        for geometry, visible in zip(batches, terms):
-            shade_checked(shader, geometry, scratch[:geometry.source.size], factors=visible.factors,
-                          world=visible.world)
-    return [lambda geometry=geometry, visible=visible: shade_checked(
-        shader, geometry, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
+    return [lambda out=None, geometry=geometry, visible=visible: shade_checked(
+        shader, geometry, out, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
 
 
 def received(visibilities, batches, lights):
@@ -205,13 +212,14 @@ def _occlusion_colors(context, settings, batches):
     """Per batch, a function that gives its ambient occlusion as grey RGBA rows."""
     distance = settings.occlusion_distance(context.scene)
     values = occlusion_values(context, settings, [geometry.source for geometry in batches], distance)
-    return [lambda value=value: grey(value) for value in values]
+    return [lambda out=None, value=value: grey(value, out) for value in values]
 
 
-def grey(values):
-    """RGBA rows (N, 4) float32 with ``values`` in red, green and blue, and alpha 1."""
-    rgba = np.ones((len(values), 4), np.float32)
+def grey(values, out=None):
+    """RGBA rows (N, 4) float32 (``out`` when given) with ``values`` in red, green and blue, and alpha 1."""
+    rgba = np.empty((len(values), 4), np.float32) if out is None else out
     rgba[:, :3] = values[:, None]
+    rgba[:, 3] = 1.0
     return rgba
 
 
@@ -288,7 +296,7 @@ def write_color_batch(geometry, rgba, settings, name, advance=None, divisor=1.0,
         existing = _base(bases, mesh, name, replace, settings.domain, stop - start)
         out = combined(rgba[start:stop], existing, settings.blend_mode, settings.channel, divisor)
         if settings.color_type == 'BYTE_COLOR':
-            clamped += round(clamped_share(out, settings.channel) * len(out))
+            clamped += clamped_rows(out, settings.channel)
         write_colors(mesh, name, settings.domain, settings.color_type, out, replace)
         if advance:
             advance()

@@ -148,8 +148,8 @@ def evaluated_mesh(obj, depsgraph, topology_modifiers='BEFORE', warnings=None):
     """
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.data
-    shape = topology(mesh)
-    if shape == topology(obj.data):
+    shape, base = topology(mesh), topology(obj.data)
+    if shape == base:
         return evaluated, mesh, shape
     changing = [f"{modifier.name} ({modifier.type.title().replace('_', ' ')})" for modifier in obj.modifiers
                 if modifier.show_viewport and modifier.type not in TOPOLOGY_KEEPING]
@@ -162,7 +162,7 @@ def evaluated_mesh(obj, depsgraph, topology_modifiers='BEFORE', warnings=None):
     warnings.append(f"Object '{obj.name}': {named} change the topology, so its mesh is baked as it is before its "
                     f"modifiers: Mirror and Array show the colors of the part that exists on every copy, "
                     f"Subdivision those of its cage; shadows still come from the evaluated mesh")
-    return evaluated, obj.data, topology(obj.data)
+    return evaluated, obj.data, base
 
 
 def topology(mesh):

@@ -56,9 +56,10 @@ def _blocks(blockers, original):
 def caster_meshes(instances, frame, new_mesh):
     """The casters as temporary meshes in ``frame``, yielded one by one.
 
-    Casters are gathered through numpy into meshes of up to ``GROUP`` vertices; a larger one is
-    copied and moved into the frame by Blender itself.  So numpy's temporaries stay bounded by
-    ``GROUP``, whatever the scene's size.  ``new_mesh(positions, triangles)`` makes a mesh.
+    Mesh casters are gathered through numpy into meshes of up to ``GROUP`` vertices; a larger
+    one is copied and moved into the frame by Blender itself.  So numpy's temporaries stay
+    bounded by ``GROUP``, whatever the meshes' size (curves and text, whose vertices are known
+    only once meshed, join the group they come to).  ``new_mesh(positions, triangles)`` makes a mesh.
     Yields (mesh, low, high): its bounding box in the frame (a larger caster's from its
     bounding box).
     """
@@ -92,8 +93,13 @@ def _moved_copy(obj, matrix, frame):
     moved = np.identity(4)
     moved[:3, :3], moved[:3, 3:] = linear, translation
     mesh.transform(Matrix(moved.tolist()))
-    corners = frame.point(np.array(obj.bound_box, np.float64) @ matrix[:3, :3].T + matrix[:3, 3])
+    corners = _in_frame(obj.bound_box, matrix, frame)
     return mesh, corners.min(axis=0), corners.max(axis=0)
+
+
+def _in_frame(points, matrix, frame):
+    """Object-space points (n, 3) in the frame, through world space in float64."""
+    return frame.point(np.asarray(points, np.float64) @ matrix[:3, :3].T + matrix[:3, 3])
 
 
 def caster_triangles(instances, frame):
@@ -113,8 +119,7 @@ def caster_triangles(instances, frame):
             if temporary:
                 obj.to_mesh_clear()
         co = co.reshape(-1, 3)
-        world = co.astype(np.float64) @ matrix[:3, :3].T + matrix[:3, 3]
-        co[:] = frame.point(world)
+        co[:] = _in_frame(co, matrix, frame)
         corners += offset
         positions.append(co)
         triangles.append(corners.reshape(-1, 3))

@@ -37,7 +37,7 @@ def _socket(sockets, name):
 class RayEngine:
     """Rays against the view layer's casters (those ``blockers``, a light's shadow linking,
     lets through; None: all), in ``frame``; a context manager that removes everything it
-    made.  ``low``, ``high`` and ``diagonal``: the casters' bounding box in frame units."""
+    made.  ``low`` and ``high``: the casters' bounding box in frame units."""
 
     def __init__(self, context, frame, blockers=None):
         self.frame = frame
@@ -66,7 +66,6 @@ class RayEngine:
                 highs.append(high)
         self.casting = any(len(caster.data.polygons) for caster in casters)
         self.low, self.high = (np.min(lows, axis=0), np.max(highs, axis=0)) if casters else (None, None)
-        self.diagonal = float(np.linalg.norm(self.high - self.low)) if casters else 0.0
         for caster in casters:
             self.scene.collection.objects.link(caster)
         target = casters[0] if len(casters) == 1 else self._joined(casters)

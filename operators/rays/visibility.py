@@ -14,27 +14,34 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...kernels.geometry import pieces_bounds
 from ...kernels.shadows import Occlusion, light_factors
 from ...kernels.world import WorldTerm, ambient_occlusion, world_term
 from ..baking.geometry_cache import CACHE, watching
 from .engine import RayEngine
 
-# Rays start this far along, in diagonals of a box around the casters and the baked meshes (at
-# least twice theirs): measured against Cycles, 1e-6 of the casters' own kept 99.6 % of the lit and
-# shadowed vertices as Cycles has them, 1e-4 98.1 % and 1e-3 88 % (leaks at contacts).
+# Rays start this far along, in diagonals of the box around the casters and the baked meshes:
+# measured against Cycles, 1e-6 kept 99.6 % of the lit and shadowed vertices as Cycles has them,
+# 1e-4 98.1 % and 1e-3 88 % (leaks at contacts).
 RAY_OFFSET = 1e-6
 
 
-def occlusion(engine, frame):
-    """The engine as the kernels' Occlusion, its offset and reach from the size of the
-    casters and the baked meshes together (a light's linked blockers can be small, and stand
-    far from what they shadow): the offset a fraction of that box's diagonal, the reach twice it."""
-    centre = frame.point(frame.centre)   # the baked meshes lie within 1/2 of it, in frame units
-    low, high = centre - 1.0, centre + 1.0
+def occlusion(engine, receivers):
+    """The engine as the kernels' Occlusion: its offset a fraction of the diagonal of the box
+    around the casters and the baked meshes (``receivers``: their (low, high) in the frame),
+    its reach twice that diagonal.  The baked meshes are usually casters too, so this is the
+    casters' box; a light's linked blockers can be small, or stand far from what they shadow."""
+    low, high = receivers
     if engine.casting:
         low, high = np.minimum(low, engine.low), np.maximum(high, engine.high)
     diagonal = float(np.linalg.norm(high - low))
     return Occlusion(engine.cast, RAY_OFFSET * diagonal, 2.0 * diagonal)
+
+
+def receivers_box(sources):
+    """The (low, high) of the baked meshes' bounding box, in their frame."""
+    low, high = pieces_bounds([piece for source in sources for piece in source.pieces])
+    return sources[0].frame.point(low), sources[0].frame.point(high)
 
 
 @dataclass
@@ -53,11 +60,12 @@ class Engines:
     def __init__(self):
         self._made = {}
 
-    def blocking(self, context, frame, blockers=None):
-        """The Occlusion of the casters ``blockers`` (a LightLinks, None: all) lets through."""
+    def blocking(self, context, sources, blockers=None):
+        """The Occlusion, for ``sources``, of the casters ``blockers`` (a LightLinks, None: all)
+        lets through."""
         if blockers not in self._made:
-            self._made[blockers] = RayEngine(context, frame, blockers)
-        return occlusion(self._made[blockers], frame)
+            self._made[blockers] = RayEngine(context, sources[0].frame, blockers)
+        return occlusion(self._made[blockers], receivers_box(sources))
 
     def close(self):
         for engine in self._made.values():
@@ -75,7 +83,7 @@ def _blocking(context, settings, sources, engines, blockers=None):
     """The Occlusion for lights with ``blockers``, or None when nothing is cast."""
     if not settings.shadows or not sources:
         return None
-    return engines.blocking(context, sources[0].frame, blockers)
+    return engines.blocking(context, sources, blockers)
 
 
 def visibility(context, settings, lights, world, sources):
@@ -98,7 +106,7 @@ def light_factors_of(context, settings, light, sources, engines):
 def occlusion_values(context, settings, sources, distance):
     """Per source, its ambient occlusion (N,) within ``distance`` world units."""
     with Engines() as engines:
-        blocking = engines.blocking(context, sources[0].frame) if sources else None
+        blocking = engines.blocking(context, sources) if sources else None
         return [ambient_occlusion(source, blocking, settings.world_samples, distance * source.frame.scale)
                 for source in sources]
 
