@@ -47,8 +47,10 @@ SOFT_LIGHTS = [
 
 # --- measuring ----------------------------------------------------------------------
 
-def relative_error(values, reference):
-    judged = reference > 0.01 * reference.max()
+def relative_error(values, reference, judged=None):
+    """The mean absolute error over the mean, on ``judged`` elements (by default those whose
+    reference exceeds 1 % of its maximum)."""
+    judged = reference > 0.01 * reference.max() if judged is None else judged
     return float(np.abs(values[judged] - reference[judged]).mean() / reference[judged].mean())
 
 

@@ -25,8 +25,13 @@
 - The small scene of the tests (a floor grid with a cube standing over it) against Cycles
   at ``PLANE_REFERENCE`` samples, converged there, at every sample count of ours.
 
-Errors are on the red channel over the vertices whose reference exceeds 1 % of its
-maximum: the median of the ratio to the reference, and the mean absolute error over the mean.
+Errors are on the red channel: the median of the ratio to the reference, and the mean
+absolute error over the mean, over the elements whose value exceeds 1 % of the maximum in
+the Sponza's ``SELECTOR`` bake: another Cycles bake with its own seed.  Judged by the noisy
+reference's own values, dim elements would be chosen where its noise happens to be high
+(every choice a bias against whatever is compared with it): so the curtains, lit by less
+than 1 % of the sky, looked 25 to 30 % darker than Cycles where their whole means agree.
+The means per material (from the OBJ's ``usemtl``) are stated too.
 """
 
 import math
@@ -44,6 +49,7 @@ from shared_data import SPONZA, data_directory, import_mesh_file
 
 CYCLES_SAMPLES = (1, 4, 16, 64)
 REFERENCE_SAMPLES = 256
+SELECTOR = (64, 10_064)   # samples and seed of the bake that chooses the judged elements
 OUR_SAMPLES = (16, 32, BakeSettings.world_samples)
 PLANE_REFERENCE = 1024
 AO_DISTANCE = 300.0
@@ -69,22 +75,23 @@ def joined(objects):
     return [bpy.context.active_object]
 
 
-def cycles_world(objects, samples, bake_type, domain='CORNER'):
+def cycles_world(objects, samples, bake_type, domain='CORNER', seed=None):
     """Seconds of Cycles' bake of the world's direct light (DIFFUSE, DIRECT) or of AO into
     "Cycles" on ``domain``, and its red channel."""
     scene = bpy.context.scene
     scene.cycles.samples = samples
-    scene.cycles.seed = samples   # each count its own noise, not a prefix of the reference's
+    scene.cycles.seed = samples if seed is None else seed   # each count its own noise, not a prefix of another's
     fresh_cycles_attribute(objects, domain)
     options = {'pass_filter': {'DIRECT'}} if bake_type == 'DIFFUSE' else {}
     seconds = timed(lambda: bpy.ops.object.bake(type=bake_type, target='VERTEX_COLORS', **options))
     return seconds, read_red(objects, "Cycles")
 
 
-def accuracy(values, reference, reference_noise=0.0):
-    """The median ratio, the error, and the error with the reference's noise taken out."""
-    judged = reference > 0.01 * reference.max()
-    error = relative_error(values, reference)
+def accuracy(values, reference, reference_noise=0.0, judged=None):
+    """The median ratio, the error, and the error with the reference's noise taken out, on
+    ``judged`` elements (``relative_error``'s default: by the reference)."""
+    judged = reference > 0.01 * reference.max() if judged is None else judged
+    error = relative_error(values, reference, judged)
     return {'median_ratio': float(np.median(values[judged] / reference[judged])), 'error': error,
             'error_less_noise': math.sqrt(max(error * error - reference_noise * reference_noise, 0.0))}
 
@@ -98,17 +105,32 @@ def settings_for(case, samples, domain='CORNER'):
 
 
 def case_figures(case, rounds, progress):
-    label, make_world = CASES[case]
     objects = sponza()
-    make_world(bpy.context.scene)
-    bake_type = 'AO' if case == 'ao' else 'DIFFUSE'
-    if case == 'ao':
-        bpy.context.scene.world.light_settings.distance = AO_DISTANCE
+    bake_type = prepare_case(case)
     select(objects)
     separate = [{'samples': samples, 'seconds': first_bake(settings_for(case, samples, 'POINT'),
                                                            rounds if samples == BakeSettings.world_samples else 1)}
                 for samples in OUR_SAMPLES]
     cycles_separate_ms = cycles_world(objects, 1, bake_type, 'POINT')[0] * 1000.0
+    figures = joined_figures(case, objects, progress)
+    separate_ms = next(row for row in separate if row['samples'] == BakeSettings.world_samples)['seconds'] * 1000.0
+    progress(f"  world: {figures['label']}: {separate_ms / 1000.0:.2f} s on the separate objects")
+    return {**figures, 'objects': len(objects), 'separate': separate, 'separate_ms': separate_ms,
+            'cycles_separate_ms': cycles_separate_ms}
+
+
+def prepare_case(case):
+    """The case's world on the current scene; its Cycles bake type."""
+    CASES[case][1](bpy.context.scene)
+    if case == 'ao':
+        bpy.context.scene.world.light_settings.distance = AO_DISTANCE
+        return 'AO'
+    return 'DIFFUSE'
+
+
+def joined_figures(case, objects, progress):
+    """The case on ``objects`` joined into one: ours and Cycles' ladder against the reference."""
+    label, bake_type = CASES[case][0], 'AO' if case == 'ao' else 'DIFFUSE'
     mesh = joined(objects)
     baked = []
     for samples in OUR_SAMPLES:
@@ -118,26 +140,49 @@ def case_figures(case, rounds, progress):
         baked.append((samples, seconds, read_red(mesh, settings.attribute_name)))
     reference_seconds, reference = cycles_world(mesh, REFERENCE_SAMPLES, bake_type)
     progress(f"  world: {label}: the Cycles reference done")
+    selector_samples, selector_seed = SELECTOR
+    selector = cycles_world(mesh, selector_samples, bake_type, seed=selector_seed)[1]
+    judged = selector > 0.01 * selector.max()
     ladder = [(samples, *cycles_world(mesh, samples, bake_type)) for samples in CYCLES_SAMPLES]
-    noise = relative_error(ladder[-1][2], reference) / math.sqrt(1.0 + REFERENCE_SAMPLES / CYCLES_SAMPLES[-1])
-    cycles = [{'samples': samples, 'seconds': seconds, **accuracy(values, reference, noise)}
+    noise = relative_error(ladder[-1][2], reference, judged) / math.sqrt(1.0 + REFERENCE_SAMPLES / CYCLES_SAMPLES[-1])
+    cycles = [{'samples': samples, 'seconds': seconds, **accuracy(values, reference, noise, judged)}
               for samples, seconds, values in ladder]
-    ours = [{'samples': samples, 'seconds': seconds, **accuracy(values, reference, noise)}
+    ours = [{'samples': samples, 'seconds': seconds, **accuracy(values, reference, noise, judged)}
             for samples, seconds, values in baked]
     mine = next(row for row in ours if row['samples'] == BakeSettings.world_samples)
     samples, cycles_seconds, extrapolated = at_equal_error(mine['error'], cycles)
     progress(f"  world: {label} done: median ratio {mine['median_ratio']:.3f}, error {mine['error']:.2%} "
              f"({mine['error_less_noise']:.2%} less the reference's noise of {noise:.2%}), "
-             f"{cycles_seconds / mine['seconds']:.1f}x Cycles at equal error, {separate[-1]['seconds']:.2f} s on the "
-             f"separate objects")
-    separate_ms = next(row for row in separate if row['samples'] == BakeSettings.world_samples)['seconds'] * 1000.0
-    return {'label': label, 'corners': len(reference), 'objects': len(objects), 'separate': separate,
-            'separate_ms': separate_ms,
-            'cycles_separate_ms': cycles_separate_ms,
+             f"{cycles_seconds / mine['seconds']:.1f}x Cycles at equal error")
+    return {'label': label, 'corners': len(reference),
             'reference_samples': REFERENCE_SAMPLES, 'reference_ms': reference_seconds * 1000.0,
-            'reference_noise': noise,
+            'reference_noise': noise, 'judged_share': float(judged.mean()),
             'cycles': cycles, 'ours': ours, 'equal_error_samples': samples, 'equal_error_ms': cycles_seconds * 1000.0,
-            'equal_error_extrapolated': extrapolated, 'speedup': cycles_seconds / mine['seconds']}
+            'equal_error_extrapolated': extrapolated, 'speedup': cycles_seconds / mine['seconds'],
+            'materials': material_means(corner_materials(mesh[0]), baked[-1][2], reference)}
+
+
+def corner_materials(obj):
+    """Each face corner's material name."""
+    mesh = obj.data
+    indices = np.empty(len(mesh.polygons), np.int64)
+    mesh.polygons.foreach_get('material_index', indices)
+    sizes = np.empty(len(mesh.polygons), np.int64)
+    mesh.polygons.foreach_get('loop_total', sizes)
+    names = np.array([slot.material.name if slot.material else "" for slot in obj.material_slots] or [""])
+    return names[np.repeat(indices, sizes)]
+
+
+def material_means(materials, values, reference):
+    """Per material, the mean of ``values`` over the mean of ``reference`` (whole means: no
+    element chosen by anyone's noise), and the reference's mean."""
+    rows = {}
+    for name in np.unique(materials):
+        chosen = materials == name
+        mean = float(reference[chosen].mean())
+        rows[str(name)] = {'ratio': float(values[chosen].mean()) / mean if mean > 0.0 else math.nan,
+                           'reference_mean': mean}
+    return rows
 
 
 def memory(vertices=10_000_000):

@@ -183,6 +183,8 @@ class MeshPieces:
         self.offsets = np.concatenate(([0], np.cumsum([piece.size for piece in self.pieces]))).astype(np.int64)
         self.size = int(self.offsets[-1])
         self.frame = frame or pieces_frame(self.pieces)
+        # Face corners: several elements at one position, often with one normal.
+        self.may_repeat = any(piece.element_vertices is not None for piece in self.pieces)
 
 
     def fill(self, start, stop, buffers):

@@ -53,19 +53,36 @@ def light_factors(source, lights, occlusion=None, samples=16):
 
 
 def ray_chunks(source, count):
-    """(start, stop, positions, normals) of consecutive chunks of ``source``, each small enough
-    that ``count`` rays per element stay within ``RAY_BATCH``."""
+    """(start, stop, positions, normals, columns) of consecutive chunks of ``source``, each
+    small enough that ``count`` rays per element stay within ``RAY_BATCH``: the chunk's
+    distinct elements (3, d) and each element's column among them (an index array (k,), or
+    a whole slice when the source's elements never repeat).  Face corners of one vertex
+    with one normal (on a flat face, or a smooth surface) draw the same rays, so they are
+    one element to the rays: a flat-shaded mesh's corners cost about its vertices' rays."""
     chunk = max(1, min(RAY_BATCH // count, source.size))
     buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
                               rows=np.empty((chunk, 3), np.float32), scratch=np.empty(chunk, np.float32))
     for start in range(0, source.size, chunk):
         stop = min(start + chunk, source.size)
-        yield (start, stop, *source.fill(start, stop, buffers))
+        positions, normals = source.fill(start, stop, buffers)
+        if getattr(source, 'may_repeat', False):
+            yield (start, stop, *distinct_elements(positions, normals))
+        else:
+            yield start, stop, positions, normals, slice(None)
+
+
+def distinct_elements(positions, normals):
+    """The distinct columns of ``positions`` and ``normals`` (3, k) together, bit for bit, and
+    each column's index among them (k,)."""
+    rows = np.ascontiguousarray(np.concatenate([positions, normals]).T)
+    keys = rows.view(np.dtype((np.void, rows.itemsize * rows.shape[1]))).ravel()
+    _, first, columns = np.unique(keys, return_index=True, return_inverse=True)
+    return positions[:, first], normals[:, first], columns.reshape(-1)
 
 
 def _fractions(source, light, occlusion, count):
     out = np.empty(source.size, FACTOR_DTYPE)
-    for start, stop, positions, normals in ray_chunks(source, count):
+    for start, stop, positions, normals, columns in ray_chunks(source, count):
         fraction, mixed = _sampled_fraction(light, positions, normals, occlusion, count)
         if light.shape is not None and occlusion is not None and mixed.any():
             refined = np.flatnonzero(mixed)
@@ -74,7 +91,7 @@ def _fractions(source, light, occlusion, count):
                 chosen = refined[first:first + step]
                 fraction[chosen] = _sampled_fraction(light, positions[:, chosen], normals[:, chosen], occlusion,
                                                      REFINE * count)[0]
-        out[start:stop] = np.clip(fraction, 0.0, 1.0)
+        out[start:stop] = np.clip(fraction, 0.0, 1.0)[columns]
     return out
 
 

@@ -8,9 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from lambert_bake.kernels.geometry import WorldArrays
+from lambert_bake.kernels.geometry import IDENTITY, MeshPiece, MeshPieces, WorldArrays
+from lambert_bake.kernels.lights import Light
 from lambert_bake.kernels.light_shapes import unit_square_points
-from lambert_bake.kernels.shadows import Occlusion
+from lambert_bake.kernels.shadows import Occlusion, light_factors
 from lambert_bake.kernels.sky import Sky
 from lambert_bake.kernels.world import World, ambient_occlusion, cosine_directions, world_term
 from procedural_sky import sky_image
@@ -180,3 +181,38 @@ def test_a_mapping_that_stretches_or_moves_the_image_is_sampled_by_the_cosine(ma
     got = (term.scale * term.factors.astype(np.float64))[:, :-1]
     expected = np.stack([quadrature(world, (0.0, 0.0, 1.0), under_roof(x)) for x in x], axis=1)
     assert np.abs(got - expected).mean() / expected.mean() < 0.03
+
+
+def floor_corners(flat=2, x=FLOOR_X):
+    """The floor's points as face corners in shuffled order: each vertex has ``flat`` corners
+    on the flat floor (one normal) and one on a face tilted 30 degrees about y (a crease)."""
+    positions = np.stack([x, np.zeros_like(x), np.zeros_like(x)], axis=1).astype(np.float32)
+    vertices = np.random.default_rng(5).permutation(np.repeat(np.arange(len(x)), flat + 1))
+    tilted = np.zeros(len(vertices), bool)
+    tilted[np.unique(vertices, return_index=True)[1]] = True   # each vertex's first corner
+    normals = np.where(tilted[:, None], [math.sin(math.pi / 6), 0.0, math.cos(math.pi / 6)], [0.0, 0.0, 1.0])
+    return MeshPieces([MeshPiece(positions, normals, np.eye(4), vertices)], IDENTITY)
+
+
+@pytest.mark.parametrize('bake', ['uniform', 'image', 'ao', 'soft sun'])
+def test_corners_of_one_vertex_and_normal_share_their_rays_and_get_the_same_light(bake):
+    def baked(source):
+        caster = HalfPlane()
+        occlusion = Occlusion(caster.cast, 1e-6, 1e6)
+        if bake == 'uniform':
+            values = world_term(source, World("sky", (1.0, 1.0, 1.0)), occlusion, 64).factors
+        elif bake == 'image':
+            values = world_term(source, World("sky", (1.0, 1.0, 1.0), sky_image()), occlusion, 64).factors
+        elif bake == 'ao':
+            values = ambient_occlusion(source, occlusion, 64, 2.0)
+        else:
+            sun = Light('Sun', 'SUN', (1.0, 1.0, 1.0), angle=0.5).prepare(np.float32)   # from straight up
+            values = light_factors(source, [sun], occlusion, 16)[0]
+        return np.asarray(values, np.float64), caster.rays
+    shared, shared_rays = baked(floor_corners())
+    alone = floor_corners()
+    alone.may_repeat = False   # every corner cast on its own
+    each, each_rays = baked(alone)
+    assert np.array_equal(shared, each)
+    assert shared.min() < 0.5 < shared.max()   # the roof shades some corners, not all
+    assert shared_rays == baked(floor_corners(flat=1))[1] < each_rays   # the rays of the distinct corners
