@@ -3,6 +3,7 @@
 
 import json
 
+from lambert_bake.operators.baking import BakeSettings
 from lambert_bake.operators.comparison.images import write_image
 from plot import log_log_plot
 
@@ -261,4 +262,13 @@ def _world_case_markdown(case):
     lines += _table(["bake", "ms, joined (corners)", f"ms, {case['objects']} objects (vertices)", "median ratio", "error",
                      "error less noise"], rows)
     lines += ["", f"At equal error, Lambert Bake's default is {case['speedup']:.1f}x faster than Cycles.", ""]
+    if 'judged_share' in case:
+        default = next(row for row in case['ours'] if row['samples'] == BakeSettings.world_samples)
+        lines += [f"Judged: the {case['judged_share']:.1%} of corners above 1 % of the maximum in another Cycles bake "
+                  f"(its own seed), so that no one's noise chooses them; over them the default's mean is "
+                  f"{default['mean_ratio']:.3f} times Cycles'.", ""]
+    if 'materials' in case:
+        means = ", ".join(f"{name.split('_', 1)[-1]} {row['ratio']:.3f}"
+                          for name, row in sorted(case['materials'].items()) if row['reference_mean'] > 0.0)
+        lines += [f"Per material, the default's mean over Cycles' mean (whole means): {means}.", ""]
     return lines

@@ -88,11 +88,14 @@ def cycles_world(objects, samples, bake_type, domain='CORNER', seed=None):
 
 
 def accuracy(values, reference, reference_noise=0.0, judged=None):
-    """The median ratio, the error, and the error with the reference's noise taken out, on
-    ``judged`` elements (``relative_error``'s default: by the reference)."""
+    """The median ratio, the ratio of the means, the error, and the error with the
+    reference's noise taken out, on ``judged`` elements (``relative_error``'s default: by the
+    reference)."""
     judged = reference > 0.01 * reference.max() if judged is None else judged
     error = relative_error(values, reference, judged)
-    return {'median_ratio': float(np.median(values[judged] / reference[judged])), 'error': error,
+    lit = judged & (reference > 0.0)   # a ratio needs a reference above 0
+    return {'median_ratio': float(np.median(values[lit] / reference[lit])),
+            'mean_ratio': float(values[judged].mean() / reference[judged].mean()), 'error': error,
             'error_less_noise': math.sqrt(max(error * error - reference_noise * reference_noise, 0.0))}
 
 
