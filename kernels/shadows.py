@@ -58,14 +58,15 @@ def ray_chunks(source, count):
     distinct elements (3, d) and each element's column among them (an index array (k,), or
     a whole slice when the source's elements never repeat).  Face corners of one vertex
     with one normal (on a flat face, or a smooth surface) draw the same rays, so they are
-    one element to the rays: a flat-shaded mesh's corners cost about its vertices' rays."""
+    one element to the rays when each has several: a flat-shaded mesh's corners then cost
+    about its vertices' rays."""
     chunk = max(1, min(RAY_BATCH // count, source.size))
     buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
                               rows=np.empty((chunk, 3), np.float32), scratch=np.empty(chunk, np.float32))
     for start in range(0, source.size, chunk):
         stop = min(start + chunk, source.size)
         positions, normals = source.fill(start, stop, buffers)
-        if getattr(source, 'may_repeat', False):
+        if count > 1 and getattr(source, 'may_repeat', False):   # one ray costs about what finding repeats does
             yield (start, stop, *distinct_elements(positions, normals))
         else:
             yield start, stop, positions, normals, slice(None)
@@ -73,11 +74,21 @@ def ray_chunks(source, count):
 
 def distinct_elements(positions, normals):
     """The distinct columns of ``positions`` and ``normals`` (3, k) together, bit for bit, and
-    each column's index among them (k,)."""
+    each column's index among them (k,).  Sorted by a 64-bit hash of the six values' bits
+    (sorting the bytes themselves is 20 times slower), checked bit for bit after."""
     rows = np.ascontiguousarray(np.concatenate([positions, normals]).T)
-    keys = rows.view(np.dtype((np.void, rows.itemsize * rows.shape[1]))).ravel()
-    _, first, columns = np.unique(keys, return_index=True, return_inverse=True)
-    return positions[:, first], normals[:, first], columns.reshape(-1)
+    bits = rows.view(np.uint32 if rows.itemsize == 4 else np.uint64).astype(np.uint64)
+    key = np.zeros(len(rows), np.uint64)
+    for column in bits.T:   # FNV-style: multiply by an odd constant, mix in the next value
+        key = (key ^ column) * np.uint64(0x100000001B3)
+        key ^= key >> np.uint64(29)
+    _, first, columns = np.unique(key, return_index=True, return_inverse=True)
+    columns = columns.reshape(-1)
+    if not np.array_equal(rows[first[columns]], rows):   # two elements with one hash: bytes decide
+        keys = rows.view(np.dtype((np.void, rows.itemsize * rows.shape[1]))).ravel()
+        _, first, columns = np.unique(keys, return_index=True, return_inverse=True)
+        columns = columns.reshape(-1)
+    return positions[:, first], normals[:, first], columns
 
 
 def _fractions(source, light, occlusion, count):
