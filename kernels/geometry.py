@@ -16,6 +16,8 @@ import math
 
 import numpy as np
 
+from .vectors import row_hashes
+
 # Beyond this magnitude float32 products overflow: scene data past it is refused.
 MAX_MAGNITUDE = 1e30
 # What Blender stores when the limit itself is typed: float32(1e30) is a little above 1e30.
@@ -130,13 +132,14 @@ class MeshPiece:
     one per element (vertex or face corner), and its object matrix.
 
     ``element_vertices`` maps each element to its vertex (face corners); None when the
-    elements are the vertices.
+    elements are the vertices.  ``ways`` (``RayWays``), set once rays are to be cast from it.
     """
 
     def __init__(self, positions, normals, matrix, element_vertices=None):
         self.positions = np.ascontiguousarray(positions, np.float32)
         self.normals = np.ascontiguousarray(normals, np.float32)
         self.element_vertices = element_vertices
+        self.ways = None
         self.size = len(self.normals)
         # The bounding box's corners, float64: the frame is made from them.
         self._corners = (np.where(_BOX_CORNERS, self.positions.max(axis=0), self.positions.min(axis=0))
@@ -173,6 +176,105 @@ class MeshPiece:
         np.add(positions_out, translation, out=positions_out)
         _transform_rows(normal_linear, self.normals[start:stop], normals_out)
 
+    def fill_ways(self, start, stop, ways_out, scratch, frame):
+        """The ways (3, k) rays leave elements [start, stop) by, in ``frame``: a unit lift off
+        the surface plus a unit step along it into the faces around (``RayWays``)."""
+        linear, _, normal_linear = self.transform(frame)
+        lifts = self.normals if self.ways is None or self.ways.lifts is None else self.ways.lifts
+        _transform_rows(normal_linear, lifts[start:stop], ways_out)
+        normalize_columns(ways_out, scratch)
+        if self.ways is not None:
+            along = np.empty_like(ways_out)
+            _transform_rows(linear, self.ways.inwards[start:stop], along)
+            normalize_columns(along, scratch)
+            ways_out += INWARD_STEP * along
+
+
+LEANING = 0.25       # the least cosine between a vertex's normal and a face corner's that it lifts by
+# The step into the faces around, in lifts: any step clears a surface the element lies on;
+# a short one keeps clear of a face across a narrow groove, which a smooth normal's
+# "along the surface" leans into (a vase's lip: 0 against Cycles' 0.27 with a whole step).
+INWARD_STEP = 0.25
+
+
+@dataclass(frozen=True)
+class RayWays:
+    """Which ways rays leave a mesh's elements, in object space.  ``lifts`` (E, 3), off the
+    surface: for face corners, their vertex's normal where it leans to the corner's (at a
+    crease, the way off both faces: out of a narrow groove, and off the wall a floor's corner
+    lies on when they share the vertex), else the corner's; None for vertices (their own).
+    ``inwards`` (E, 3), along the surface into the faces around (``element_inwards``),
+    perpendicular to the element's normal, zero inside a surface."""
+    lifts: np.ndarray
+    inwards: np.ndarray
+
+    @property
+    def arrays(self):
+        return [array for array in (self.lifts, self.inwards) if array is not None]
+
+
+def ray_ways(positions, normals, corner_vertices, face_sizes, corners):
+    """The RayWays of a mesh's elements, unit ``normals`` (E, 3): its vertices, or its face
+    corners (``corners``, whose vertices are ``corner_vertices``)."""
+    inwards = element_inwards(positions, corner_vertices, face_sizes, normals if corners else None)
+    inwards -= normals * np.einsum('ij,ij->i', normals, inwards)[:, None]   # along the surface
+    inwards[np.einsum('ij,ij->i', inwards, inwards) < 0.25 ** 2] = 0.0      # what was mostly off it
+    if not corners:
+        return RayWays(None, inwards)
+    vertex = np.stack([np.bincount(corner_vertices, weights=normals[:, axis], minlength=len(positions))
+                       for axis in range(3)], axis=1)[corner_vertices]
+    vertex /= np.maximum(np.linalg.norm(vertex, axis=1), np.finfo(np.float64).tiny)[:, None]
+    leaning = np.einsum('ij,ij->i', vertex, normals) > LEANING
+    return RayWays(np.where(leaning[:, None], vertex, normals).astype(np.float32), inwards)
+
+
+def element_inwards(positions, corner_vertices, face_sizes, corner_normals=None, chunk=1 << 20):
+    """Each element's way into the faces around it, float32: per vertex (V, 3), or per face
+    corner (E, 3) given the corners' normals.  A corner's way is towards the middle of its
+    two neighbours in its face, unit; a vertex sums its corners' ways, a face corner those of
+    its vertex's corners with its normal (its flat neighbourhood: they share its rays); zero
+    where they cancel (inside a surface: less than a quarter of their number).  An element
+    on a surface's border or crease, where it may meet another surface (a floor at a wall's
+    foot, welded or not), gets the way into its own surface: rays that start a step along it
+    start in front of the other surface, not on it nor behind it.  ``chunk`` corners at a time."""
+    if corner_normals is None:
+        groups, count = corner_vertices, len(positions)
+    else:   # a corner's group: its vertex and normal, by their bits
+        rows = np.concatenate([corner_vertices[:, None].view(np.float32), corner_normals], axis=1)
+        _, groups = np.unique(row_hashes(np.ascontiguousarray(rows)), return_inverse=True)
+        groups = groups.reshape(-1)
+        count = int(groups.max()) + 1 if len(groups) else 0
+    inwards = np.zeros((count, 3), np.float32)
+    members = np.zeros(count, np.int32)
+    ends = np.cumsum(face_sizes, dtype=np.int64)
+    first_face = 0
+    while first_face < len(face_sizes):
+        start = int(ends[first_face] - face_sizes[first_face])
+        last_face = max(first_face + 1, int(np.searchsorted(ends, start + chunk, side='right')))
+        stop = int(ends[last_face - 1])
+        _add_inwards(positions, corner_vertices[start:stop], face_sizes[first_face:last_face], groups[start:stop],
+                     inwards, members)
+        first_face = last_face
+    inwards[np.einsum('ij,ij->i', inwards, inwards) < (0.25 * members) ** 2] = 0.0
+    return inwards if corner_normals is None else inwards[groups]
+
+
+def _add_inwards(positions, corner_vertices, face_sizes, groups, inwards, members):
+    """Add the unit ways into consecutive faces (their corners' vertices, their sizes) at
+    their corners to their ``groups``' ``inwards``, and their number to ``members``."""
+    ends = np.cumsum(face_sizes)
+    starts = ends - face_sizes
+    following, preceding = np.arange(1, len(corner_vertices) + 1), np.arange(-1, len(corner_vertices) - 1)
+    following[ends - 1], preceding[starts] = starts, ends - 1   # each face's last corner is followed by its first
+    corners = positions[corner_vertices]
+    toward = corners[following] + corners[preceding] - 2.0 * corners
+    toward /= np.maximum(np.sqrt(np.einsum('ij,ij->i', toward, toward)), np.finfo(np.float32).tiny)[:, None]
+    low, high = int(groups.min()), int(groups.max()) + 1
+    local = groups - low
+    for axis in range(3):
+        inwards[low:high, axis] += np.bincount(local, weights=toward[:, axis], minlength=high - low)
+    members[low:high] += np.bincount(local, minlength=high - low).astype(np.int32)
+
 
 class MeshPieces:
     """Consecutive mesh pieces seen as one array of elements, moved into the frame of their
@@ -186,11 +288,25 @@ class MeshPieces:
         # Face corners: several elements at one position, often with one normal.
         self.may_repeat = any(piece.element_vertices is not None for piece in self.pieces)
 
-
     def fill(self, start, stop, buffers):
         """(positions, normals) of elements [start, stop), (3, k) float32, in ``buffers``."""
         count = stop - start
         positions, normals = buffers.p[:, :count], buffers.n[:, :count]
+        for piece, low, high, columns in self._spans(start, stop):
+            piece.fill(low, high, positions[:, columns], normals[:, columns], buffers.rows, self.frame)
+        normalize_columns(normals, buffers.scratch[:count])
+        return positions, normals
+
+    def ways(self, start, stop, buffers):
+        """The ways (3, k) rays leave elements [start, stop) by (``MeshPiece.fill_ways``), in ``buffers``."""
+        ways = buffers.ways[:, :stop - start]
+        for piece, low, high, columns in self._spans(start, stop):
+            piece.fill_ways(low, high, ways[:, columns], buffers.scratch[columns], self.frame)
+        return ways
+
+    def _spans(self, start, stop):
+        """(piece, its first and last element, their columns in the chunk) of the pieces
+        that elements [start, stop) cover."""
         first = int(np.searchsorted(self.offsets, start, side='right')) - 1
         for index in range(first, len(self.pieces)):
             piece_start = self.offsets[index]
@@ -198,10 +314,7 @@ class MeshPieces:
                 break
             low, high = max(start, piece_start), min(stop, self.offsets[index + 1])
             if high > low:
-                self.pieces[index].fill(low - piece_start, high - piece_start, positions[:, low - start:high - start],
-                                        normals[:, low - start:high - start], buffers.rows, self.frame)
-        normalize_columns(normals, buffers.scratch[:count])
-        return positions, normals
+                yield self.pieces[index], low - piece_start, high - piece_start, slice(low - start, high - start)
 
     def element_piece(self, element):
         """The index of the piece that holds ``element``."""
@@ -233,3 +346,9 @@ class WorldArrays:
 
     def fill(self, start, stop, buffers):
         return self.positions[:, start:stop], self.normals[:, start:stop]
+
+    def ways(self, start, stop, buffers):
+        """Off along the unit normals: arrays have no faces to step into."""
+        normals = self.normals[:, start:stop]
+        length = np.sqrt(np.einsum('ij,ij->j', normals, normals))
+        return normals / np.where(length > 0.0, length, 1.0)

@@ -10,7 +10,9 @@ a sample's share of the light's value (a spot's cone and an area light's spread,
 Cycles takes per direction, are in it) and ``v`` 1 where its ray escapes.  It multiplies the light's value in the kernels (``Shader.shade``'s ``factors``),
 stored as float16 (two bytes per element and light, a relative precision of 5e-4).  Rays are cast by whoever hands
 in an ``Occlusion`` (in Blender, the ray engine); without one, nothing is in the way and
-only the cones and spreads are sampled.  Only elements a light reaches get rays.
+only the cones and spreads are sampled.  Only elements a light reaches get rays.  A ray
+starts a little off its element's surface and into the faces around it (``_origins``), so
+that neither its own surface nor one it touches (a wall on a floor) is in its way by mistake.
 """
 
 from dataclasses import dataclass
@@ -18,6 +20,8 @@ from types import SimpleNamespace
 from typing import Callable
 
 import numpy as np
+
+from .vectors import row_hashes
 
 RAY_BATCH = 1 << 20   # rays at once: about 30 bytes each, so memory stays bounded
 REFINE = 4            # a penumbra's samples, as a multiple of the base samples
@@ -27,8 +31,8 @@ FACTOR_DTYPE = np.float16
 @dataclass(frozen=True)
 class Occlusion:
     """A ray caster in the bake's frame: ``cast(origins (n, 3), directions (n, 3), lengths (n,))``
-    float32, returns hits (n,) bool; rays start ``offset`` along their direction (so a
-    surface does not shadow itself) and go at most ``reach`` (beyond every caster)."""
+    float32, returns hits (n,) bool; rays start ``offset`` off their surface along its normal (so
+    a surface does not shadow itself) and go at most ``reach`` (beyond every caster)."""
     cast: Callable
     offset: float
     reach: float
@@ -53,95 +57,115 @@ def light_factors(source, lights, occlusion=None, samples=16):
 
 
 def ray_chunks(source, count):
-    """(start, stop, positions, normals, columns) of consecutive chunks of ``source``, each
-    small enough that ``count`` rays per element stay within ``RAY_BATCH``: the chunk's
-    distinct elements (3, d) and each element's column among them (an index array (k,), or
-    a whole slice when the source's elements never repeat).  Face corners of one vertex
-    with one normal (on a flat face, or a smooth surface) draw the same rays, so they are
-    one element to the rays when each has several: a flat-shaded mesh's corners then cost
-    about its vertices' rays."""
+    """(start, stop, positions, normals, ways, columns) of consecutive chunks of ``source``,
+    each small enough that ``count`` rays per element stay within ``RAY_BATCH``: the chunk's
+    distinct elements (3, d) with the ways their rays leave them by (3, d; ``_origins``),
+    and each element's column among them (an index array (k,), or a whole slice when the
+    source's elements never repeat).  Face corners of one vertex with one normal (on a flat
+    face, or a smooth surface) draw the same rays, so they are one element to the rays when
+    each has several: a flat-shaded mesh's corners then cost about its vertices' rays."""
     chunk = max(1, min(RAY_BATCH // count, source.size))
     buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
-                              rows=np.empty((chunk, 3), np.float32), scratch=np.empty(chunk, np.float32))
+                              ways=np.empty((3, chunk), np.float32), rows=np.empty((chunk, 3), np.float32),
+                              scratch=np.empty(chunk, np.float32))
     for start in range(0, source.size, chunk):
         stop = min(start + chunk, source.size)
         positions, normals = source.fill(start, stop, buffers)
+        ways = source.ways(start, stop, buffers)
         if count > 1 and getattr(source, 'may_repeat', False):   # one ray costs about what finding repeats does
-            yield (start, stop, *distinct_elements(positions, normals))
+            yield (start, stop, *distinct_elements(positions, normals, ways))
         else:
-            yield start, stop, positions, normals, slice(None)
+            yield start, stop, positions, normals, ways, slice(None)
 
 
-def distinct_elements(positions, normals):
-    """The distinct columns of ``positions`` and ``normals`` (3, k) together, bit for bit, and
-    each column's index among them (k,).  Sorted by a 64-bit hash of the six values' bits
-    (sorting the bytes themselves is 20 times slower), checked bit for bit after."""
-    rows = np.ascontiguousarray(np.concatenate([positions, normals]).T)
-    bits = rows.view(np.uint32 if rows.itemsize == 4 else np.uint64).astype(np.uint64)
-    key = np.zeros(len(rows), np.uint64)
-    for column in bits.T:   # FNV-style: multiply by an odd constant, mix in the next value
-        key = (key ^ column) * np.uint64(0x100000001B3)
-        key ^= key >> np.uint64(29)
-    _, first, columns = np.unique(key, return_index=True, return_inverse=True)
+def distinct_elements(*arrays):
+    """The distinct columns of ``arrays`` (3, k each) together, bit for bit, each array's,
+    and each column's index among them (k,).  Sorted by a 64-bit hash of the values' bits
+    (``row_hashes``), checked bit for bit after."""
+    rows = np.ascontiguousarray(np.concatenate(arrays).T)
+    _, first, columns = np.unique(row_hashes(rows), return_index=True, return_inverse=True)
     columns = columns.reshape(-1)
     if not np.array_equal(rows[first[columns]], rows):   # two elements with one hash: bytes decide
         keys = rows.view(np.dtype((np.void, rows.itemsize * rows.shape[1]))).ravel()
         _, first, columns = np.unique(keys, return_index=True, return_inverse=True)
         columns = columns.reshape(-1)
-    return positions[:, first], normals[:, first], columns
+    return (*(array[:, first] for array in arrays), columns)
 
 
 def _fractions(source, light, occlusion, count):
     out = np.empty(source.size, FACTOR_DTYPE)
-    for start, stop, positions, normals, columns in ray_chunks(source, count):
-        fraction, mixed = _sampled_fraction(light, positions, normals, occlusion, count)
+    for start, stop, positions, normals, ways, columns in ray_chunks(source, count):
+        fraction, mixed = _sampled_fraction(light, positions, normals, ways, occlusion, count)
         if light.shape is not None and occlusion is not None and mixed.any():
             refined = np.flatnonzero(mixed)
             step = max(1, RAY_BATCH // (REFINE * count))
             for first in range(0, len(refined), step):
                 chosen = refined[first:first + step]
-                fraction[chosen] = _sampled_fraction(light, positions[:, chosen], normals[:, chosen], occlusion,
-                                                     REFINE * count)[0]
+                fraction[chosen] = _sampled_fraction(light, positions[:, chosen], normals[:, chosen],
+                                                     ways[:, chosen], occlusion, REFINE * count)[0]
         out[start:stop] = np.clip(fraction, 0.0, 1.0)[columns]
     return out
 
 
-def _sampled_fraction(light, positions, normals, occlusion, count):
+def _sampled_fraction(light, positions, normals, ways, occlusion, count):
     """The fraction of ``light`` reaching each element (k,) from ``count`` samples, and
     whether its rays disagreed (k,) bool."""
     if light.shape is None:
         directions, lengths, shares = light.ray_to(positions, normals)
     else:
         directions, lengths, shares = light.shape.samples(positions, normals, count)
-    escaping = escaping_rays(positions, directions, lengths, shares, occlusion)
+    escaping = escaping_rays(positions, normals, ways, directions, lengths, shares, occlusion)
     cast = shares > 0.0
     mixed = (escaping < 1.0).any(axis=0, where=cast) & (escaping > 0.0).any(axis=0, where=cast)
     return (shares * escaping).sum(axis=0), mixed
 
 
-def escaping_rays(positions, directions, lengths, shares, occlusion):
-    """1 where a ray with a share escapes (or nothing occludes), 0 where it hits, (S, k)."""
+def escaping_rays(positions, normals, ways, directions, lengths, shares, occlusion):
+    """1 where a ray (3, S, k) with a share escapes (or nothing occludes), 0 where it hits,
+    (S, k).  Rays leave their elements by ``ways`` (3, k; ``_origins``)."""
     visible = np.ones(shares.shape, np.float32)
     if occlusion is None:
         return visible
     cast = shares > 0.0
+    units = _units(normals)
     if cast.all():   # every ray (the world's, mostly): no gathering
-        rays = np.ascontiguousarray(directions.reshape(3, -1).T, np.float32)
-        starts = np.broadcast_to(positions[:, None, :], directions.shape).reshape(3, -1).T
-        hits = _cast(occlusion, starts, rays, lengths.reshape(-1))
+        origins = _origins(positions[:, None, :], units[:, None, :], ways[:, None, :], directions,
+                           occlusion.offset)
+        hits = _cast(occlusion, origins.reshape(3, -1).T, directions.reshape(3, -1).T, lengths.reshape(-1))
         return np.where(hits, 0.0, 1.0).astype(np.float32).reshape(shares.shape)
     if not cast.any():
         return visible
     sample, element = np.nonzero(cast)
-    rays = np.ascontiguousarray(directions[:, sample, element].T, np.float32)
-    hits = _cast(occlusion, positions[:, element].T, rays, lengths[sample, element])
+    rays = directions[:, sample, element]
+    origins = _origins(positions[:, element], units[:, element], ways[:, element], rays, occlusion.offset)
+    hits = _cast(occlusion, origins.T, rays.T, lengths[sample, element])
     visible[sample, element] = np.where(hits, 0.0, 1.0)
     return visible
 
 
-def _cast(occlusion, starts, rays, lengths):
-    """Hits (n,) of rays (n, 3) from ``starts`` (n, 3), moved off the surface by the offset."""
+def _units(vectors):
+    """Unit vectors (3, k), zero where a vector is zero."""
+    length = np.sqrt(np.einsum('ij,ij->j', vectors, vectors))
+    return vectors / np.where(length > 0.0, length, 1.0)
+
+
+def _origins(positions, units, ways, rays, offset):
+    """Where rays (3, ...) start: ``offset`` along their element's way (``MeshPiece.fill_ways``:
+    off its surface, and a step into the faces around), on the side of its unit normal the
+    ray leaves (along the ray where the normal is zero).  A floor's corner at a wall's foot
+    lies on the wall: started off the floor alone, its rays would start on the wall, which
+    stops them all; along themselves, those into the wall would start behind it and escape
+    (ambient occlusion 1.9 times Cycles' on the Sponza's floor)."""
+    side = np.einsum('i...,i...->...', units, rays)
+    lift = np.where(side < 0.0, -ways, ways)
+    lift = np.where(np.any(units != 0.0, axis=0), lift, rays)
+    return positions + lift * np.float32(offset)
+
+
+def _cast(occlusion, origins, rays, lengths):
+    """Hits (n,) of rays (n, 3) from ``origins`` (n, 3), no longer than ``lengths`` (n,) less
+    the offset at either end, nor than the occlusion's reach."""
     offset = np.float32(occlusion.offset)
-    origins = np.ascontiguousarray(starts + rays * offset, np.float32)
     reach = np.minimum(lengths, np.float32(occlusion.reach)) - np.float32(2.0) * offset
-    return occlusion.cast(origins, rays, np.ascontiguousarray(np.maximum(reach, 0.0), np.float32))
+    return occlusion.cast(np.ascontiguousarray(origins, np.float32), np.ascontiguousarray(rays, np.float32),
+                          np.ascontiguousarray(np.maximum(reach, 0.0), np.float32))

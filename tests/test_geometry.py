@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from lambert_bake.kernels.geometry import MeshPiece, MeshPieces, normal_matrix
+from lambert_bake.kernels.geometry import MeshPiece, MeshPieces, normal_matrix, element_inwards
 from lambert_bake.kernels.shading import Workspace, world_arrays
 
 
@@ -143,3 +143,47 @@ def test_world_arrays_moves_every_chunk_once():
         np.testing.assert_allclose(arrays.normals.T, np.concatenate(expected_normals), atol=2e-5)
         again = arrays.fill(10, 20, None)
         np.testing.assert_array_equal(again[0], arrays.positions[:, 10:20])
+
+
+def quad_grid(count):
+    """A flat ``count`` x ``count`` grid of unit quads at z 0: its positions, corner vertices, face sizes."""
+    x, y = np.meshgrid(np.arange(count + 1.0), np.arange(count + 1.0), indexing='ij')
+    positions = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], axis=1).astype(np.float32)
+    i, j = np.meshgrid(np.arange(count), np.arange(count), indexing='ij')
+    first = (i * (count + 1) + j).ravel()
+    corners = np.stack([first, first + count + 1, first + count + 2, first + 1], axis=1).ravel().astype(np.int32)
+    return positions, corners, np.full(count * count, 4, np.int32)
+
+
+@pytest.mark.parametrize('chunk', [1, 6, 1 << 20])
+def test_a_vertex_way_into_its_faces_is_zero_inside_and_inwards_at_borders(chunk):
+    positions, corners, sizes = quad_grid(2)   # vertices (x, y) for x, y in 0, 1, 2: number 3x + y
+    inwards = element_inwards(positions, corners, sizes, chunk=chunk)
+    half = np.sqrt(0.5)
+    expected = {4: (0.0, 0.0, 0.0),            # the middle: its four faces cancel
+                0: (half, half, 0.0),          # a corner: into its one face, along the diagonal
+                1: (2 * half, 0.0, 0.0),       # (0, 1), a border's middle: two faces, away from it
+                5: (0.0, -2 * half, 0.0)}      # (1, 2)
+    for vertex, way in expected.items():
+        np.testing.assert_allclose(inwards[vertex], way, atol=1e-6)
+
+
+def test_where_a_wall_stands_on_a_floor_the_way_points_into_the_room():
+    """A floor (z 0, x from 0) and a wall (x 0) sharing the edge's vertices: at the seam's
+    middle vertex, the way is into both (up and along the floor); a face corner's, into its
+    own face (a floor corner's along the floor, a wall corner's up the wall), so that each
+    starts in front of the other surface."""
+    positions, corners, sizes = quad_grid(2)
+    seam = positions[:, 0] == 0.0   # the wall: the floor turned up about its edge x 0
+    wall = np.stack([np.zeros(len(positions)), positions[:, 1], positions[:, 0]], axis=1)[~seam]
+    index = np.where(seam, np.arange(len(positions)), len(positions) + np.cumsum(~seam) - 1)
+    all_positions = np.concatenate([positions, wall]).astype(np.float32)
+    all_corners = np.concatenate([corners, index[corners.reshape(-1, 4)[:, ::-1].ravel()]]).astype(np.int32)
+    all_sizes = np.concatenate([sizes, sizes])
+    way = element_inwards(all_positions, all_corners, all_sizes)[1]   # (0, 1, 0): the seam's middle
+    np.testing.assert_allclose(way / np.linalg.norm(way), (np.sqrt(0.5), 0.0, np.sqrt(0.5)), atol=1e-6)
+    normals = np.repeat(np.array([(0.0, 0.0, 1.0), (1.0, 0.0, 0.0)], np.float32), len(corners), axis=0)
+    ways = element_inwards(all_positions, all_corners, all_sizes, normals)
+    middle = all_corners == 1
+    np.testing.assert_allclose(ways[middle & (normals[:, 2] == 1.0)], [(2 * np.sqrt(0.5), 0.0, 0.0)] * 2, atol=1e-6)
+    np.testing.assert_allclose(ways[middle & (normals[:, 0] == 1.0)], [(0.0, 0.0, 2 * np.sqrt(0.5))] * 2, atol=1e-6)

@@ -8,7 +8,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, cycles_bake_world, live_session, read_colors, relight, select_only
+from helpers import add_light, cycles_bake_world, live_session, read_colors, relight, select_only, world_vertices
 from lambert_bake.operators.baking.live import LIVE
 from lambert_bake.operators.baking.world import image_pixels, srgb_to_linear
 from procedural_sky import image_world, uniform_world
@@ -88,6 +88,50 @@ def test_the_ao_bake_as_cycles_ao_bake(stage):
     assert_as_converged_cycles(got, expected)
     farther = ours(floor, "Farther", bake_type='AO', ao_distance=5.0)
     assert (farther <= got + 1e-6).all() and farther.mean() < got.mean() - 0.01
+
+
+def room_corner(welded, cuts=8, size=2.0):
+    """A floor (z 0, x from 0 to ``size``, facing up) and a wall (x 0, facing the floor)
+    standing on its edge, flat-shaded: one mesh sharing the edge's vertices (``welded``) or
+    two objects that only touch there, as rooms are modelled.  Returns what holds the floor."""
+    steps, across, row = np.linspace(0.0, size, cuts + 1), np.linspace(-size / 2, size / 2, cuts + 1), cuts + 1
+    floor = [(x, y, 0.0) for x in steps for y in across]
+    squares = [(i * row + j, (i + 1) * row + j, (i + 1) * row + j + 1, i * row + j + 1)
+               for i in range(cuts) for j in range(cuts)]
+    wall = [(0.0, y, z) for z, y, _ in floor]   # the floor turned up about its edge
+    wall_squares = [tuple(reversed(square)) for square in squares]   # facing the floor
+    if welded:   # the wall's foot is the floor's first row
+        wall_index = [j if j < row else len(floor) + j - row for j in range(len(wall))]
+        parts = [("Corner", floor + wall[row:], squares + [tuple(wall_index[k] for k in square)
+                                                           for square in wall_squares])]
+    else:
+        parts = [("Floor", floor, squares), ("Wall", wall, wall_squares)]
+    objects = []
+    for name, vertices, faces in parts:
+        mesh = bpy.data.meshes.new(name)
+        mesh.from_pydata(vertices, [], faces)
+        objects.append(bpy.data.objects.new(name, mesh))
+        bpy.context.scene.collection.objects.link(objects[-1])
+    bpy.context.view_layer.update()
+    return objects[0]
+
+
+@pytest.mark.parametrize('welded', [True, False])
+def test_where_a_wall_meets_the_floor_the_wall_stops_the_rays_as_in_cycles(scene, welded):
+    """Where a floor meets a wall, the floor's corners lie on the wall: rays started off the
+    floor along its normal would start on the wall, which stops them all; started along
+    themselves, those into the wall would start behind it and escape (AO 1.9 times Cycles' on
+    the Sponza's floor).  A step into the floor starts them in front of the wall."""
+    scene.render.engine, scene.cycles.device = 'CYCLES', 'CPU'
+    uniform_world(scene, SKY, STRENGTH).light_settings.distance = 0.5
+    baked = room_corner(welded)
+    got = ours(baked, bake_type='AO', domain='CORNER')[:, 0]
+    expected = cycles_bake_world(baked, CONVERGED, 'AO', 'CORNER')[:, 0]
+    positions = world_vertices(baked, 'CORNER')[0]
+    seam = (positions[:, 0] == 0.0) & (positions[:, 2] == 0.0)
+    assert 0.4 < np.median(expected[seam]) < 0.6   # the wall takes half of a seam corner's sky
+    np.testing.assert_allclose(np.median(got[seam] / expected[seam]), 1.0, atol=0.05)
+    assert_as_converged_cycles(got[:, None], expected[:, None])
 
 
 def test_a_world_bake_needs_no_light_and_an_ao_bake_no_world(stage):

@@ -34,7 +34,7 @@ from bpy.app.handlers import persistent
 import numpy as np
 
 from ...kernels.geometry import MeshPiece
-from .scene import read_array, read_piece
+from .scene import read_array, read_piece, read_ray_ways
 
 # Per-face and per-edge attributes that, with the positions and topology, make a mesh's
 # corner normals.
@@ -81,9 +81,11 @@ class GeometryCache:
         self.checks = 0
         self.changes = 0
 
-    def piece(self, obj, evaluated_object, evaluated_mesh, domain):
+    def piece(self, obj, evaluated_object, evaluated_mesh, domain, ways=False):
         """The object's MeshPiece for ``domain``: the kept one while trusted or, checked, while
-        Blender's mesh still has the same positions and topology; else read again."""
+        Blender's mesh still has the same positions and topology; else read again.  With
+        ``ways`` (rays will be cast from it), with its RayWays, found once (a few tenths of a
+        second a million vertices: not for a bake without rays)."""
         key = (obj.session_uid, domain)
         entry = self._entries.get(key)
         if entry is None or entry.mesh != obj.data.session_uid or not entry.trusted or not watching():
@@ -92,6 +94,8 @@ class GeometryCache:
         if matrix != entry.matrix:
             entry.piece.set_matrix(np.array(matrix))
             entry.matrix = matrix.copy()
+        if ways and entry.piece.ways is None:
+            entry.piece.ways = read_ray_ways(evaluated_mesh, entry.piece)
         return entry.piece
 
     def _checked(self, key, entry, obj, evaluated_object, evaluated_mesh, domain):
@@ -149,7 +153,8 @@ class GeometryCache:
     def nbytes(self):
         """Memory the kept geometry holds."""
         return sum(array.nbytes for entry in self._entries.values()
-                   for array in (entry.piece.positions, entry.piece.normals, entry.piece.element_vertices)
+                   for array in [entry.piece.positions, entry.piece.normals, entry.piece.element_vertices]
+                   + (entry.piece.ways.arrays if entry.piece.ways else [])
                    if array is not None)
 
     def clear(self):

@@ -135,7 +135,7 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
     result = BakeResult(lights=len(plan.lights), warnings=plan.warnings,
                         world=plan.world.name if plan.world else None)
     steps = Progress(progress, 2 * len(plan.targets))
-    batches = read_geometry_batches(list(_batches(plan.targets)), settings.domain, steps.advance)
+    batches = read_geometry_batches(list(_batches(plan.targets)), settings.domain, steps.advance, settings.casts_rays)
     if settings.bake_type == 'AO':
         colors = _occlusion_colors(context, settings, batches)
     else:
@@ -255,24 +255,26 @@ def _batches(targets):
         yield batch
 
 
-def read_geometry_batches(batches, domain, advance=None):
-    """A Geometry per batch of targets, all in one frame (shadows are cast in it)."""
-    pieces = [read_pieces(targets, domain, advance) for targets in batches]
+def read_geometry_batches(batches, domain, advance=None, ways=False):
+    """A Geometry per batch of targets, all in one frame (shadows are cast in it); with
+    ``ways`` when rays are cast from them (``read_pieces``)."""
+    pieces = [read_pieces(targets, domain, advance, ways) for targets in batches]
     frame = pieces_frame([piece for batch in pieces for piece in batch])
     return [Geometry(targets, MeshPieces(batch, frame)) for targets, batch in zip(batches, pieces)]
 
 
-def read_geometry_batch(targets, domain, advance=None):
+def read_geometry_batch(targets, domain, advance=None, ways=False):
     """The targets' geometry as one Geometry, in its own frame."""
-    return Geometry(targets, MeshPieces(read_pieces(targets, domain, advance)))
+    return Geometry(targets, MeshPieces(read_pieces(targets, domain, advance, ways)))
 
 
-def read_pieces(targets, domain, advance=None):
-    """The targets' MeshPieces, read from Blender once and then kept (see geometry_cache);
+def read_pieces(targets, domain, advance=None, ways=False):
+    """The targets' MeshPieces, read from Blender once and then kept (see geometry_cache),
+    with the ways rays leave their elements by when rays are cast from them (``ways``);
     a BakeError for a mesh whose world-space vertices float32 cannot hold."""
     pieces = []
     for target in targets:
-        piece = CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain)
+        piece = CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain, ways)
         if piece.size:
             bounds = np.abs(piece.world_bounds())
             if not np.all(np.isfinite(bounds)):

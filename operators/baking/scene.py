@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from ...kernels.geometry import MeshPiece
+from ...kernels.geometry import MeshPiece, ray_ways
 from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
 from .errors import BakeError
 
@@ -182,6 +182,15 @@ def read_piece(evaluated, mesh, domain, positions):
     normals = read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
     corner_vertices = read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
     return MeshPiece(positions, normals, np.array(evaluated.matrix_world), corner_vertices)
+
+
+def read_ray_ways(mesh, piece):
+    """The RayWays of ``piece``, the mesh's MeshPiece (``kernels.geometry.ray_ways``)."""
+    face_sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
+    corners = piece.element_vertices is not None
+    corner_vertices = piece.element_vertices if corners else read_array(
+        mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
+    return ray_ways(piece.positions, piece.normals, corner_vertices, face_sizes, corners)
 
 
 def read_array(collection, name, count, width, dtype):

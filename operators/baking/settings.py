@@ -80,6 +80,11 @@ class BakeSettings:
     SHADOW_SAMPLES_MAX = 4096
     AO_DISTANCE_DEFAULT = 10.0   # without a world: Blender's default AO distance
 
+    @property
+    def casts_rays(self):
+        """Whether the bake casts rays: shadows (of lights and of the world) or occlusion."""
+        return self.shadows or self.bake_type == 'AO'
+
     def check(self):
         """Raise BakeError for a setting no bake can use, as a light's NaN is refused."""
         for label, values in (("intensity", [self.intensity]), ("ambient colour", self.ambient)):

@@ -92,7 +92,7 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
 
 def _run(context, settings, plan, specs, folder, runs, steps):
     start = time.perf_counter()
-    geometry = read_geometry_batch(plan.targets, settings.domain)
+    geometry = read_geometry_batch(plan.targets, settings.domain, ways=settings.casts_rays)
     # Moved to world space once: every method, and the truth, shade the same arrays.
     source = world_arrays(geometry.source)
     read_ms = (time.perf_counter() - start) * 1000.0

@@ -20,9 +20,12 @@ from ...kernels.world import WorldTerm, ambient_occlusion, world_term
 from ..baking.geometry_cache import CACHE, watching
 from .engine import RayEngine
 
-# Rays start this far along, in diagonals of the box around the casters and the baked meshes:
-# measured against Cycles, 1e-6 kept 99.6 % of the lit and shadowed vertices as Cycles has them,
-# 1e-4 98.1 % and 1e-3 88 % (leaks at contacts).
+# Rays start this far from their element (off its surface, a step into its faces:
+# ``kernels.shadows._origins``), in diagonals of the box around the casters and the baked
+# meshes.  Measured against Cycles when rays started along themselves, 1e-6 kept 99.6 % of the
+# lit and shadowed vertices as Cycles has them, 1e-4 98.1 % and 1e-3 88 % (leaks at contacts);
+# started off the surface, the joined Sponza's face corners agree on 99.81, 99.70 and 99.67 %
+# under a point, a sun and a spot (99.80, 99.69 and 99.67 % along themselves).
 RAY_OFFSET = 1e-6
 
 
