@@ -213,19 +213,25 @@ class RayWays:
         return [array for array in (self.lifts, self.inwards) if array is not None]
 
 
-def ray_ways(positions, normals, corner_vertices, face_sizes, corners):
+def ray_ways(positions, normals, corner_vertices, face_sizes, corners, chunk=1 << 20):
     """The RayWays of a mesh's elements, unit ``normals`` (E, 3): its vertices, or its face
     corners (``corners``, whose vertices are ``corner_vertices``)."""
-    inwards = element_inwards(positions, corner_vertices, face_sizes, normals if corners else None)
-    inwards -= normals * np.einsum('ij,ij->i', normals, inwards)[:, None]   # along the surface
-    inwards[np.einsum('ij,ij->i', inwards, inwards) < 0.25 ** 2] = 0.0      # what was mostly off it
+    inwards = element_inwards(positions, corner_vertices, face_sizes, normals if corners else None, chunk)
+    for rows in range(0, len(inwards), chunk):   # bounded temporaries
+        part, normal = inwards[rows:rows + chunk], normals[rows:rows + chunk]
+        part -= normal * np.einsum('ij,ij->i', normal, part)[:, None]    # along the surface
+        part[np.einsum('ij,ij->i', part, part) < 0.25 ** 2] = 0.0        # what was mostly off it
     if not corners:
         return RayWays(None, inwards)
-    vertex = np.stack([np.bincount(corner_vertices, weights=normals[:, axis], minlength=len(positions))
-                       for axis in range(3)], axis=1)[corner_vertices]
-    vertex /= np.maximum(np.linalg.norm(vertex, axis=1), np.finfo(np.float64).tiny)[:, None]
-    leaning = np.einsum('ij,ij->i', vertex, normals) > LEANING
-    return RayWays(np.where(leaning[:, None], vertex, normals).astype(np.float32), inwards)
+    vertex_normals = np.stack([np.bincount(corner_vertices, weights=normals[:, axis], minlength=len(positions))
+                               for axis in range(3)], axis=1).astype(np.float32)
+    vertex_normals /= np.maximum(np.linalg.norm(vertex_normals, axis=1), np.finfo(np.float32).tiny)[:, None]
+    lifts = np.empty_like(normals)
+    for rows in range(0, len(lifts), chunk):
+        vertex, normal = vertex_normals[corner_vertices[rows:rows + chunk]], normals[rows:rows + chunk]
+        leaning = np.einsum('ij,ij->i', vertex, normal) > LEANING
+        lifts[rows:rows + chunk] = np.where(leaning[:, None], vertex, normal)
+    return RayWays(lifts, inwards)
 
 
 def element_inwards(positions, corner_vertices, face_sizes, corner_normals=None, chunk=1 << 20):
@@ -240,8 +246,11 @@ def element_inwards(positions, corner_vertices, face_sizes, corner_normals=None,
     if corner_normals is None:
         groups, count = corner_vertices, len(positions)
     else:   # a corner's group: its vertex and normal, by their bits
-        rows = np.concatenate([corner_vertices[:, None].view(np.float32), corner_normals], axis=1)
-        _, groups = np.unique(row_hashes(np.ascontiguousarray(rows)), return_inverse=True)
+        keys = np.empty(len(corner_vertices), np.uint64)
+        for rows in range(0, len(keys), chunk):
+            keys[rows:rows + chunk] = row_hashes(np.concatenate(
+                [corner_vertices[rows:rows + chunk, None].view(np.float32), corner_normals[rows:rows + chunk]], axis=1))
+        _, groups = np.unique(keys, return_inverse=True)
         groups = groups.reshape(-1)
         count = int(groups.max()) + 1 if len(groups) else 0
     inwards = np.zeros((count, 3), np.float32)
@@ -255,7 +264,9 @@ def element_inwards(positions, corner_vertices, face_sizes, corner_normals=None,
         _add_inwards(positions, corner_vertices[start:stop], face_sizes[first_face:last_face], groups[start:stop],
                      inwards, members)
         first_face = last_face
-    inwards[np.einsum('ij,ij->i', inwards, inwards) < (0.25 * members) ** 2] = 0.0
+    for rows in range(0, count, chunk):   # bounded temporaries
+        part = inwards[rows:rows + chunk]
+        part[np.einsum('ij,ij->i', part, part) < (0.25 * members[rows:rows + chunk]) ** 2] = 0.0
     return inwards if corner_normals is None else inwards[groups]
 
 
