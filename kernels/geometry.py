@@ -132,7 +132,8 @@ class MeshPiece:
     one per element (vertex or face corner), and its object matrix.
 
     ``element_vertices`` maps each element to its vertex (face corners); None when the
-    elements are the vertices.  ``ways`` (``RayWays``), set once rays are to be cast from it.
+    elements are the vertices.  ``ways`` (E, 3) or None: the ways its rays leave its elements
+    by (``ray_ways``), set once rays are to be cast from it.
     """
 
     def __init__(self, positions, normals, matrix, element_vertices=None):
@@ -177,17 +178,13 @@ class MeshPiece:
         _transform_rows(normal_linear, self.normals[start:stop], normals_out)
 
     def fill_ways(self, start, stop, ways_out, scratch, frame):
-        """The ways (3, k) rays leave elements [start, stop) by, in ``frame``: a unit lift off
-        the surface plus a unit step along it into the faces around (``RayWays``)."""
-        linear, _, normal_linear = self.transform(frame)
-        lifts = self.normals if self.ways is None or self.ways.lifts is None else self.ways.lifts
-        _transform_rows(normal_linear, lifts[start:stop], ways_out)
+        """The unit ways (3, k) rays leave elements [start, stop) by, in ``frame``
+        (``ray_ways``; the normals until those are found).  Moved as normals are: under a
+        non-uniform scale the step along the surface turns a little, but a quarter of a
+        lift cannot bring the way back onto the surface."""
+        ways = self.normals if self.ways is None else self.ways
+        _transform_rows(self.transform(frame)[2], ways[start:stop], ways_out)
         normalize_columns(ways_out, scratch)
-        if self.ways is not None:
-            along = np.empty_like(ways_out)
-            _transform_rows(linear, self.ways.inwards[start:stop], along)
-            normalize_columns(along, scratch)
-            ways_out += INWARD_STEP * along
 
 
 LEANING = 0.25       # the least cosine between a vertex's normal and a face corner's that it lifts by
@@ -197,62 +194,70 @@ LEANING = 0.25       # the least cosine between a vertex's normal and a face cor
 INWARD_STEP = 0.25
 
 
-@dataclass(frozen=True)
-class RayWays:
-    """Which ways rays leave a mesh's elements, in object space.  ``lifts`` (E, 3), off the
-    surface: for face corners, their vertex's normal where it leans to the corner's (at a
-    crease, the way off both faces: out of a narrow groove, and off the wall a floor's corner
-    lies on when they share the vertex), else the corner's; None for vertices (their own).
-    ``inwards`` (E, 3), along the surface into the faces around (``element_inwards``),
-    perpendicular to the element's normal, zero inside a surface."""
-    lifts: np.ndarray
-    inwards: np.ndarray
-
-    @property
-    def arrays(self):
-        return [array for array in (self.lifts, self.inwards) if array is not None]
-
-
-def ray_ways(positions, normals, corner_vertices, face_sizes, corners, chunk=1 << 20):
-    """The RayWays of a mesh's elements, unit ``normals`` (E, 3): its vertices, or its face
-    corners (``corners``, whose vertices are ``corner_vertices``)."""
-    inwards = element_inwards(positions, corner_vertices, face_sizes, normals if corners else None, chunk)
-    for rows in range(0, len(inwards), chunk):   # bounded temporaries
-        part, normal = inwards[rows:rows + chunk], normals[rows:rows + chunk]
-        part -= normal * np.einsum('ij,ij->i', normal, part)[:, None]    # along the surface
-        part[np.einsum('ij,ij->i', part, part) < 0.25 ** 2] = 0.0        # what was mostly off it
-    if not corners:
-        return RayWays(None, inwards)
-    vertex_normals = np.stack([np.bincount(corner_vertices, weights=normals[:, axis], minlength=len(positions))
-                               for axis in range(3)], axis=1).astype(np.float32)
-    vertex_normals /= np.maximum(np.linalg.norm(vertex_normals, axis=1), np.finfo(np.float32).tiny)[:, None]
-    lifts = np.empty_like(normals)
-    for rows in range(0, len(lifts), chunk):
-        vertex, normal = vertex_normals[corner_vertices[rows:rows + chunk]], normals[rows:rows + chunk]
-        leaning = np.einsum('ij,ij->i', vertex, normal) > LEANING
-        lifts[rows:rows + chunk] = np.where(leaning[:, None], vertex, normal)
-    return RayWays(lifts, inwards)
+def ray_ways(positions, normals, topology, corners, chunk=1 << 20):
+    """Which way rays leave a mesh's elements, (E, 3) float32 in object space, for unit
+    ``normals`` (E, 3) of its vertices (``topology``: its edges' vertices (L, 2)) or of its
+    face corners (``corners``; ``topology``: the corners' vertices and the faces' sizes): a
+    unit lift off the surface, and ``INWARD_STEP`` of that along it into the faces around
+    (``vertex_inwards``, ``corner_inwards``; none inside a surface).  A face corner's lift
+    is its vertex's normal where that leans to the corner's (at a crease, the way off both
+    faces: out of a narrow groove, and off the wall a floor's corner lies on when they share
+    the vertex), else its own normal; a vertex's is its normal."""
+    if corners:
+        corner_vertices, face_sizes = topology
+        ways = corner_inwards(positions, corner_vertices, face_sizes, normals, chunk)
+    else:
+        ways = vertex_inwards(positions, topology, chunk)
+    vertex_normals = None if not corners else _unit_rows(np.stack(
+        [np.bincount(corner_vertices, weights=normals[:, axis], minlength=len(positions)) for axis in range(3)],
+        axis=1).astype(np.float32))
+    for rows in range(0, len(ways), chunk):   # bounded temporaries
+        part, normal = ways[rows:rows + chunk], normals[rows:rows + chunk]
+        part -= normal * np.einsum('ij,ij->i', normal, part)[:, None]     # along the surface
+        length = np.sqrt(np.einsum('ij,ij->i', part, part))
+        part *= np.where(length < 0.25, 0.0, INWARD_STEP / np.maximum(length, 0.25))[:, None]   # mostly off it: none
+        lift = normal
+        if vertex_normals is not None:
+            vertex = vertex_normals[corner_vertices[rows:rows + chunk]]
+            lift = np.where((np.einsum('ij,ij->i', vertex, normal) > LEANING)[:, None], vertex, normal)
+        part += lift
+    return ways
 
 
-def element_inwards(positions, corner_vertices, face_sizes, corner_normals=None, chunk=1 << 20):
-    """Each element's way into the faces around it, float32: per vertex (V, 3), or per face
-    corner (E, 3) given the corners' normals.  A corner's way is towards the middle of its
-    two neighbours in its face, unit; a vertex sums its corners' ways, a face corner those of
-    its vertex's corners with its normal (its flat neighbourhood: they share its rays); zero
-    where they cancel (inside a surface: less than a quarter of their number).  An element
-    on a surface's border or crease, where it may meet another surface (a floor at a wall's
-    foot, welded or not), gets the way into its own surface: rays that start a step along it
-    start in front of the other surface, not on it nor behind it.  ``chunk`` corners at a time."""
-    if corner_normals is None:
-        groups, count = corner_vertices, len(positions)
-    else:   # a corner's group: its vertex and normal, by their bits
-        keys = np.empty(len(corner_vertices), np.uint64)
-        for rows in range(0, len(keys), chunk):
-            keys[rows:rows + chunk] = row_hashes(np.concatenate(
-                [corner_vertices[rows:rows + chunk, None].view(np.float32), corner_normals[rows:rows + chunk]], axis=1))
-        _, groups = np.unique(keys, return_inverse=True)
-        groups = groups.reshape(-1)
-        count = int(groups.max()) + 1 if len(groups) else 0
+def _unit_rows(rows):
+    """Rows (n, 3) of unit length; a zero row stays zero."""
+    return rows / np.maximum(np.sqrt(np.einsum('ij,ij->i', rows, rows)), np.finfo(rows.dtype).tiny)[:, None]
+
+
+def vertex_inwards(positions, edges, chunk=1 << 20):
+    """Per vertex (V, 3) float32, the sum of the unit edges (L, 2) from it to its
+    neighbours: its way into the surface around it; zero where they cancel (inside a
+    surface: less than a quarter of their number).  A vertex on a surface's border or
+    crease, where it may meet another surface (a floor at a wall's foot, welded or not),
+    gets the way into its own surface: rays that start a step along it start in front of the
+    other surface, not on it nor behind it.  ``chunk`` edges at a time."""
+    inwards = np.zeros(positions.shape, np.float32)
+    members = np.zeros(len(positions), np.int32)
+    for rows in range(0, len(edges), chunk):
+        first, second = edges[rows:rows + chunk, 0], edges[rows:rows + chunk, 1]
+        along = _unit_rows(positions[second] - positions[first])
+        _add_rows(inwards, members, np.concatenate([first, second]), np.concatenate([along, -along]))
+    _cancelled(inwards, members, chunk)
+    return inwards
+
+
+def corner_inwards(positions, corner_vertices, face_sizes, corner_normals, chunk=1 << 20):
+    """Per face corner (E, 3) float32, the way into the faces around it: the sum of the unit
+    ways from its vertex towards the middle of its two neighbours, over the corners of its
+    vertex with its normal (its flat neighbourhood: they share its rays; by their bits);
+    zero where they cancel (``vertex_inwards``).  ``chunk`` corners at a time."""
+    keys = np.empty(len(corner_vertices), np.uint64)
+    for rows in range(0, len(keys), chunk):
+        keys[rows:rows + chunk] = row_hashes(np.concatenate(
+            [corner_vertices[rows:rows + chunk, None].view(np.float32), corner_normals[rows:rows + chunk]], axis=1))
+    _, groups = np.unique(keys, return_inverse=True)
+    groups = groups.reshape(-1)
+    count = int(groups.max()) + 1 if len(groups) else 0
     inwards = np.zeros((count, 3), np.float32)
     members = np.zeros(count, np.int32)
     ends = np.cumsum(face_sizes, dtype=np.int64)
@@ -261,30 +266,38 @@ def element_inwards(positions, corner_vertices, face_sizes, corner_normals=None,
         start = int(ends[first_face] - face_sizes[first_face])
         last_face = max(first_face + 1, int(np.searchsorted(ends, start + chunk, side='right')))
         stop = int(ends[last_face - 1])
-        _add_inwards(positions, corner_vertices[start:stop], face_sizes[first_face:last_face], groups[start:stop],
-                     inwards, members)
+        _add_rows(inwards, members, groups[start:stop],
+                  _toward_neighbours(positions, corner_vertices[start:stop], face_sizes[first_face:last_face]))
         first_face = last_face
-    for rows in range(0, count, chunk):   # bounded temporaries
+    _cancelled(inwards, members, chunk)
+    return inwards[groups]
+
+
+def _cancelled(inwards, members, chunk):
+    """Zero the sums (n, 3) under a quarter of their ``members``' number: ways that cancel."""
+    for rows in range(0, len(inwards), chunk):   # bounded temporaries
         part = inwards[rows:rows + chunk]
         part[np.einsum('ij,ij->i', part, part) < (0.25 * members[rows:rows + chunk]) ** 2] = 0.0
-    return inwards if corner_normals is None else inwards[groups]
 
 
-def _add_inwards(positions, corner_vertices, face_sizes, groups, inwards, members):
-    """Add the unit ways into consecutive faces (their corners' vertices, their sizes) at
-    their corners to their ``groups``' ``inwards``, and their number to ``members``."""
+def _add_rows(sums, members, groups, rows):
+    """Add ``rows`` (k, 3) to ``sums`` at ``groups`` (k,), and their number to ``members``."""
+    low, high = int(groups.min()), int(groups.max()) + 1
+    local = groups - low
+    for axis in range(3):
+        sums[low:high, axis] += np.bincount(local, weights=rows[:, axis], minlength=high - low)
+    members[low:high] += np.bincount(local, minlength=high - low).astype(np.int32)
+
+
+def _toward_neighbours(positions, corner_vertices, face_sizes):
+    """The unit ways (k, 3) from consecutive faces' corners towards the middle of their two
+    neighbours in their face."""
     ends = np.cumsum(face_sizes)
     starts = ends - face_sizes
     following, preceding = np.arange(1, len(corner_vertices) + 1), np.arange(-1, len(corner_vertices) - 1)
     following[ends - 1], preceding[starts] = starts, ends - 1   # each face's last corner is followed by its first
     corners = positions[corner_vertices]
-    toward = corners[following] + corners[preceding] - 2.0 * corners
-    toward /= np.maximum(np.sqrt(np.einsum('ij,ij->i', toward, toward)), np.finfo(np.float32).tiny)[:, None]
-    low, high = int(groups.min()), int(groups.max()) + 1
-    local = groups - low
-    for axis in range(3):
-        inwards[low:high, axis] += np.bincount(local, weights=toward[:, axis], minlength=high - low)
-    members[low:high] += np.bincount(local, minlength=high - low).astype(np.int32)
+    return _unit_rows(corners[following] + corners[preceding] - 2.0 * corners)
 
 
 class MeshPieces:

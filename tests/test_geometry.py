@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from lambert_bake.kernels.geometry import MeshPiece, MeshPieces, normal_matrix, element_inwards
+from lambert_bake.kernels.geometry import MeshPiece, MeshPieces, corner_inwards, normal_matrix, vertex_inwards
 from lambert_bake.kernels.shading import Workspace, world_arrays
 
 
@@ -155,15 +155,21 @@ def quad_grid(count):
     return positions, corners, np.full(count * count, 4, np.int32)
 
 
-@pytest.mark.parametrize('chunk', [1, 6, 1 << 20])
+def face_edges(corners, sizes):
+    """The edges (L, 2) of faces of 4 corners, each once."""
+    quads = corners.reshape(-1, 4)
+    pairs = np.sort(np.stack([quads, np.roll(quads, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
+    return np.unique(pairs, axis=0).astype(np.int32)
+
+
+@pytest.mark.parametrize('chunk', [1, 5, 1 << 20])
 def test_a_vertex_way_into_its_faces_is_zero_inside_and_inwards_at_borders(chunk):
     positions, corners, sizes = quad_grid(2)   # vertices (x, y) for x, y in 0, 1, 2: number 3x + y
-    inwards = element_inwards(positions, corners, sizes, chunk=chunk)
-    half = np.sqrt(0.5)
-    expected = {4: (0.0, 0.0, 0.0),            # the middle: its four faces cancel
-                0: (half, half, 0.0),          # a corner: into its one face, along the diagonal
-                1: (2 * half, 0.0, 0.0),       # (0, 1), a border's middle: two faces, away from it
-                5: (0.0, -2 * half, 0.0)}      # (1, 2)
+    inwards = vertex_inwards(positions, face_edges(corners, sizes), chunk)
+    expected = {4: (0.0, 0.0, 0.0),    # the middle: its four edges cancel
+                0: (1.0, 1.0, 0.0),    # a corner: along both its edges
+                1: (1.0, 0.0, 0.0),    # (0, 1), a border's middle: away from it
+                5: (0.0, -1.0, 0.0)}   # (1, 2)
     for vertex, way in expected.items():
         np.testing.assert_allclose(inwards[vertex], way, atol=1e-6)
 
@@ -180,10 +186,10 @@ def test_where_a_wall_stands_on_a_floor_the_way_points_into_the_room():
     all_positions = np.concatenate([positions, wall]).astype(np.float32)
     all_corners = np.concatenate([corners, index[corners.reshape(-1, 4)[:, ::-1].ravel()]]).astype(np.int32)
     all_sizes = np.concatenate([sizes, sizes])
-    way = element_inwards(all_positions, all_corners, all_sizes)[1]   # (0, 1, 0): the seam's middle
+    way = vertex_inwards(all_positions, face_edges(all_corners, all_sizes))[1]   # (0, 1, 0): the seam's middle
     np.testing.assert_allclose(way / np.linalg.norm(way), (np.sqrt(0.5), 0.0, np.sqrt(0.5)), atol=1e-6)
     normals = np.repeat(np.array([(0.0, 0.0, 1.0), (1.0, 0.0, 0.0)], np.float32), len(corners), axis=0)
-    ways = element_inwards(all_positions, all_corners, all_sizes, normals)
+    ways = corner_inwards(all_positions, all_corners, all_sizes, normals)
     middle = all_corners == 1
     np.testing.assert_allclose(ways[middle & (normals[:, 2] == 1.0)], [(2 * np.sqrt(0.5), 0.0, 0.0)] * 2, atol=1e-6)
     np.testing.assert_allclose(ways[middle & (normals[:, 0] == 1.0)], [(0.0, 0.0, 2 * np.sqrt(0.5))] * 2, atol=1e-6)

@@ -116,8 +116,8 @@ def room_corner(welded, cuts=8, size=2.0):
     return objects[0]
 
 
-@pytest.mark.parametrize('welded', [True, False])
-def test_where_a_wall_meets_the_floor_the_wall_stops_the_rays_as_in_cycles(scene, welded):
+@pytest.mark.parametrize('welded, domain', [(True, 'CORNER'), (False, 'CORNER'), (False, 'POINT')])
+def test_where_a_wall_meets_the_floor_the_wall_stops_the_rays_as_in_cycles(scene, welded, domain):
     """Where a floor meets a wall, the floor's corners lie on the wall: rays started off the
     floor along its normal would start on the wall, which stops them all; started along
     themselves, those into the wall would start behind it and escape (AO 1.9 times Cycles' on
@@ -125,9 +125,9 @@ def test_where_a_wall_meets_the_floor_the_wall_stops_the_rays_as_in_cycles(scene
     scene.render.engine, scene.cycles.device = 'CYCLES', 'CPU'
     uniform_world(scene, SKY, STRENGTH).light_settings.distance = 0.5
     baked = room_corner(welded)
-    got = ours(baked, bake_type='AO', domain='CORNER')[:, 0]
-    expected = cycles_bake_world(baked, CONVERGED, 'AO', 'CORNER')[:, 0]
-    positions = world_vertices(baked, 'CORNER')[0]
+    got = ours(baked, bake_type='AO', domain=domain)[:, 0]
+    expected = cycles_bake_world(baked, CONVERGED, 'AO', domain)[:, 0]
+    positions = world_vertices(baked, domain)[0]
     seam = (positions[:, 0] == 0.0) & (positions[:, 2] == 0.0)
     assert 0.4 < np.median(expected[seam]) < 0.6   # the wall takes half of a seam corner's sky
     np.testing.assert_allclose(np.median(got[seam] / expected[seam]), 1.0, atol=0.05)

@@ -84,8 +84,8 @@ class GeometryCache:
     def piece(self, obj, evaluated_object, evaluated_mesh, domain, ways=False):
         """The object's MeshPiece for ``domain``: the kept one while trusted or, checked, while
         Blender's mesh still has the same positions and topology; else read again.  With
-        ``ways`` (rays will be cast from it), with its RayWays, found once (a few tenths of a
-        second a million vertices: not for a bake without rays)."""
+        ``ways`` (rays will be cast from it), with the ways its rays leave by
+        (``kernels.geometry.ray_ways``), found once: not for a bake without rays."""
         key = (obj.session_uid, domain)
         entry = self._entries.get(key)
         if entry is None or entry.mesh != obj.data.session_uid or not entry.trusted or not watching():
@@ -153,8 +153,8 @@ class GeometryCache:
     def nbytes(self):
         """Memory the kept geometry holds."""
         return sum(array.nbytes for entry in self._entries.values()
-                   for array in [entry.piece.positions, entry.piece.normals, entry.piece.element_vertices]
-                   + (entry.piece.ways.arrays if entry.piece.ways else [])
+                   for array in (entry.piece.positions, entry.piece.normals, entry.piece.element_vertices,
+                                 entry.piece.ways)
                    if array is not None)
 
     def clear(self):

@@ -185,12 +185,12 @@ def read_piece(evaluated, mesh, domain, positions):
 
 
 def read_ray_ways(mesh, piece):
-    """The RayWays of ``piece``, the mesh's MeshPiece (``kernels.geometry.ray_ways``)."""
-    face_sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
-    corners = piece.element_vertices is not None
-    corner_vertices = piece.element_vertices if corners else read_array(
-        mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
-    return ray_ways(piece.positions, piece.normals, corner_vertices, face_sizes, corners)
+    """The ways rays leave ``piece``'s elements by (``kernels.geometry.ray_ways``); ``mesh`` is its mesh."""
+    if piece.element_vertices is not None:
+        face_sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
+        return ray_ways(piece.positions, piece.normals, (piece.element_vertices, face_sizes), True)
+    edges = read_array(mesh.attributes['.edge_verts'].data, 'value', len(mesh.edges), 2, np.int32)
+    return ray_ways(piece.positions, piece.normals, edges, False)
 
 
 def read_array(collection, name, count, width, dtype):
