@@ -224,6 +224,37 @@ def ray_ways(positions, normals, topology, corners, chunk=1 << 20):
     return ways
 
 
+def set_ray_ways(pieces, topologies, batch=1 << 20):
+    """Find the ways of ``pieces`` (MeshPieces of one domain, ``ray_ways``) from their
+    ``topologies`` (each piece's edges, or its faces' sizes for face corners), several small
+    pieces at once (per call, numpy's fixed cost is most of a small mesh's), about ``batch``
+    elements at a time."""
+    start = 0
+    while start < len(pieces):
+        stop, size = start, 0
+        while stop < len(pieces) and (stop == start or size + pieces[stop].size <= batch):
+            size += pieces[stop].size
+            stop += 1
+        _set_ways_together(pieces[start:stop], topologies[start:stop])
+        start = stop
+
+
+def _set_ways_together(pieces, topologies):
+    corners = pieces[0].element_vertices is not None
+    vertex_starts = np.cumsum([0] + [len(piece.positions) for piece in pieces])
+    positions = np.concatenate([piece.positions for piece in pieces])
+    normals = np.concatenate([piece.normals for piece in pieces])
+    if corners:
+        topology = (np.concatenate([piece.element_vertices + first for piece, first in zip(pieces, vertex_starts)]),
+                    np.concatenate(topologies))
+    else:
+        topology = np.concatenate([edges + first for edges, first in zip(topologies, vertex_starts)])
+    ways = ray_ways(positions, normals, topology, corners)
+    element_starts = np.cumsum([0] + [piece.size for piece in pieces])
+    for piece, first, last in zip(pieces, element_starts, element_starts[1:]):
+        piece.ways = ways[first:last]
+
+
 def _unit_rows(rows):
     """Rows (n, 3) of unit length; a zero row stays zero."""
     return rows / np.maximum(np.sqrt(np.einsum('ij,ij->i', rows, rows)), np.finfo(rows.dtype).tiny)[:, None]

@@ -34,7 +34,7 @@ from bpy.app.handlers import persistent
 import numpy as np
 
 from ...kernels.geometry import MeshPiece
-from .scene import read_array, read_piece, read_ray_ways
+from .scene import read_array, read_piece
 
 # Per-face and per-edge attributes that, with the positions and topology, make a mesh's
 # corner normals.
@@ -81,11 +81,10 @@ class GeometryCache:
         self.checks = 0
         self.changes = 0
 
-    def piece(self, obj, evaluated_object, evaluated_mesh, domain, ways=False):
+    def piece(self, obj, evaluated_object, evaluated_mesh, domain):
         """The object's MeshPiece for ``domain``: the kept one while trusted or, checked, while
-        Blender's mesh still has the same positions and topology; else read again.  With
-        ``ways`` (rays will be cast from it), with the ways its rays leave by
-        (``kernels.geometry.ray_ways``), found once: not for a bake without rays."""
+        Blender's mesh still has the same positions and topology; else read again.  The
+        ways its rays leave by, once found (``pipeline.read_pieces``), are kept with it."""
         key = (obj.session_uid, domain)
         entry = self._entries.get(key)
         if entry is None or entry.mesh != obj.data.session_uid or not entry.trusted or not watching():
@@ -94,8 +93,6 @@ class GeometryCache:
         if matrix != entry.matrix:
             entry.piece.set_matrix(np.array(matrix))
             entry.matrix = matrix.copy()
-        if ways and entry.piece.ways is None:
-            entry.piece.ways = read_ray_ways(evaluated_mesh, entry.piece)
         return entry.piece
 
     def _checked(self, key, entry, obj, evaluated_object, evaluated_mesh, domain):

@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from ...kernels.blending import brightest, clamped_rows, combined
-from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame
+from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame, set_ray_ways
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
 from ...kernels.shadows import FACTOR_DTYPE
@@ -23,7 +23,7 @@ from .attributes import check_target, existing_colors, write_colors
 from .errors import BakeError
 from .geometry_cache import CACHE
 from .progress import Progress
-from .scene import evaluated_mesh, scene_lights
+from .scene import evaluated_mesh, read_topology, scene_lights
 from .world import scene_world
 from ..rays.visibility import occlusion_values, visibility
 
@@ -274,7 +274,7 @@ def read_pieces(targets, domain, advance=None, ways=False):
     a BakeError for a mesh whose world-space vertices float32 cannot hold."""
     pieces = []
     for target in targets:
-        piece = CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain, ways)
+        piece = CACHE.piece(target.obj, target.evaluated_object, target.evaluated_mesh, domain)
         if piece.size:
             bounds = np.abs(piece.world_bounds())
             if not np.all(np.isfinite(bounds)):
@@ -285,6 +285,10 @@ def read_pieces(targets, domain, advance=None, ways=False):
         pieces.append(piece)
         if advance:
             advance()
+    if ways:
+        missing = [(target, piece) for target, piece in zip(targets, pieces) if piece.ways is None and piece.size]
+        set_ray_ways([piece for _, piece in missing],
+                     [read_topology(target.evaluated_mesh, piece) for target, piece in missing])
     return pieces
 
 

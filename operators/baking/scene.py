@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from ...kernels.geometry import MeshPiece, ray_ways
+from ...kernels.geometry import MeshPiece
 from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
 from .errors import BakeError
 
@@ -184,13 +184,12 @@ def read_piece(evaluated, mesh, domain, positions):
     return MeshPiece(positions, normals, np.array(evaluated.matrix_world), corner_vertices)
 
 
-def read_ray_ways(mesh, piece):
-    """The ways rays leave ``piece``'s elements by (``kernels.geometry.ray_ways``); ``mesh`` is its mesh."""
+def read_topology(mesh, piece):
+    """What ``piece``'s ways are found from (``kernels.geometry.set_ray_ways``): its faces'
+    sizes for face corners, else its edges; ``mesh`` is its mesh."""
     if piece.element_vertices is not None:
-        face_sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
-        return ray_ways(piece.positions, piece.normals, (piece.element_vertices, face_sizes), True)
-    edges = read_array(mesh.attributes['.edge_verts'].data, 'value', len(mesh.edges), 2, np.int32)
-    return ray_ways(piece.positions, piece.normals, edges, False)
+        return read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
+    return read_array(mesh.attributes['.edge_verts'].data, 'value', len(mesh.edges), 2, np.int32)
 
 
 def read_array(collection, name, count, width, dtype):
