@@ -127,9 +127,8 @@ def escaping_rays(positions, normals, ways, directions, lengths, shares, occlusi
     if occlusion is None:
         return visible
     cast = shares > 0.0
-    units = _units(normals)
     if cast.all():   # every ray (the world's, mostly): no gathering
-        origins = _origins(positions[:, None, :], units[:, None, :], ways[:, None, :], directions,
+        origins = _origins(positions[:, None, :], normals[:, None, :], ways[:, None, :], directions,
                            occlusion.offset)
         hits = _cast(occlusion, origins.reshape(3, -1).T, directions.reshape(3, -1).T, lengths.reshape(-1))
         return np.where(hits, 0.0, 1.0).astype(np.float32).reshape(shares.shape)
@@ -137,28 +136,22 @@ def escaping_rays(positions, normals, ways, directions, lengths, shares, occlusi
         return visible
     sample, element = np.nonzero(cast)
     rays = directions[:, sample, element]
-    origins = _origins(positions[:, element], units[:, element], ways[:, element], rays, occlusion.offset)
+    origins = _origins(positions[:, element], normals[:, element], ways[:, element], rays, occlusion.offset)
     hits = _cast(occlusion, origins.T, rays.T, lengths[sample, element])
     visible[sample, element] = np.where(hits, 0.0, 1.0)
     return visible
 
 
-def _units(vectors):
-    """Unit vectors (3, k), zero where a vector is zero."""
-    length = np.sqrt(np.einsum('ij,ij->j', vectors, vectors))
-    return vectors / np.where(length > 0.0, length, 1.0)
-
-
-def _origins(positions, units, ways, rays, offset):
+def _origins(positions, normals, ways, rays, offset):
     """Where rays (3, ...) start: ``offset`` along their element's way (``MeshPiece.fill_ways``:
-    off its surface, and a step into the faces around), on the side of its unit normal the
-    ray leaves (along the ray where the normal is zero).  A floor's corner at a wall's foot
+    off its surface, and a step into the faces around), on the side of its normal the ray
+    leaves (along the ray where the normal is zero).  A floor's corner at a wall's foot
     lies on the wall: started off the floor alone, its rays would start on the wall, which
     stops them all; along themselves, those into the wall would start behind it and escape
     (ambient occlusion 1.9 times Cycles' on the Sponza's floor)."""
-    side = np.einsum('i...,i...->...', units, rays)
+    side = np.einsum('i...,i...->...', normals, rays)   # only its sign: no unit normal needed
     lift = np.where(side < 0.0, -ways, ways)
-    lift = np.where(np.any(units != 0.0, axis=0), lift, rays)
+    lift = np.where(np.any(normals != 0.0, axis=0), lift, rays)
     return positions + lift * np.float32(offset)
 
 
