@@ -132,8 +132,9 @@ class MeshPiece:
     one per element (vertex or face corner), and its object matrix.
 
     ``element_vertices`` maps each element to its vertex (face corners); None when the
-    elements are the vertices.  ``ways`` (E, 3) or None: the ways its rays leave its elements
-    by (``ray_ways``), set once rays are to be cast from it.
+    elements are the vertices.  ``ways`` (E, 3) and ``spacing`` (V,) or None: the ways its
+    rays leave its elements by (``ray_ways``) and its vertices' spacing (``vertex_spacing``),
+    set once rays are to be cast from it.
     """
 
     def __init__(self, positions, normals, matrix, element_vertices=None):
@@ -141,6 +142,7 @@ class MeshPiece:
         self.normals = np.ascontiguousarray(normals, np.float32)
         self.element_vertices = element_vertices
         self.ways = None
+        self.spacing = None
         self.size = len(self.normals)
         # The bounding box's corners, float64: the frame is made from them.
         self._corners = (np.where(_BOX_CORNERS, self.positions.max(axis=0), self.positions.min(axis=0))
@@ -185,6 +187,30 @@ class MeshPiece:
         ways = self.normals if self.ways is None else self.ways
         _transform_rows(self.transform(frame)[2], ways[start:stop], ways_out)
         normalize_columns(ways_out, scratch)
+
+    def fill_spacing(self, start, stop, out, frame):
+        """Elements [start, stop)'s vertices' spacing (``vertex_spacing``) in ``frame``, (k,),
+        by the object's largest stretch; 0 until it is found."""
+        if self.spacing is None:
+            out[:] = 0.0
+            return
+        rows = self.spacing if self.element_vertices is None else self.spacing[self.element_vertices]
+        out[:] = rows[start:stop] * np.float32(np.linalg.norm(self.transform(frame)[0], axis=0).max())
+
+
+# How far rays start from their element: enough float32 steps of its coordinates, and a
+# share of the faces around it (the size of the numbers its ray meets first); its own, never
+# the scene's, so that a far object or a vast ground takes no contact shadow away.
+FLOAT_STEPS = 16.0
+SPACING_SHARE = 1e-4
+
+
+def ray_offsets(positions, spacing):
+    """How far rays start from elements at ``positions`` (3, k), whose faces around are
+    ``spacing`` (k,) long, in the same units, (k,) float32."""
+    magnitude = np.abs(positions).max(axis=0) if positions.shape[1] else np.zeros(0, positions.dtype)
+    return np.maximum(np.float32(FLOAT_STEPS * np.finfo(np.float32).eps) * magnitude,
+                      np.float32(SPACING_SHARE) * spacing).astype(np.float32)
 
 
 LEANING = 0.25       # the least cosine between a vertex's normal and a face corner's that it lifts by
@@ -250,9 +276,54 @@ def _set_ways_together(pieces, topologies):
     else:
         topology = np.concatenate([edges + first for edges, first in zip(topologies, vertex_starts)])
     ways = ray_ways(positions, normals, topology, corners)
+    spacing = vertex_spacing(positions, topology, corners)
     element_starts = np.cumsum([0] + [piece.size for piece in pieces])
     for piece, first, last in zip(pieces, element_starts, element_starts[1:]):
         piece.ways = ways[first:last]
+    for piece, first, last in zip(pieces, vertex_starts, vertex_starts[1:]):
+        piece.spacing = spacing[first:last]
+
+
+def vertex_spacing(positions, topology, corners, chunk=1 << 20):
+    """Per vertex (V,) float32, the mean length of its edges (``topology`` as for
+    ``ray_ways``: the edges, or the face corners' vertices and the faces' sizes, whose
+    consecutive corners make the edges), 0 for a loose vertex: the size of the triangles
+    around it, to which a ray started there is precise."""
+    lengths = np.zeros(len(positions), np.float64)
+    members = np.zeros(len(positions), np.int64)
+    if corners:
+        corner_vertices, face_sizes = topology
+        parts = (np.stack([corner_vertices[start:stop], corner_vertices[start:stop][_following(sizes)]], axis=1)
+                 for start, stop, sizes in _face_chunks(face_sizes, chunk))
+    else:
+        parts = (topology[rows:rows + chunk] for rows in range(0, len(topology), chunk))
+    for edges in parts:
+        along = positions[edges[:, 1]] - positions[edges[:, 0]]
+        length = np.sqrt(np.einsum('ij,ij->i', along, along))
+        for column in range(2):
+            lengths += np.bincount(edges[:, column], weights=length, minlength=len(positions))
+            members += np.bincount(edges[:, column], minlength=len(positions))
+    return (lengths / np.maximum(members, 1)).astype(np.float32)
+
+
+def _face_chunks(face_sizes, chunk):
+    """(first corner, last corner + 1, those faces' sizes) of consecutive whole faces, about
+    ``chunk`` corners at a time."""
+    ends = np.cumsum(face_sizes, dtype=np.int64)
+    first_face = 0
+    while first_face < len(face_sizes):
+        start = int(ends[first_face] - face_sizes[first_face])
+        last_face = max(first_face + 1, int(np.searchsorted(ends, start + chunk, side='right')))
+        yield start, int(ends[last_face - 1]), face_sizes[first_face:last_face]
+        first_face = last_face
+
+
+def _following(face_sizes):
+    """Each corner's next one in its face (consecutive faces of ``face_sizes``), (k,)."""
+    ends = np.cumsum(face_sizes)
+    following = np.arange(1, int(ends[-1]) + 1) if len(ends) else np.zeros(0, np.int64)
+    following[ends - 1] = ends - face_sizes   # each face's last corner is followed by its first
+    return following
 
 
 def _unit_rows(rows):
@@ -291,15 +362,8 @@ def corner_inwards(positions, corner_vertices, face_sizes, corner_normals, chunk
     count = int(groups.max()) + 1 if len(groups) else 0
     inwards = np.zeros((count, 3), np.float32)
     members = np.zeros(count, np.int32)
-    ends = np.cumsum(face_sizes, dtype=np.int64)
-    first_face = 0
-    while first_face < len(face_sizes):
-        start = int(ends[first_face] - face_sizes[first_face])
-        last_face = max(first_face + 1, int(np.searchsorted(ends, start + chunk, side='right')))
-        stop = int(ends[last_face - 1])
-        _add_rows(inwards, members, groups[start:stop],
-                  _toward_neighbours(positions, corner_vertices[start:stop], face_sizes[first_face:last_face]))
-        first_face = last_face
+    for start, stop, sizes in _face_chunks(face_sizes, chunk):
+        _add_rows(inwards, members, groups[start:stop], _toward_neighbours(positions, corner_vertices[start:stop], sizes))
     _cancelled(inwards, members, chunk)
     return inwards[groups]
 
@@ -323,10 +387,9 @@ def _add_rows(sums, members, groups, rows):
 def _toward_neighbours(positions, corner_vertices, face_sizes):
     """The unit ways (k, 3) from consecutive faces' corners towards the middle of their two
     neighbours in their face."""
-    ends = np.cumsum(face_sizes)
-    starts = ends - face_sizes
-    following, preceding = np.arange(1, len(corner_vertices) + 1), np.arange(-1, len(corner_vertices) - 1)
-    following[ends - 1], preceding[starts] = starts, ends - 1   # each face's last corner is followed by its first
+    following = _following(face_sizes)
+    preceding = np.empty_like(following)
+    preceding[following] = np.arange(len(following))
     corners = positions[corner_vertices]
     return _unit_rows(corners[following] + corners[preceding] - 2.0 * corners)
 
@@ -352,11 +415,15 @@ class MeshPieces:
         normalize_columns(normals, buffers.scratch[:count])
         return positions, normals
 
-    def ways(self, start, stop, buffers):
-        """The ways (3, k) rays leave elements [start, stop) by (``MeshPiece.fill_ways``), in ``buffers``."""
-        ways = buffers.ways[:, :stop - start]
+    def start_offsets(self, start, stop, buffers, positions):
+        """Where rays leave elements [start, stop) from, relative to them (``ray_offsets``
+        along their ways, ``MeshPiece.fill_ways``), (3, k) in ``buffers``."""
+        count = stop - start
+        ways, spacing = buffers.ways[:, :count], buffers.spacing[:count]
         for piece, low, high, columns in self._spans(start, stop):
             piece.fill_ways(low, high, ways[:, columns], buffers.scratch[columns], self.frame)
+            piece.fill_spacing(low, high, spacing[columns], self.frame)
+        ways *= ray_offsets(positions, spacing)
         return ways
 
     def _spans(self, start, stop):
@@ -391,19 +458,21 @@ def pieces_frame(pieces):
 
 
 class WorldArrays:
-    """Positions in ``frame`` (world space by default) and normals, (3, N) each, used as they are."""
+    """Positions in ``frame`` (world space by default) and normals, (3, N) each, used as they
+    are; ``spacing``: the size of the faces around them (``vertex_spacing``)."""
 
-    def __init__(self, positions, normals, frame=IDENTITY):
+    def __init__(self, positions, normals, frame=IDENTITY, spacing=0.0):
         if positions.ndim != 2 or positions.shape[0] != 3 or positions.shape != normals.shape:
             raise ValueError(f"positions and normals must both be (3, N), not {positions.shape} and {normals.shape}")
-        self.positions, self.normals, self.frame = positions, normals, frame
+        self.positions, self.normals, self.frame, self.spacing = positions, normals, frame, spacing
         self.size = positions.shape[1]
 
     def fill(self, start, stop, buffers):
         return self.positions[:, start:stop], self.normals[:, start:stop]
 
-    def ways(self, start, stop, buffers):
-        """Off along the unit normals: arrays have no faces to step into."""
+    def start_offsets(self, start, stop, buffers, positions):
+        """Off along the unit normals, ``ray_offsets`` of ``spacing`` (arrays have no faces to step into)."""
         normals = self.normals[:, start:stop]
         length = np.sqrt(np.einsum('ij,ij->j', normals, normals))
-        return normals / np.where(length > 0.0, length, 1.0)
+        spacing = np.broadcast_to(np.float32(self.spacing), length.shape)
+        return normals / np.where(length > 0.0, length, 1.0) * ray_offsets(positions, spacing)

@@ -96,6 +96,7 @@ class Light:
     spread: float = math.pi      # area
     receivers: LightLinks = None   # light linking: the objects it lights (None: all)
     blockers: LightLinks = None    # shadow linking: the objects that stop it (None: all casters)
+    shadow: bool = True            # Cast Shadow: off, nothing stops it
 
     def __post_init__(self):
         if self.kind not in LIGHT_KINDS:
@@ -130,7 +131,7 @@ class Light:
     def geometry(self):
         """Everything but the colour and power: what shadows depend on."""
         return (self.kind, self.position, self.axes, self.spot_size, self.spot_blend, self.radius,
-                self.soft_falloff, self.angle, self.shape, self.size, self.spread, self.blockers)
+                self.soft_falloff, self.angle, self.shape, self.size, self.spread, self.blockers, self.shadow)
 
     def prepare(self, dtype, intensity=1.0, frame=IDENTITY):
         return PreparedLight(self, dtype, intensity, frame)
@@ -165,7 +166,7 @@ class PreparedLight:
         self.name = light.name
         self.kind = light.kind
         self.geometry = light.geometry()   # what its shadows depend on
-        self.receivers, self.blockers = light.receivers, light.blockers
+        self.receivers, self.blockers, self.shadow = light.receivers, light.blockers, light.shadow
         self.shape = None
         self.tiny = np.finfo(dtype).tiny
         axes = np.asarray(light.axes, dtype=np.float64)

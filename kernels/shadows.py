@@ -12,7 +12,8 @@ stored as float16 (two bytes per element and light, a relative precision of 5e-4
 in an ``Occlusion`` (in Blender, the ray engine); without one, nothing is in the way and
 only the cones and spreads are sampled.  Only elements a light reaches get rays.  A ray
 starts a little off its element's surface and into the faces around it (``_origins``), so
-that neither its own surface nor one it touches (a wall on a floor) is in its way by mistake.
+that neither its own surface nor one it touches (a wall on a floor) is in its way by mistake;
+how little is the element's own (``geometry.ray_offsets``), whatever else the scene holds.
 """
 
 from dataclasses import dataclass
@@ -31,10 +32,8 @@ FACTOR_DTYPE = np.float16
 @dataclass(frozen=True)
 class Occlusion:
     """A ray caster in the bake's frame: ``cast(origins (n, 3), directions (n, 3), lengths (n,))``
-    float32, returns hits (n,) bool; rays start ``offset`` off their surface along its normal (so
-    a surface does not shadow itself) and go at most ``reach`` (beyond every caster)."""
+    float32, returns hits (n,) bool; rays go at most ``reach`` (beyond every caster)."""
     cast: Callable
-    offset: float
     reach: float
 
 
@@ -57,9 +56,9 @@ def light_factors(source, lights, occlusion=None, samples=16):
 
 
 def ray_chunks(source, count):
-    """(start, stop, positions, normals, ways, columns) of consecutive chunks of ``source``,
+    """(start, stop, positions, normals, offsets, columns) of consecutive chunks of ``source``,
     each small enough that ``count`` rays per element stay within ``RAY_BATCH``: the chunk's
-    distinct elements (3, d) with the ways their rays leave them by (3, d; ``_origins``),
+    distinct elements (3, d) with where their rays start from them (3, d; ``_origins``),
     and each element's column among them (an index array (k,), or a whole slice when the
     source's elements never repeat).  Face corners of one vertex with one normal (on a flat
     face, or a smooth surface) draw the same rays, so they are one element to the rays when
@@ -67,15 +66,15 @@ def ray_chunks(source, count):
     chunk = max(1, min(RAY_BATCH // count, source.size))
     buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
                               ways=np.empty((3, chunk), np.float32), rows=np.empty((chunk, 3), np.float32),
-                              scratch=np.empty(chunk, np.float32))
+                              scratch=np.empty(chunk, np.float32), spacing=np.empty(chunk, np.float32))
     for start in range(0, source.size, chunk):
         stop = min(start + chunk, source.size)
         positions, normals = source.fill(start, stop, buffers)
-        ways = source.ways(start, stop, buffers)
+        offsets = source.start_offsets(start, stop, buffers, positions)
         if count > 1 and getattr(source, 'may_repeat', False):   # one ray costs about what finding repeats does
-            yield (start, stop, *distinct_elements(positions, normals, ways))
+            yield (start, stop, *distinct_elements(positions, normals, offsets))
         else:
-            yield start, stop, positions, normals, ways, slice(None)
+            yield start, stop, positions, normals, offsets, slice(None)
 
 
 def distinct_elements(*arrays):
@@ -94,71 +93,71 @@ def distinct_elements(*arrays):
 
 def _fractions(source, light, occlusion, count):
     out = np.empty(source.size, FACTOR_DTYPE)
-    for start, stop, positions, normals, ways, columns in ray_chunks(source, count):
-        fraction, mixed = _sampled_fraction(light, positions, normals, ways, occlusion, count)
+    for start, stop, positions, normals, offsets, columns in ray_chunks(source, count):
+        fraction, mixed = _sampled_fraction(light, positions, normals, offsets, occlusion, count)
         if light.shape is not None and occlusion is not None and mixed.any():
             refined = np.flatnonzero(mixed)
             step = max(1, RAY_BATCH // (REFINE * count))
             for first in range(0, len(refined), step):
                 chosen = refined[first:first + step]
                 fraction[chosen] = _sampled_fraction(light, positions[:, chosen], normals[:, chosen],
-                                                     ways[:, chosen], occlusion, REFINE * count)[0]
+                                                     offsets[:, chosen], occlusion, REFINE * count)[0]
         out[start:stop] = np.clip(fraction, 0.0, 1.0)[columns]
     return out
 
 
-def _sampled_fraction(light, positions, normals, ways, occlusion, count):
+def _sampled_fraction(light, positions, normals, offsets, occlusion, count):
     """The fraction of ``light`` reaching each element (k,) from ``count`` samples, and
     whether its rays disagreed (k,) bool."""
     if light.shape is None:
         directions, lengths, shares = light.ray_to(positions, normals)
     else:
         directions, lengths, shares = light.shape.samples(positions, normals, count)
-    escaping = escaping_rays(positions, normals, ways, directions, lengths, shares, occlusion)
+    escaping = escaping_rays(positions, normals, offsets, directions, lengths, shares, occlusion)
     cast = shares > 0.0
     mixed = (escaping < 1.0).any(axis=0, where=cast) & (escaping > 0.0).any(axis=0, where=cast)
     return (shares * escaping).sum(axis=0), mixed
 
 
-def escaping_rays(positions, normals, ways, directions, lengths, shares, occlusion):
+def escaping_rays(positions, normals, offsets, directions, lengths, shares, occlusion):
     """1 where a ray (3, S, k) with a share escapes (or nothing occludes), 0 where it hits,
-    (S, k).  Rays leave their elements by ``ways`` (3, k; ``_origins``)."""
+    (S, k).  Rays start at ``offsets`` (3, k; ``_origins``) from their elements."""
     visible = np.ones(shares.shape, np.float32)
     if occlusion is None:
         return visible
     cast = shares > 0.0
+    margins = np.sqrt(np.einsum('ij,ij->j', offsets, offsets))
     if cast.all():   # every ray (the world's, mostly): no gathering
-        origins = _origins(positions[:, None, :], normals[:, None, :], ways[:, None, :], directions,
-                           occlusion.offset)
-        hits = _cast(occlusion, origins.reshape(3, -1).T, directions.reshape(3, -1).T, lengths.reshape(-1))
+        origins = _origins(positions[:, None, :], normals[:, None, :], offsets[:, None, :], directions)
+        hits = _cast(occlusion, origins.reshape(3, -1).T, directions.reshape(3, -1).T, lengths.reshape(-1),
+                     np.broadcast_to(margins, shares.shape).reshape(-1))
         return np.where(hits, 0.0, 1.0).astype(np.float32).reshape(shares.shape)
     if not cast.any():
         return visible
     sample, element = np.nonzero(cast)
     rays = directions[:, sample, element]
-    origins = _origins(positions[:, element], normals[:, element], ways[:, element], rays, occlusion.offset)
-    hits = _cast(occlusion, origins.T, rays.T, lengths[sample, element])
+    origins = _origins(positions[:, element], normals[:, element], offsets[:, element], rays)
+    hits = _cast(occlusion, origins.T, rays.T, lengths[sample, element], margins[element])
     visible[sample, element] = np.where(hits, 0.0, 1.0)
     return visible
 
 
-def _origins(positions, normals, ways, rays, offset):
-    """Where rays (3, ...) start: ``offset`` along their element's way (``MeshPiece.fill_ways``:
-    off its surface, and a step into the faces around), on the side of its normal the ray
-    leaves (along the ray where the normal is zero).  A floor's corner at a wall's foot
-    lies on the wall: started off the floor alone, its rays would start on the wall, which
-    stops them all; along themselves, those into the wall would start behind it and escape
-    (ambient occlusion 1.9 times Cycles' on the Sponza's floor)."""
+def _origins(positions, normals, offsets, rays):
+    """Where rays (3, ...) start: at their element's offset (off its surface, and a step into
+    the faces around: ``MeshPiece.fill_ways`` times ``geometry.ray_offsets``), on the side of
+    its normal the ray leaves (along the ray where the normal is zero).  A floor's corner at
+    a wall's foot lies on the wall: started off the floor alone, its rays would start on the
+    wall, which stops them all; along themselves, those into the wall would start behind it
+    and escape (ambient occlusion 1.9 times Cycles' on the Sponza's floor)."""
     side = np.einsum('i...,i...->...', normals, rays)   # only its sign: no unit normal needed
-    lift = np.where(side < 0.0, -ways, ways)
-    lift = np.where(np.any(normals != 0.0, axis=0), lift, rays)
-    return positions + lift * np.float32(offset)
+    lift = np.where(side < 0.0, -offsets, offsets)
+    size = np.sqrt(np.einsum('i...,i...->...', offsets, offsets))
+    return positions + np.where(np.any(normals != 0.0, axis=0), lift, rays * size)
 
 
-def _cast(occlusion, origins, rays, lengths):
+def _cast(occlusion, origins, rays, lengths, margins):
     """Hits (n,) of rays (n, 3) from ``origins`` (n, 3), no longer than ``lengths`` (n,) less
-    the offset at either end, nor than the occlusion's reach."""
-    offset = np.float32(occlusion.offset)
-    reach = np.minimum(lengths, np.float32(occlusion.reach)) - np.float32(2.0) * offset
+    their start's ``margins`` (n,) at either end, nor than the occlusion's reach."""
+    reach = np.minimum(lengths, np.float32(occlusion.reach)) - np.float32(2.0) * margins
     return occlusion.cast(np.ascontiguousarray(origins, np.float32), np.ascontiguousarray(rays, np.float32),
                           np.ascontiguousarray(np.maximum(reach, 0.0), np.float32))

@@ -100,11 +100,11 @@ def _hemisphere(points, axis):
 def _visible_means(source, occlusion, samples, reach):
     """Per element, the mean of V over cosine-weighted rays ``reach`` long, (1, N) float32."""
     means = np.zeros((1, source.size), np.float32)
-    for start, stop, positions, normals, ways, columns in ray_chunks(source, samples):
+    for start, stop, positions, normals, offsets, columns in ray_chunks(source, samples):
         directions, facing = cosine_directions(positions, normals, samples)
         cast = np.broadcast_to(facing.astype(np.float32), directions.shape[1:])
         lengths = np.full(cast.shape, reach, np.float32)
-        escaping = escaping_rays(positions, normals, ways, directions, lengths, cast, occlusion)
+        escaping = escaping_rays(positions, normals, offsets, directions, lengths, cast, occlusion)
         means[0, start:stop] = (escaping * cast).mean(axis=0)[columns]
     return means
 
@@ -114,7 +114,7 @@ def _image_means(source, world, occlusion, samples, reach):
     sky = Sky.of(world)
     drawn = samples - int(samples * SKY_SHARE * sky.concentration) if sky is not None else samples   # cosine-drawn
     means = np.zeros((3, source.size), np.float32)
-    for start, stop, positions, normals, ways, columns in ray_chunks(source, samples):
+    for start, stop, positions, normals, offsets, columns in ray_chunks(source, samples):
         axis, facing = _axes(normals)
         points = rotated_points(samples, positions)   # the first for the cosine, the rest for the sky
         directions = _hemisphere(points[:, :drawn], axis)
@@ -123,7 +123,7 @@ def _image_means(source, world, occlusion, samples, reach):
         cosines = np.einsum('ik,isk->sk', axis, directions)
         cast = ((cosines > 0.0) & facing).astype(np.float32)
         lengths = np.full(cast.shape, reach, np.float32)
-        escaping = escaping_rays(positions, normals, ways, directions, lengths, cast, occlusion) * cast
+        escaping = escaping_rays(positions, normals, offsets, directions, lengths, cast, occlusion) * cast
         # An open element sums its blocked rays' light, any other its escaping rays': only
         # those rays are looked up.
         open_ = escaping[:drawn].mean(axis=0) >= 0.5 if sky is not None else np.zeros(positions.shape[1], bool)

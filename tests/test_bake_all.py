@@ -34,11 +34,10 @@ def test_bake_works_in_vertex_paint_mode_and_is_refused_in_edit_mode(scene):
     bpy.ops.object.mode_set(mode='VERTEX_PAINT')
     try:
         assert bpy.ops.lambert_bake.bake() == {'FINISHED'}
-        # Blender's paint engine has vertex normals of its own (up to a third of a degree apart here).
-        expected = analytic_point(*world_vertices(sphere), LIGHT, POWER)
     finally:
         bpy.ops.object.mode_set(mode='OBJECT')
-    assert_lit(sphere, expected)
+    # As a render: the paint mode's own vertex normals (up to a third of a degree apart here) are not used.
+    assert_lit(sphere)
     bpy.ops.object.mode_set(mode='EDIT')
     try:
         refused(bpy.ops.lambert_bake.bake, "Switch to Object or Vertex Paint Mode to bake")

@@ -54,7 +54,7 @@ def floor():
 
 def sun_factors(source, samples, caster):
     sun = Light('Sun', 'SUN', (1.0, 1.0, 1.0), angle=2.0 * HALF_ANGLE).prepare(np.float32)
-    return light_factors(source, [sun], Occlusion(caster.cast, 1e-6, 100.0), samples)[0].astype(np.float64)
+    return light_factors(source, [sun], Occlusion(caster.cast, 100.0), samples)[0].astype(np.float64)
 
 
 def test_a_soft_sun_behind_an_edge_matches_the_quadrature(floor):

@@ -43,7 +43,7 @@ def under_roof(x):
 
 def roof():
     """The roof as a caster that reaches far: grazing rays hit it too."""
-    return Occlusion(HalfPlane().cast, 1e-6, 1e6)
+    return Occlusion(HalfPlane().cast, 1e6)
 
 
 def quadrature(world, normal, visible=lambda directions: 1.0, steps=800):
@@ -198,7 +198,7 @@ def floor_corners(flat=2, x=FLOOR_X):
 def test_corners_of_one_vertex_and_normal_share_their_rays_and_get_the_same_light(bake):
     def baked(source):
         caster = HalfPlane()
-        occlusion = Occlusion(caster.cast, 1e-6, 1e6)
+        occlusion = Occlusion(caster.cast, 1e6)
         if bake == 'uniform':
             values = world_term(source, World("sky", (1.0, 1.0, 1.0)), occlusion, 64).factors
         elif bake == 'image':

@@ -34,6 +34,7 @@ from bpy.app.handlers import persistent
 import numpy as np
 
 from ...kernels.geometry import MeshPiece
+from .rendered import is_temporary
 from .scene import read_array, read_piece
 
 # Per-face and per-edge attributes that, with the positions and topology, make a mesh's
@@ -151,7 +152,7 @@ class GeometryCache:
         """Memory the kept geometry holds."""
         return sum(array.nbytes for entry in self._entries.values()
                    for array in (entry.piece.positions, entry.piece.normals, entry.piece.element_vertices,
-                                 entry.piece.ways)
+                                 entry.piece.ways, entry.piece.spacing)
                    if array is not None)
 
     def clear(self):
@@ -166,6 +167,8 @@ CACHE = GeometryCache()
 
 @persistent
 def _on_depsgraph_update(scene, depsgraph):
+    if is_temporary(scene):
+        return
     if len(CACHE):   # nothing kept, nothing to look at: an unused add-on costs a scene nothing
         CACHE.note_updates(depsgraph.updates)
     else:
@@ -185,7 +188,9 @@ def _on_undo(*_):
 
 
 @persistent
-def _on_frame_change(*_):
+def _on_frame_change(scene, *_):
+    if is_temporary(scene):   # the bake's own reading renders at the user's frame
+        return
     CACHE.distrust_all()   # animated meshes change without an edit
     CACHE.changes += 1
 

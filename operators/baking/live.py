@@ -34,6 +34,7 @@ from ..rays.visibility import KeptVisibility
 from .errors import BakeError
 from .geometry_cache import CASTING
 from .pipeline import bake
+from .rendered import is_temporary
 from .settings import BakeSettings
 
 # Datablocks whose every update may change the light (a world's nodes update it, and its image).
@@ -166,7 +167,8 @@ def _watch_edit_mode():
 
 @persistent
 def _on_depsgraph_update(scene, depsgraph):
-    LIVE.note_updates(depsgraph)
+    if not is_temporary(scene):
+        LIVE.note_updates(depsgraph)
 
 
 @persistent

@@ -3,11 +3,14 @@
 
 Every check runs before the first write, so bad input leaves the file untouched: the
 settings, the objects and lights, the geometry read, and every shaded value (a bake of
-several batches shades them all once before it writes the first).
+several batches shades them all once before it writes the first).  Everything is read from
+the scene as a render sees it (``rendered``), in one step (``read_scene``): the targets,
+lights and world, their geometry, and the ray engines' casters.
 This is the one bake procedure: the bake operator, live relighting and the command line
-call ``bake``; the comparison uses its planning, reading and writing steps.
+call ``bake``; the comparison uses its reading and writing steps.
 """
 
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 import time
 
@@ -23,9 +26,10 @@ from .attributes import check_target, existing_colors, write_colors
 from .errors import BakeError
 from .geometry_cache import CACHE
 from .progress import Progress
+from .rendered import read_as_rendered
 from .scene import evaluated_mesh, read_topology, scene_lights
 from .world import scene_world
-from ..rays.visibility import occlusion_values, visibility
+from ..rays.visibility import Engines, needed_blockers, occlusion_values, visibility
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
 BATCH_ELEMENTS = 1 << 20
@@ -95,34 +99,61 @@ def build_checked_kernel(method, table_size, rounding, dtype=np.float32):
         raise BakeError(str(error)) from None
 
 
-def plan_bake(context, settings, objects=None, attribute_names=None, light_names=None):
-    """Every check of a bake, before anything is read or written: a BakePlan or a BakeError.
-
+def plan_bake(view, settings, meshes, warnings, attribute_names=None, light_names=None):
+    """Every check of a bake on the render's ``view`` of the scene, before anything is read
+    or written: a BakePlan or a BakeError.  ``meshes`` (``bake_candidates``) are checked;
     ``attribute_names`` are the color attributes the operation will write (default: the
-    settings' one); each is checked on every mesh.  ``light_names`` keeps only those lights.
-    """
-    warnings = []
-    meshes = _mesh_objects(context, objects, warnings)
-    depsgraph = context.evaluated_depsgraph_get()
+    settings' one), each checked on every mesh.  ``light_names`` keeps only those lights."""
     lights, world = [], None
     if settings.bake_type == 'LIGHTING':
-        lights = scene_lights(context.view_layer, depsgraph, light_names)
-        world = scene_world(context.scene, warnings) if settings.world else None
+        lights = scene_lights(view, light_names, warnings)
+        _missing_lights(lights, light_names, warnings)
+        world = scene_world(view.scene, warnings) if settings.world else None
         if not lights and world is None:
             raise BakeError("No lights: add a light that is enabled for renders, in a collection enabled for "
                             "renders and not excluded from the view layer, or give the scene a world "
                             "(with the World option on)")
     names = attribute_names or [settings.attribute_name]
-    targets = [_check(obj, depsgraph, settings, names, warnings) for obj in meshes]
+    targets = [_check(obj, view.depsgraph, settings, names, warnings) for obj in meshes]
     # A mesh without vertices gets nothing written, not even an empty attribute.
     return BakePlan([target for target in targets if target.size], lights, warnings, world)
+
+
+def _missing_lights(lights, light_names, warnings):
+    """A light named that the render does not light with is named in a warning."""
+    if light_names is None:
+        return
+    found = {light.name.split(" (instanced by ")[0] for light in lights}
+    found |= {light.name.split(" (instanced by ")[1][:-1] for light in lights if " (instanced by " in light.name}
+    for name in sorted(set(light_names) - found):
+        warnings.append(f"Light '{name}' gives no light in a render: it is disabled for renders, in a collection "
+                        f"disabled for renders or excluded from the view layer, or its Diffuse ray visibility "
+                        f"is off")
+
+
+def read_scene(context, settings, meshes, warnings, attribute_names=None, light_names=None, rays=None,
+               advance=None, batched=True):
+    """The bake's one read of the scene, as a render sees it: (plan, batches), a BakePlan
+    of ``meshes`` (``bake_candidates``, with their ``warnings``) and a Geometry per batch of
+    about BATCH_ELEMENTS (one batch unless ``batched``), and the ray engines the bake needs
+    made in ``rays`` (an ``Engines`` or ``KeptVisibility``).  ``advance`` is called after
+    each object is read."""
+    def reader(view):
+        plan = plan_bake(view, settings, meshes, warnings, attribute_names, light_names)
+        groups = list(_batches(plan.targets)) if batched else [plan.targets]
+        batches = read_geometry_batches(groups, settings.domain, advance, settings.casts_rays)
+        if rays is not None and batches:
+            rays.prepare(view, [geometry.source for geometry in batches],
+                         needed_blockers(settings, plan.lights, plan.world), warnings)
+        return plan, batches
+    return read_as_rendered(context, reader)
 
 
 def bake(context, settings, objects=None, progress=None, light_names=None, kept=None, bases=None):
     """Bake ``objects`` (default: the selected objects) and return a BakeResult.
 
     ``progress(done, total)`` is called after each object is read and after each is
-    written (``total`` is twice the objects).  What rays give (shadows, the world's light)
+    written (``total`` is twice the meshes; one without vertices counts, and is neither).  What rays give (shadows, the world's light)
     comes from ``kept`` when given (live relighting keeps it: ``rays.visibility.KeptVisibility``),
     else is cast for the bake.  ``bases`` (a dict, live relighting's) keeps the values each
     attribute had before its first bake, for the blend modes to start from every time.
@@ -131,17 +162,22 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
     start = time.perf_counter()
     settings.check()
     kernel = build_checked_kernel(settings.method, settings.table_size, settings.rounding)
-    plan = plan_bake(context, settings, objects, light_names=light_names)
-    result = BakeResult(lights=len(plan.lights), warnings=plan.warnings,
-                        world=plan.world.name if plan.world else None)
-    steps = Progress(progress, 2 * len(plan.targets))
-    batches = read_geometry_batches(list(_batches(plan.targets)), settings.domain, steps.advance, settings.casts_rays)
-    if settings.bake_type == 'AO':
-        colors = _occlusion_colors(context, settings, batches)
-    else:
-        shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
-        colors = _lighting_colors(context, settings, shader, plan, batches, kept)
-    colors, divisor = _first_pass(colors, settings, batches)
+    warnings = []
+    meshes = bake_candidates(context, objects, warnings)
+    steps = Progress(progress, 2 * len(meshes))
+    with ExitStack() as stack:
+        rays = kept if kept is not None else stack.enter_context(Engines())
+        plan, batches = read_scene(context, settings, meshes, warnings, light_names=light_names, rays=rays,
+                                   advance=steps.advance)
+        result = BakeResult(lights=len(plan.lights), warnings=plan.warnings,
+                            world=plan.world.name if plan.world else None)
+        engines = kept.engines if kept is not None else rays
+        if settings.bake_type == 'AO':
+            colors = _occlusion_colors(context, settings, batches, engines)
+        else:
+            shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
+            colors = _lighting_colors(settings, shader, plan, batches, kept, engines)
+        colors, divisor = _first_pass(colors, settings, batches)
     if settings.normalize:
         result.normalization = 1.0 / divisor
     for geometry, rgba in zip(batches, colors):
@@ -182,11 +218,11 @@ def _divisor(peaks):
     return max(peaks) or 1.0
 
 
-def _lighting_colors(context, settings, shader, plan, batches, kept):
-    """Per batch, a function that shades it (into ``out`` when given)."""
+def _lighting_colors(settings, shader, plan, batches, kept, engines):
+    """Per batch, a function that shades it (into ``out`` when given); its rays are cast now."""
     sources = [geometry.source for geometry in batches]
     lights = shader.prepared(sources[0].frame) if sources else []
-    terms = received((kept.terms if kept else visibility)(context, settings, lights, plan.world, sources), batches,
+    terms = received((kept.terms if kept else visibility)(settings, lights, plan.world, sources, engines), batches,
                      lights)
     return [lambda out=None, geometry=geometry, visible=visible: shade_checked(
         shader, geometry, out, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
@@ -208,10 +244,10 @@ def received(visibilities, batches, lights):
     return visibilities
 
 
-def _occlusion_colors(context, settings, batches):
-    """Per batch, a function that gives its ambient occlusion as grey RGBA rows."""
+def _occlusion_colors(context, settings, batches, engines):
+    """Per batch, a function that gives its ambient occlusion as grey RGBA rows; its rays are cast now."""
     distance = settings.occlusion_distance(context.scene)
-    values = occlusion_values(context, settings, [geometry.source for geometry in batches], distance)
+    values = occlusion_values(settings, [geometry.source for geometry in batches], distance, engines)
     return [lambda out=None, value=value: grey(value, out) for value in values]
 
 
@@ -261,11 +297,6 @@ def read_geometry_batches(batches, domain, advance=None, ways=False):
     pieces = [read_pieces(targets, domain, advance, ways) for targets in batches]
     frame = pieces_frame([piece for batch in pieces for piece in batch])
     return [Geometry(targets, MeshPieces(batch, frame)) for targets, batch in zip(batches, pieces)]
-
-
-def read_geometry_batch(targets, domain, advance=None, ways=False):
-    """The targets' geometry as one Geometry, in its own frame."""
-    return Geometry(targets, MeshPieces(read_pieces(targets, domain, advance, ways)))
 
 
 def read_pieces(targets, domain, advance=None, ways=False):
@@ -326,9 +357,16 @@ def kind_with_article(object_type):
     return f"{'an' if kind[0] in 'aeiou' else 'a'} {kind}"
 
 
-def _mesh_objects(context, objects, warnings):
-    """The mesh objects to bake, one per mesh, with warnings for what is skipped."""
+def bake_candidates(context, objects, warnings):
+    """The mesh objects to bake (``objects``, default the selected ones), one per mesh, with
+    warnings for what is skipped."""
     candidates = list(context.selected_objects if objects is None else objects)
+    layer = context.view_layer
+    outside = next((obj for obj in candidates if layer.objects.get(obj.name) != obj), None)
+    if outside is not None:
+        raise BakeError(f"Object '{outside.name}' is not in the view layer '{layer.name}' of the scene "
+                        f"'{context.scene.name}' (its collection is excluded, or it is in another scene): "
+                        f"a bake lights what a render of that view layer shows")
     meshes, owners = [], {}
     for obj in sorted(candidates, key=lambda o: (o != context.active_object, o.name)):
         if obj.type != 'MESH':
@@ -353,7 +391,14 @@ def _check(obj, depsgraph, settings, attribute_names, warnings):
     if not mesh.is_editable:
         raise BakeError(f"Object '{obj.name}': its mesh '{mesh.name}' is linked from a library or "
                         f"otherwise not editable; make it local first")
+    if obj.mode == 'SCULPT' and obj.use_dynamic_topology_sculpting:
+        # Its mesh lives in the sculpt's own copy, which leaving the mode writes back over it.
+        raise BakeError(f"Object '{obj.name}' is in Sculpt Mode with Dynamic Topology (a file saved so opens "
+                        f"in it): switch it to Object Mode to bake it")
     evaluated_object, evaluated_data, shape = evaluated_mesh(obj, depsgraph, settings.topology_modifiers, warnings)
+    if not evaluated_object.is_evaluated:
+        warnings.append(f"Object '{obj.name}' is disabled for renders: it is baked without its modifiers, and "
+                        f"casts no shadow")
     replace = {name: check_target(mesh, name, settings.domain, settings.color_type, settings.replace)
                for name in attribute_names}
     size = shape[0] if settings.domain == 'POINT' else shape[3]

@@ -3,6 +3,7 @@
 
 import math
 
+import bpy
 import numpy as np
 
 from ...kernels.geometry import MeshPiece
@@ -10,61 +11,66 @@ from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
 from .errors import BakeError
 
 
-def scene_lights(view_layer, depsgraph, names=None):
-    """The lights a Cycles render of the view layer uses, in world space; only those called
-    ``names`` (a light object's name, or its instancer's) when given.
+def scene_lights(view, names=None, warnings=None):
+    """The lights a Cycles render of the view uses (a ``rendered.SceneView``), in world space;
+    only those called ``names`` (a light object's name, or its instancer's) when given.
 
-    Those are the light objects enabled for renders in a collection that is enabled for
-    renders and not excluded from the view layer, whether or not they are hidden in the
-    viewport (Cycles renders and bakes them), and the lights that collection instances
-    bring, with their instance matrices.
+    Those are the lights the render's depsgraph holds, at any depth of instancing, with
+    their switches as Cycles reads them: no light where Diffuse ray visibility is off, no
+    shadow where Cast Shadow is off, portals none; a node tree's constant Emission colour
+    and strength (``light_emission``).
     """
     lights = []
-    enabled = render_enabled_objects(view_layer.layer_collection)
-    for obj in sorted(enabled, key=lambda obj: obj.name):   # a fixed order: the same sum every time
-        if obj.type == 'LIGHT' and (names is None or obj.name in names):
-            # A light disabled in viewports is not evaluated: its own data is what Cycles reads.
-            evaluated = obj.evaluated_get(depsgraph)
-            lights.append(_checked_record(obj.name, evaluated.data, evaluated.matrix_world, obj))
-    for instance in depsgraph.object_instances:
-        if not instance.is_instance or instance.object.type != 'LIGHT':
+    for instance in view.depsgraph.object_instances:
+        if instance.object.type != 'LIGHT':
             continue
-        light, instancer = instance.object.original, instance.parent.original
-        if names is not None and light.name not in names and instancer.name not in names:
+        light = instance.object.original
+        instancer = instance.parent.original if instance.is_instance else None
+        if names is not None and light.name not in names and (instancer is None or instancer.name not in names):
             continue
-        if instancer in enabled and light in collection_render_objects(instancer.instance_collection):
-            lights.append(_checked_record(f"{light.name} (instanced by {instancer.name})", instance.object.data,
-                                          instance.matrix_world, light))
-    return [light for light in lights if light is not None]
+        name = light.name if instancer is None else f"{light.name} (instanced by {instancer.name})"
+        data = instance.object.data
+        if data.type in LIGHT_KINDS and light.visible_diffuse and not _portal(data):
+            lights.append(_light_record(name, data, np.array(instance.matrix_world), light, warnings))
+    return sorted(lights, key=lambda light: light.name)   # a fixed order: the same sum every time
+
+
+def _portal(data):
+    """An area light that is Cycles' portal guides the world's light and gives none itself."""
+    return data.type == 'AREA' and getattr(getattr(data, 'cycles', None), 'is_portal', False)
+
+
+def light_emission(data, name, warnings):
+    """What a light's node tree multiplies its colour and power by, as Cycles renders it: an
+    Emission node's constant colour times strength; nothing linked, no light.  Any other node
+    is not read (a warning names it) and the light bakes without its nodes."""
+    if not uses_nodes(data):
+        return np.ones(3)
+    tree = data.node_tree
+    outputs = [node for node in tree.nodes if node.bl_idname == 'ShaderNodeOutputLight'
+               and node.target in ('ALL', 'CYCLES')]
+    output = next((node for node in outputs if node.is_active_output), outputs[0] if outputs else None)
+    if output is None or not output.inputs['Surface'].is_linked:
+        return np.zeros(3)
+    link = output.inputs['Surface'].links[0]
+    node = link.from_node
+    linked = next((socket for socket in node.inputs if socket.is_linked), None)
+    if node.bl_idname == 'ShaderNodeEmission' and linked is None and not link.is_muted and not node.mute:
+        return np.array(node.inputs['Color'].default_value[:3], np.float64) * node.inputs['Strength'].default_value
+    culprit = linked.links[0].from_node if node.bl_idname == 'ShaderNodeEmission' and linked else node
+    warnings.append(f"Light '{name}': its {culprit.name} node is not read by Lambert Bake, which bakes the light "
+                    f"without its nodes; use an Emission node with a constant Color and Strength")
+    return np.ones(3)
+
+
+def uses_nodes(datablock):
+    """Whether a render uses a light's or world's node tree: Blender 5 always does."""
+    return datablock.node_tree is not None and (bpy.app.version >= (5, 0, 0) or datablock.use_nodes)
 
 
 def view_layer_meshes(view_layer):
     """Every mesh object of the view layer, hidden or not (Bake All, and ``--objects all``)."""
     return [obj for obj in view_layer.objects if obj.type == 'MESH']
-
-
-def render_enabled_objects(layer_collection):
-    """The objects of a view layer's collection tree that renders include."""
-    if layer_collection.exclude or layer_collection.collection.hide_render:
-        return set()
-    objects = {obj for obj in layer_collection.collection.objects if not obj.hide_render}
-    for child in layer_collection.children:
-        objects |= render_enabled_objects(child)
-    return objects
-
-
-def collection_render_objects(collection):
-    """The objects of an instanced collection's tree that renders include."""
-    if collection is None or collection.hide_render:
-        return set()
-    objects = {obj for obj in collection.objects if not obj.hide_render}
-    for child in collection.children:
-        objects |= collection_render_objects(child)
-    return objects
-
-
-def _checked_record(name, data, matrix, obj):
-    return _light_record(name, data, np.array(matrix), obj) if data.type in LIGHT_KINDS else None
 
 
 def light_links(collection):
@@ -89,18 +95,19 @@ def _links(obj):
     return light_links(linking.receiver_collection), light_links(linking.blocker_collection)
 
 
-def _light_record(name, data, matrix, obj):
+def _light_record(name, data, matrix, obj, warnings):
     kind = data.type
     power = data.energy * 2.0 ** getattr(data, 'exposure', 0.0)
     if not getattr(data, 'normalize', True):
         power *= _unnormalized_area(data, matrix)
-    color = np.array(data.color, dtype=np.float64)
+    color = np.array(data.color, dtype=np.float64) * light_emission(data, name, warnings)
     if getattr(data, 'use_temperature', False):
         color = color * np.array(data.temperature_color, dtype=np.float64)
     try:
         receivers, blockers = _links(obj)
         return Light(name=name, kind=kind, rgb=tuple(color * power), position=tuple(matrix[:3, 3]),
-                     axes=tuple(map(tuple, matrix[:3, :3])), receivers=receivers, blockers=blockers, **_shape(data))
+                     axes=tuple(map(tuple, matrix[:3, :3])), receivers=receivers, blockers=blockers,
+                     shadow=data.use_shadow, **_shape(data))
     except ValueError as error:
         raise BakeError(str(error)) from None
 
@@ -152,7 +159,7 @@ def evaluated_mesh(obj, depsgraph, topology_modifiers='BEFORE', warnings=None):
     if shape == base:
         return evaluated, mesh, shape
     changing = [f"{modifier.name} ({modifier.type.title().replace('_', ' ')})" for modifier in obj.modifiers
-                if modifier.show_viewport and modifier.type not in TOPOLOGY_KEEPING]
+                if modifier.show_render and modifier.type not in TOPOLOGY_KEEPING]
     named = ', '.join(changing) if changing else "its modifiers"
     if topology_modifiers == 'REFUSE':
         raise BakeError(

@@ -15,6 +15,7 @@ import numpy as np
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from ...kernels.world import World
 from .errors import BakeError
+from .scene import uses_nodes
 
 MISSING_IMAGE = (1.0, 0.0, 1.0)   # what Cycles shows for an image it cannot read
 
@@ -43,13 +44,8 @@ def scene_world(scene, warnings):
     return light
 
 
-def _uses_nodes(world):
-    # Blender 5 always renders a world's nodes (``use_nodes`` is deprecated there).
-    return world.node_tree is not None and (bpy.app.version >= (5, 0, 0) or world.use_nodes)
-
-
 def _world_light(world):
-    if not _uses_nodes(world):
+    if not uses_nodes(world):
         return World(world.name, tuple(world.color), signature=('colour',))
     surface = _active_output(world.node_tree).inputs['Surface']
     if not surface.is_linked:

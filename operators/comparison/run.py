@@ -21,10 +21,10 @@ from ...kernels.benchmark import round_robin
 from ...kernels.methods import MethodSpec, ground_truth_kernel
 from ...kernels.shading import Shader, world_arrays
 from ..baking import BakeError
-from ..baking.pipeline import (build_checked_kernel, evaluate_own_writes, plan_bake, read_geometry_batch, received,
+from ..baking.pipeline import (bake_candidates, build_checked_kernel, evaluate_own_writes, read_scene, received,
                                shade_checked, write_color_batch)
 from ..baking.progress import Progress
-from ..rays.visibility import visibility
+from ..rays.visibility import Engines, visibility
 from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
 
@@ -73,29 +73,33 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
     settings = replace(settings, color_type='FLOAT_COLOR', bake_type='LIGHTING', blend_mode='REPLACE', channel='RGB',
                        normalize=False)
     names = [attribute_name(spec) for spec in specs]
-    plan = plan_bake(context, settings, objects, attribute_names=names, light_names=light_names)
-    if not plan.targets:
-        raise BakeError("The selected meshes have no vertices to compare")
-    images.openimageio()
-    folder = files.new_run_folder(directory)
-    steps = Progress(progress, 2 * len(specs) + 1)
-    try:
-        with _scene_state(context, plan.targets, names, keep_attributes):
-            report = _run(context, settings, plan, specs, folder, runs, steps)
-    except BaseException:
-        shutil.rmtree(folder, ignore_errors=True)
-        raise
-    finally:
-        evaluate_own_writes(context)
+    with Engines() as engines:
+        start = time.perf_counter()
+        warnings = []
+        meshes = bake_candidates(context, objects, warnings)
+        plan, (geometry,) = read_scene(context, settings, meshes, warnings, attribute_names=names,
+                                       light_names=light_names, rays=engines, batched=False)
+        read_ms = (time.perf_counter() - start) * 1000.0
+        if not plan.targets:
+            raise BakeError("The selected meshes have no vertices to compare")
+        images.openimageio()
+        folder = files.new_run_folder(directory)
+        steps = Progress(progress, 2 * len(specs) + 1)
+        try:
+            with _scene_state(context, plan.targets, names, keep_attributes):
+                report = _run(context, settings, plan, geometry, engines, specs, folder, (runs, read_ms), steps)
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+        finally:
+            evaluate_own_writes(context)
     return files.finish_run_folder(folder), report
 
 
-def _run(context, settings, plan, specs, folder, runs, steps):
-    start = time.perf_counter()
-    geometry = read_geometry_batch(plan.targets, settings.domain, ways=settings.casts_rays)
+def _run(context, settings, plan, geometry, engines, specs, folder, timing, steps):
+    runs, read_ms = timing
     # Moved to world space once: every method, and the truth, shade the same arrays.
     source = world_arrays(geometry.source)
-    read_ms = (time.perf_counter() - start) * 1000.0
     truth_shader = Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient,
                           threads=settings.threads)
     shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
@@ -104,7 +108,7 @@ def _run(context, settings, plan, specs, folder, runs, steps):
     # computed once, timed apart, out of the kernels' times.
     start = time.perf_counter()
     lights = truth_shader.prepared(source.frame)
-    (visible,) = received(visibility(context, settings, lights, plan.world, [geometry.source]), [geometry], lights)
+    (visible,) = received(visibility(settings, lights, plan.world, [geometry.source], engines), [geometry], lights)
     terms = {'factors': visible.factors, 'world': visible.world, 'soft_values': shaders[0].soft_values(source)}
     visibility_ms = (time.perf_counter() - start) * 1000.0
     truth = shade_checked(truth_shader, geometry, source=source, factors=visible.factors, world=visible.world)

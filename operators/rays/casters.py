@@ -1,88 +1,187 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The casters: every mesh a Cycles render of the view layer shows, as triangles in a frame.
+"""The casters: every surface a Cycles render of the view layer shows, as triangles in a frame.
 
-Those are the meshes (and curves, text, surfaces, as Blender meshes them) enabled for renders
-in collections enabled for renders and not excluded, instanced or not, hidden in the
-viewport or not, with their modifiers, except objects whose Shadow ray visibility is off
-(``Object.visible_shadow``, Cycles' own switch; the side-by-side layout's copies and labels
-have it off).  Their triangles are Blender's own triangulation, in world space through float64,
-then in the bake's frame; a caster of more than ``GROUP`` vertices is Blender's own copy,
-moved into the frame by one float32 matrix (the float64 product of the frame and its own).
+They are read from the render's depsgraph (``baking.rendered``), so they are what Cycles
+renders: meshes (and curves, text, surfaces and metaballs, as Blender meshes them, and point
+clouds, each point a small sphere) with their render modifiers, instanced at any depth
+(collections, Geometry Nodes, vertices and faces, particles), except those whose Shadow ray
+visibility is off, or whose instancer's is (``Object.visible_shadow``, Cycles' own switch;
+the side-by-side layout's copies and labels have it off).  What Cycles shows that casts
+nothing here (hair, volumes) is named in a warning.  Triangles are Blender's own
+triangulation, in world space through float64, then in the bake's frame; a triangle with a
+corner that is not finite there, or beyond 1e30, casts nothing (a warning names its object),
+and the rest cast as they are.  A caster of more than ``GROUP`` vertices is Blender's own
+copy, moved into the frame by one float32 matrix (the float64 product of the frame and its own).
 """
 
+import bmesh
 import bpy
 from mathutils import Matrix
 import numpy as np
 
+from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from ..baking.geometry_cache import CASTING
-from ..baking.scene import collection_render_objects, render_enabled_objects
+from ..baking.scene import read_array
 
 GROUP = 1 << 20   # caster vertices gathered through numpy into one temporary mesh
+POINT_RADIUS = 0.01   # a point cloud's radius where it has none, as Cycles takes it
+UNCAST = {'CURVES': "its hair curves cast no shadow", 'VOLUME': "its volume casts no shadow"}
 
 
-def caster_instances(view_layer, depsgraph, blockers=None):
-    """(evaluated object, world matrix) of every caster, in the depsgraph's order; only those
-    ``blockers`` (a light's shadow linking, by the object's name) links, when given."""
-    enabled = render_enabled_objects(view_layer.layer_collection)
-    found, seen = [], set()
-    for instance in depsgraph.object_instances:
+def caster_instances(view, blockers=None, warnings=None):
+    """(object, world matrix float64, name) of every caster the render shows, in its order;
+    only those ``blockers`` (a light's shadow linking, by the object's name) links, when
+    given.  An instance's object is Blender's temporary: valid only until the next."""
+    named = set()
+    for instance in view.depsgraph.object_instances:
         obj = instance.object
         original = obj.original
-        if obj.type not in CASTING or not original.visible_shadow or not _blocks(blockers, original):
+        instancer = instance.parent.original if instance.is_instance else None
+        if not (instance.show_self and original.visible_shadow and (instancer is None or instancer.visible_shadow)):
             continue
-        if instance.is_instance:
-            instancer = instance.parent.original
-            if instancer not in enabled or original not in collection_render_objects(instancer.instance_collection):
-                continue
-        elif original not in enabled:
-            continue
-        else:
-            seen.add(original)
-        # An instance's object is Blender's one temporary, valid only during this iteration.
-        kept = original.evaluated_get(depsgraph) if instance.is_instance else obj
-        found.append((kept, np.array(instance.matrix_world, np.float64)))
-    # Hidden in the viewport, still in renders: what the depsgraph has of them.
-    for original in sorted(enabled - seen, key=lambda obj: obj.name):
-        if original.type in CASTING and original.visible_shadow and _blocks(blockers, original):
-            obj = original.evaluated_get(depsgraph)
-            found.append((obj, np.array(obj.matrix_world, np.float64)))
-    return found
+        if obj.type in UNCAST or _has_hair(obj, instance):
+            _warn_once(warnings, named, original.name, UNCAST.get(obj.type, "its hair particles cast no shadow"))
+        if (obj.type in CASTING or obj.type == 'POINTCLOUD') and (blockers is None or blockers.links(original.name_full)):
+            yield obj, np.array(instance.matrix_world, np.float64), original.name
 
 
-def _blocks(blockers, original):
-    return blockers is None or blockers.links(original.name_full)
+def _has_hair(obj, instance):
+    return instance.show_particles and any(system.settings.type == 'HAIR' and system.settings.render_type == 'PATH'
+                                           for system in getattr(obj, 'particle_systems', ()))
 
 
-def caster_meshes(instances, frame, new_mesh):
+def _warn_once(warnings, named, name, what):
+    if warnings is not None and (name, what) not in named:
+        named.add((name, what))
+        warnings.append(f"Object '{name}': {what} in Lambert Bake, as it does in Cycles' render")
+
+
+def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None):
     """The casters as temporary meshes in ``frame``, yielded one by one.
 
-    Mesh casters are gathered through numpy into meshes of up to ``GROUP`` vertices; a larger
-    one is copied and moved into the frame by Blender itself.  So numpy's temporaries stay
-    bounded by ``GROUP``, whatever the meshes' size (curves and text, whose vertices are known
-    only once meshed, join the group they come to).  ``new_mesh(positions, triangles)`` makes a mesh.
-    Yields (mesh, low, high): its bounding box in the frame (a larger caster's from its
-    bounding box).
+    Casters are gathered through numpy into meshes of up to ``GROUP`` vertices (a mesh
+    instanced many times is read once); a larger mesh is copied and moved into the frame by
+    Blender itself, so numpy's temporaries stay bounded by ``GROUP``, whatever the meshes'
+    size.  ``new_mesh(positions, triangles)`` makes a mesh.  Yields (mesh, low, high): its
+    bounding box in the frame (a larger caster's from its bounding box).
     """
-    group, size = [], 0
-    for obj, matrix in instances:
-        count = len(obj.data.vertices) if obj.type == 'MESH' else 0
-        if count > GROUP:
+    group, size, read = [], 0, {}
+    dropped = {}
+    for obj, matrix, name in caster_instances(view, blockers, warnings):
+        if obj.type == 'MESH' and len(obj.data.vertices) > GROUP and _finite_box(obj, matrix, frame):
             yield _moved_copy(obj, matrix, frame)
             continue
-        if group and size + count > GROUP:
-            yield _gathered(group, frame, new_mesh)
+        positions, triangles = _object_triangles(obj, read)
+        if not len(triangles):
+            continue
+        framed, kept, box = _kept_triangles(positions, triangles, matrix, frame)
+        if len(kept) < len(triangles):
+            dropped[name] = dropped.get(name, 0) + len(triangles) - len(kept)
+        if not len(kept):
+            continue
+        if group and size + len(framed) > GROUP:
+            yield _gathered(group, new_mesh)
             group, size = [], 0
-        group.append((obj, matrix))
-        size += count
+        group.append((framed, kept, box))
+        size += len(framed)
     if group:
-        yield _gathered(group, frame, new_mesh)
+        yield _gathered(group, new_mesh)
+    for name, count in dropped.items():
+        if warnings is not None:
+            warnings.append(f"Object '{name}': {count:,} of its triangles have a corner that is not finite or lies "
+                            f"beyond {MAX_MAGNITUDE:g}, and cast no shadow")
 
 
-def _gathered(instances, frame, new_mesh):
-    positions, triangles = caster_triangles(instances, frame)
-    if not len(triangles):
-        return None, None, None
-    return new_mesh(positions, triangles), positions.min(axis=0), positions.max(axis=0)
+def _object_triangles(obj, read):
+    """(positions (V, 3) float32, triangles (T, 3) int32) of an object in its own space, read
+    once per geometry (``read``: by its data's address, for the instances of one mesh)."""
+    key = obj.data.as_pointer() if obj.data is not None else id(obj)
+    if key not in read:
+        read[key] = _point_spheres(obj) if obj.type == 'POINTCLOUD' else _mesh_triangles(obj)
+    return read[key]
+
+
+def _mesh_triangles(obj):
+    mesh, temporary = (obj.data, False) if obj.type == 'MESH' else (_meshed(obj), True)
+    try:
+        if mesh is None or not len(mesh.polygons):
+            return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32)
+        positions = read_array(mesh.attributes['position'].data, 'vector', len(mesh.vertices), 3, np.float32)
+        mesh.calc_loop_triangles()
+        triangles = read_array(mesh.loop_triangles, 'vertices', len(mesh.loop_triangles), 3, np.int32)
+        return positions, triangles
+    finally:
+        if temporary:
+            obj.to_mesh_clear()
+
+
+def _meshed(obj):
+    try:
+        return obj.to_mesh()
+    except RuntimeError:
+        return None
+
+
+def _point_spheres(obj):
+    """A point cloud as Cycles renders it, each point a sphere of its radius: here an
+    icosphere (80 triangles) with the sphere's area."""
+    cloud = obj.data
+    count = len(cloud.points)
+    centres = read_array(cloud.attributes['position'].data, 'vector', count, 3, np.float32) if count else \
+        np.zeros((0, 3), np.float32)
+    radius = cloud.attributes.get('radius')
+    radii = read_array(radius.data, 'value', count, 1, np.float32) if radius is not None else \
+        np.full(count, POINT_RADIUS, np.float32)
+    corners, faces = _unit_icosphere()
+    positions = (centres[:, None, :] + radii[:, None, None] * corners[None]).reshape(-1, 3)
+    triangles = (faces[None] + (np.arange(count, dtype=np.int32) * len(corners))[:, None, None]).reshape(-1, 3)
+    return positions.astype(np.float32), triangles.astype(np.int32)
+
+
+_ICOSPHERE = []
+
+
+def _unit_icosphere():
+    """(corners (42, 3), triangles (80, 3)) of an icosphere whose area is the unit sphere's."""
+    if not _ICOSPHERE:
+        bm = bmesh.new()
+        bmesh.ops.create_icosphere(bm, subdivisions=2, radius=1.0)
+        bm.verts.ensure_lookup_table()
+        corners = np.array([vert.co[:] for vert in bm.verts], np.float64)
+        faces = np.array([[vert.index for vert in face.verts] for face in bm.faces], np.int32)
+        bm.free()
+        edges = corners[faces[:, 1:]] - corners[faces[:, :1]]
+        area = 0.5 * np.linalg.norm(np.cross(edges[:, 0], edges[:, 1]), axis=1).sum()
+        _ICOSPHERE.extend([corners * np.sqrt(4.0 * np.pi / area), faces])
+    return _ICOSPHERE[0], _ICOSPHERE[1]
+
+
+def _kept_triangles(positions, triangles, matrix, frame):
+    """The positions in ``frame`` (float32), the triangles all of whose corners are finite
+    there and within float32's safe range, and the box (low, high) of those corners."""
+    framed = _in_frame(positions, matrix, frame)
+    good = np.all(np.isfinite(framed), axis=1) & (np.abs(framed).max(axis=1) <= MAGNITUDE_LIMIT)
+    if good.all():
+        return framed.astype(np.float32), triangles, (framed.min(axis=0), framed.max(axis=0))
+    kept = triangles[good[triangles].all(axis=1)]
+    used = np.zeros(len(framed), bool)
+    used[kept] = True
+    box = (framed[used].min(axis=0), framed[used].max(axis=0)) if len(kept) else None
+    return np.where(good[:, None], framed, 0.0).astype(np.float32), kept, box
+
+
+def _gathered(group, new_mesh):
+    """One temporary mesh of the framed casters of ``group``, and its box."""
+    positions = np.concatenate([framed for framed, _, _ in group])
+    starts = np.cumsum([0] + [len(framed) for framed, _, _ in group])
+    triangles = np.concatenate([kept + start for (_, kept, _), start in zip(group, starts)])
+    lows, highs = zip(*(box for _, _, box in group))
+    return new_mesh(positions, triangles), np.min(lows, axis=0), np.max(highs, axis=0)
+
+
+def _finite_box(obj, matrix, frame):
+    corners = _in_frame(np.array(obj.bound_box, np.float64), matrix, frame)
+    return np.all(np.isfinite(corners)) and np.abs(corners).max() <= MAGNITUDE_LIMIT
 
 
 def _moved_copy(obj, matrix, frame):
@@ -93,46 +192,11 @@ def _moved_copy(obj, matrix, frame):
     moved = np.identity(4)
     moved[:3, :3], moved[:3, 3:] = linear, translation
     mesh.transform(Matrix(moved.tolist()))
-    corners = _in_frame(obj.bound_box, matrix, frame)
+    corners = _in_frame(np.array(obj.bound_box, np.float64), matrix, frame)
     return mesh, corners.min(axis=0), corners.max(axis=0)
 
 
 def _in_frame(points, matrix, frame):
     """Object-space points (n, 3) in the frame, through world space in float64."""
-    return frame.point(np.asarray(points, np.float64) @ matrix[:3, :3].T + matrix[:3, 3])
-
-
-def caster_triangles(instances, frame):
-    """(positions (V, 3) float32, triangles (T, 3) int32) of the casters, in ``frame``."""
-    positions, triangles, offset = [], [], 0
-    for obj, matrix in instances:
-        mesh, temporary = (obj.data, False) if obj.type == 'MESH' else (_meshed(obj), True)
-        try:
-            if mesh is None or not len(mesh.polygons):
-                continue
-            co = np.empty(len(mesh.vertices) * 3, np.float32)
-            mesh.attributes['position'].data.foreach_get('vector', co)
-            mesh.calc_loop_triangles()
-            corners = np.empty(len(mesh.loop_triangles) * 3, np.int32)
-            mesh.loop_triangles.foreach_get('vertices', corners)
-        finally:
-            if temporary:
-                obj.to_mesh_clear()
-        co = co.reshape(-1, 3)
-        co[:] = _in_frame(co, matrix, frame)
-        corners += offset
-        positions.append(co)
-        triangles.append(corners.reshape(-1, 3))
-        offset += len(co)
-    if not positions:
-        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32)
-    if len(positions) == 1:
-        return positions[0], triangles[0]
-    return np.concatenate(positions), np.concatenate(triangles)
-
-
-def _meshed(obj):
-    try:
-        return obj.to_mesh()
-    except RuntimeError:
-        return None
+    with np.errstate(invalid='ignore', over='ignore'):
+        return frame.point(np.asarray(points, np.float64) @ matrix[:3, :3].T + matrix[:3, 3])

@@ -22,10 +22,10 @@ import numpy as np
 
 from ...kernels.shadows import RAY_BATCH
 from ..baking.geometry_cache import CACHE
-from .casters import caster_instances, caster_meshes
+from ..baking.rendered import TAG, alive, keep_temporary
+from .casters import caster_meshes
 
 PREFIX = ".LambertBake Rays"
-TAG = "lambert_bake_temporary"
 DIRECTION, LENGTH, HIT = "ray_direction", "ray_length", "ray_hit"
 
 
@@ -35,31 +35,28 @@ def _socket(sockets, name):
 
 
 class RayEngine:
-    """Rays against the view layer's casters (those ``blockers``, a light's shadow linking,
-    lets through; None: all), in ``frame``; a context manager that removes everything it
-    made.  ``low`` and ``high``: the casters' bounding box in frame units."""
+    """Rays against the casters of a render's view (``baking.rendered.SceneView``; those
+    ``blockers``, a light's shadow linking, lets through; None: all), in ``frame``; a context
+    manager that removes everything it made.  ``low`` and ``high``: the casters' bounding box
+    in frame units.  Made while the view is read; cast any time after."""
 
-    def __init__(self, context, frame, blockers=None):
+    def __init__(self, view, frame, blockers=None, warnings=None):
         self.frame = frame
         self._made = []
         self._depsgraph = None
         try:
-            instances = caster_instances(context.view_layer, context.evaluated_depsgraph_get(), blockers)
-            self._build(instances, frame)
+            self._build(view, frame, blockers, warnings)
         except BaseException:
             self.close()
             raise
 
     def _keep(self, datablock):
-        datablock.is_runtime_data = True
-        datablock[TAG] = True
-        self._made.append(datablock)
-        return datablock
+        return keep_temporary(self._made, datablock)
 
-    def _build(self, instances, frame):
+    def _build(self, view, frame, blockers, warnings):
         self.scene = self._keep(bpy.data.scenes.new(PREFIX))
         casters, lows, highs = [], [], []
-        for mesh, low, high in caster_meshes(instances, frame, _triangle_mesh):
+        for mesh, low, high in caster_meshes(view, frame, _triangle_mesh, blockers, warnings):
             if mesh is not None:
                 casters.append(self._keep(bpy.data.objects.new(PREFIX + " Casters", self._keep(mesh))))
                 lows.append(low)
@@ -123,25 +120,17 @@ class RayEngine:
 
     def close(self):
         """Remove every datablock the engine made; it can be called again."""
-        alive = [datablock for datablock in reversed(self._made) if _alive(datablock)]
+        living = [datablock for datablock in reversed(self._made) if alive(datablock)]
         self._made.clear()
         self._depsgraph = None
-        if alive:
-            bpy.data.batch_remove(alive)
+        if living:
+            bpy.data.batch_remove(living)
 
     def __enter__(self):
         return self
 
     def __exit__(self, *_):
         self.close()
-
-
-def _alive(datablock):
-    try:
-        datablock.name
-        return True
-    except ReferenceError:
-        return False
 
 
 def _triangle_mesh(positions, triangles):
@@ -205,7 +194,8 @@ def _raycast_tree(caster):
 
 def leftovers():
     """Datablocks an engine made that came back (an undo, a redo) with no engine to own them."""
-    return [datablock for collection in (bpy.data.objects, bpy.data.meshes, bpy.data.node_groups, bpy.data.scenes)
+    return [datablock for collection in (bpy.data.objects, bpy.data.meshes, bpy.data.node_groups, bpy.data.scenes,
+                                         bpy.data.cameras)
             for datablock in collection if datablock.get(TAG)]
 
 

@@ -3,11 +3,14 @@
 each element (``kernels.shadows``), the world's light (``kernels.world``), and ambient
 occlusion, all cast by one ray engine.
 
-``visibility`` makes the engines for one call (one for every caster, and one per set of
-shadow-linked blockers); ``KeptVisibility`` (live relighting) keeps the engines, each light's
-fractions and the world's term between re-bakes, and casts again only for a light that
-moved or changed its shape or blockers, for a world whose image or mapping changed, or for
-everything once a caster may have changed.
+``Engines`` holds the engines of a bake (one for every caster, and one per set of
+shadow-linked blockers), made while the scene is read as a render sees it (``prepare``);
+``KeptVisibility`` (live relighting) keeps the engines, each light's fractions and the
+world's term between re-bakes, and casts again only for a light that moved or changed its
+shape or blockers, for a world whose image or mapping changed, or for everything once a
+caster may have changed.  Where a ray starts is its element's own affair
+(``kernels.geometry.ray_offsets``); how far it goes is the box around the casters and the
+baked meshes.
 """
 
 from dataclasses import dataclass
@@ -20,31 +23,32 @@ from ...kernels.world import WorldTerm, ambient_occlusion, world_term
 from ..baking.geometry_cache import CACHE, watching
 from .engine import RayEngine
 
-# Rays start this far from their element (off its surface, a step into its faces:
-# ``kernels.shadows._origins``), in diagonals of the box around the casters and the baked
-# meshes.  Measured against Cycles when rays started along themselves, 1e-6 kept 99.6 % of the
-# lit and shadowed vertices as Cycles has them, 1e-4 98.1 % and 1e-3 88 % (leaks at contacts);
-# started off the surface, the joined Sponza's face corners agree on 99.81, 99.70 and 99.67 %
-# under a point, a sun and a spot (99.80, 99.69 and 99.67 % along themselves).
-RAY_OFFSET = 1e-6
+REACH_LIMIT = 1e30   # frame units: a ray's length stays a float32 with room to spare
 
 
 def occlusion(engine, receivers):
-    """The engine as the kernels' Occlusion: its offset a fraction of the diagonal of the box
-    around the casters and the baked meshes (``receivers``: their (low, high) in the frame),
-    its reach twice that diagonal.  The baked meshes are usually casters too, so this is the
-    casters' box; a light's linked blockers can be small, or stand far from what they shadow."""
+    """The engine as the kernels' Occlusion, its reach twice the diagonal of the box around
+    the casters and the baked meshes (``receivers``: their (low, high) in the frame)."""
     low, high = receivers
     if engine.casting:
         low, high = np.minimum(low, engine.low), np.maximum(high, engine.high)
-    diagonal = float(np.linalg.norm(high - low))
-    return Occlusion(engine.cast, RAY_OFFSET * diagonal, 2.0 * diagonal)
+    return Occlusion(engine.cast, min(2.0 * float(np.linalg.norm(high - low)), REACH_LIMIT))
 
 
 def receivers_box(sources):
     """The (low, high) of the baked meshes' bounding box, in their frame."""
     low, high = pieces_bounds([piece for source in sources for piece in source.pieces])
     return sources[0].frame.point(low), sources[0].frame.point(high)
+
+
+def needed_blockers(settings, lights, world):
+    """The blocker sets a bake casts against: every caster (None) for the world and AO, and
+    each light's shadow linking for the lights that cast shadows."""
+    if settings.bake_type == 'AO':
+        return {None}
+    if not settings.shadows:
+        return set()
+    return {light.blockers for light in lights if light.shadow} | ({None} if world is not None else set())
 
 
 @dataclass
@@ -56,18 +60,21 @@ class Visibility:
 
 
 class Engines:
-    """The ray engines of a bake (or of a live session): one for every caster, and one per
-    set of shadow-linked blockers a light has, each made when first needed; a context
-    manager that removes them all."""
+    """The ray engines of a bake (or of a live session), one per set of blockers, made while
+    the scene is read (``prepare``); a context manager that removes them all."""
 
     def __init__(self):
         self._made = {}
 
-    def blocking(self, context, sources, blockers=None):
-        """The Occlusion, for ``sources``, of the casters ``blockers`` (a LightLinks, None: all)
-        lets through."""
-        if blockers not in self._made:
-            self._made[blockers] = RayEngine(context, sources[0].frame, blockers)
+    def prepare(self, view, sources, blocker_sets, warnings=None):
+        """Make the engines of ``blocker_sets`` (LightLinks, None: every caster) not made yet,
+        from the render's view, in the frame of ``sources``."""
+        for blockers in sorted(blocker_sets, key=repr):
+            if blockers not in self._made:
+                self._made[blockers] = RayEngine(view, sources[0].frame, blockers, warnings)
+
+    def blocking(self, sources, blockers=None):
+        """The Occlusion, for ``sources``, of the casters ``blockers`` lets through."""
         return occlusion(self._made[blockers], receivers_box(sources))
 
     def close(self):
@@ -82,45 +89,44 @@ class Engines:
         self.close()
 
 
-def _blocking(context, settings, sources, engines, blockers=None):
+def _blocking(settings, sources, engines, blockers=None):
     """The Occlusion for lights with ``blockers``, or None when nothing is cast."""
     if not settings.shadows or not sources:
         return None
-    return engines.blocking(context, sources, blockers)
+    return engines.blocking(sources, blockers)
 
 
-def visibility(context, settings, lights, world, sources):
-    """Per source, its Visibility: rays cast only with ``settings.shadows``, by engines made
-    for the call; ``world`` (a ``kernels.world.World``) or None."""
-    with Engines() as engines:
-        per_light = [light_factors_of(context, settings, light, sources, engines) for light in lights]
-        blocking = _blocking(context, settings, sources, engines)
-        return [Visibility([factors[number] for factors in per_light],
-                           world_term(source, world, blocking, settings.world_samples).times(world.rgb)
-                           if world is not None else None) for number, source in enumerate(sources)]
+def visibility(settings, lights, world, sources, engines):
+    """Per source, its Visibility: rays cast only with ``settings.shadows``, by ``engines``
+    (prepared for ``needed_blockers``); ``world`` (a ``kernels.world.World``) or None."""
+    per_light = [light_factors_of(settings, light, sources, engines) for light in lights]
+    blocking = _blocking(settings, sources, engines)
+    return [Visibility([factors[number] for factors in per_light],
+                       world_term(source, world, blocking, settings.world_samples).times(world.rgb)
+                       if world is not None else None) for number, source in enumerate(sources)]
 
 
-def light_factors_of(context, settings, light, sources, engines):
-    """Per source, the light's fractions (or None), its shadows cast against its blockers."""
-    blocking = _blocking(context, settings, sources, engines, light.blockers)
+def light_factors_of(settings, light, sources, engines):
+    """Per source, the light's fractions (or None), its shadows cast against its blockers
+    (none when it casts no shadow)."""
+    blocking = _blocking(settings, sources, engines, light.blockers) if light.shadow else None
     return [light_factors(source, [light], blocking, settings.shadow_samples)[0] for source in sources]
 
 
-def occlusion_values(context, settings, sources, distance):
+def occlusion_values(settings, sources, distance, engines):
     """Per source, its ambient occlusion (N,) within ``distance`` world units."""
-    with Engines() as engines:
-        blocking = engines.blocking(context, sources) if sources else None
-        return [ambient_occlusion(source, blocking, settings.world_samples, distance * source.frame.scale)
-                for source in sources]
+    blocking = engines.blocking(sources) if sources else None
+    return [ambient_occlusion(source, blocking, settings.world_samples, distance * source.frame.scale)
+            for source in sources]
 
 
 class KeptVisibility:
-    """Visibility kept between bakes of the same objects (live relighting): ``terms`` has the
-    signature of ``visibility``.  What is kept is dropped when the frame, the elements, the
-    samples or, by the geometry cache's count of foreign changes, any caster may have
-    changed; a light is cast again when it moves or changes its shape, the world when its
-    image or mapping changes (its colour and strength cast nothing); ``close`` removes the
-    engine."""
+    """Visibility kept between bakes of the same objects (live relighting): ``prepare`` and
+    ``terms`` have the signatures of ``Engines.prepare`` and ``visibility``.  What is kept is
+    dropped when the frame, the elements or, by the geometry cache's count of foreign
+    changes, any caster may have changed; a light is cast again when it moves or changes its
+    shape or samples, the world when its image, mapping or samples change (its colour and
+    strength cast nothing); ``close`` removes the engines."""
 
     def __init__(self):
         self.engines = Engines()
@@ -128,25 +134,30 @@ class KeptVisibility:
         self._kept = {}
         self.casts = 0   # lights and worlds whose rays were cast, for the tests and the benchmark
 
-    def terms(self, context, settings, lights, world, sources):
-        state = (sources[0].frame if sources else None, tuple(source.size for source in sources), settings.shadows,
-                 settings.shadow_samples, settings.world_samples, CACHE.changes)
+    def prepare(self, view, sources, blocker_sets, warnings=None):
+        """Drop what was kept when the sources or a caster may have changed, then make the
+        engines not made yet."""
+        state = (sources[0].frame, tuple(source.size for source in sources), CACHE.changes)
         if state != self._state or not watching():
             self.close()
             self._state = state
+        self.engines.prepare(view, sources, blocker_sets, warnings)
+
+    def terms(self, settings, lights, world, sources, _engines=None):
         kept = {}
+        rays = (settings.shadows, settings.shadow_samples)
         for light in lights:
-            kept[light.geometry] = self._cast(light.geometry, lambda light=light: light_factors_of(
-                context, settings, light, sources, self.engines))
+            key = (light.geometry, rays)
+            kept[key] = self._cast(key, lambda light=light: light_factors_of(settings, light, sources, self.engines))
         worlds = [None] * len(sources)
         if world is not None:   # kept before its colour and strength, which scale it
-            key = ('world', world.signature)
-            blocking = _blocking(context, settings, sources, self.engines)
+            key = ('world', world.signature, settings.shadows, settings.world_samples)
+            blocking = _blocking(settings, sources, self.engines)
             kept[key] = self._cast(key, lambda: [world_term(source, world, blocking, settings.world_samples)
                                                  for source in sources])
             worlds = [term.times(world.rgb) for term in kept[key]]
         self._kept = kept
-        return [Visibility([kept[light.geometry][number] for light in lights], worlds[number])
+        return [Visibility([kept[(light.geometry, rays)][number] for light in lights], worlds[number])
                 for number in range(len(sources))]
 
     def _cast(self, key, cast):

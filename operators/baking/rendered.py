@@ -1,0 +1,181 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The scene as a render sees it: what every bake reads.
+
+A bake is a render: modifiers by their render switches and levels, objects and collections
+disabled in viewports but enabled for renders, instances at any depth (collections,
+Geometry Nodes, vertices and faces, particles) are what Cycles lights and shadows with.
+Blender gives that evaluation (a depsgraph in ``RENDER`` mode) only to a render engine, so
+``read_as_rendered`` renders a temporary copy of the scene (its objects, collections,
+view layers, world and frame shared, nothing copied but the scene itself) with an engine of
+its own that runs the reader on the render's depsgraph and draws nothing.  The user's
+scene, its render engine and its last render stay as they were; the copy, its camera and
+the engine are removed afterwards, also when the reader fails.
+
+That render costs a fresh evaluation of the whole scene (0.1 s on the Sponza's 393
+objects), so where nothing in the file evaluates differently for a render
+(``render_difference``: every switch, level and resolution Blender has for it), the
+viewport's evaluation, already made and kept, is read instead: the same depsgraph contents.
+"""
+
+from dataclasses import dataclass
+
+import bpy
+
+from .errors import BakeError
+
+PREFIX = ".LambertBake Render"
+TAG = "lambert_bake_temporary"
+
+
+@dataclass
+class SceneView:
+    """What a reader gets: the render's depsgraph, and the user's own scene and view layer."""
+    depsgraph: object
+    scene: object
+    view_layer: object
+
+    def evaluated(self, obj):
+        """``obj`` as the render evaluates it (itself when the render does not evaluate it)."""
+        return obj.evaluated_get(self.depsgraph)
+
+
+class _Reader(bpy.types.RenderEngine):
+    bl_idname = 'LAMBERT_BAKE_SCENE_READER'
+    bl_label = "Lambert Bake scene reader"
+    bl_use_postprocess = False   # no compositing, no sequencer
+    request = None               # the read under way: (view layer name, scene, view layer, reader, outcome)
+
+    def render(self, depsgraph):
+        name, scene, view_layer, reader, outcome = _Reader.request
+        if depsgraph.view_layer.name != name or 'value' in outcome or 'error' in outcome:
+            return
+        try:
+            outcome['value'] = reader(SceneView(depsgraph, scene, view_layer))
+        except BaseException as error:   # Blender would print it and go on: the bake raises it
+            outcome['error'] = error
+
+
+def read_as_rendered(context, reader):
+    """``reader(view)`` (a SceneView) run on the render's evaluation of the context's scene
+    and view layer; returns what it returns, or raises what it raises."""
+    scene, view_layer = context.scene, context.view_layer
+    depsgraph = context.evaluated_depsgraph_get()   # every cache hears of the edits since the last evaluation first
+    if render_difference(scene, view_layer) is None:
+        return reader(SceneView(depsgraph, scene, view_layer))
+    if bpy.app.is_job_running('RENDER'):
+        raise BakeError("A render is running: bake once it has finished")
+    outcome = {}
+    made = []
+    had_result = any(image.type == 'RENDER_RESULT' for image in bpy.data.images)
+    bpy.utils.register_class(_Reader)
+    try:
+        copy = keep_temporary(made, scene.copy())
+        copy.name = PREFIX
+        copy.render.engine = _Reader.bl_idname
+        copy.render.resolution_x = copy.render.resolution_y = 4
+        copy.render.resolution_percentage = 100
+        for layer in copy.view_layers:
+            layer.use = layer.name == view_layer.name
+        if copy.camera is None:   # a render needs one; it sees nothing of it
+            copy.camera = keep_temporary(made, bpy.data.objects.new(PREFIX, keep_temporary(made, bpy.data.cameras.new(PREFIX))))
+        _Reader.request = (view_layer.name, scene, view_layer, reader, outcome)
+        with bpy.context.temp_override(scene=copy, view_layer=copy.view_layers[view_layer.name]):
+            bpy.ops.render.render()
+    finally:
+        _Reader.request = None
+        if not had_result:   # the render made one: it shows nothing of the user's
+            made += [image for image in bpy.data.images if image.type == 'RENDER_RESULT']
+        bpy.data.batch_remove([datablock for datablock in made if alive(datablock)])
+        bpy.utils.unregister_class(_Reader)
+    if 'error' in outcome:
+        raise outcome['error']
+    if 'value' not in outcome:
+        raise BakeError(f"View layer '{view_layer.name}' could not be read as a render reads it")
+    return outcome['value']
+
+
+# Pairs of (viewport, render) settings: where they differ, so do the evaluations.
+_MODIFIER_LEVELS = {'SUBSURF': ('levels', 'render_levels'), 'MULTIRES': ('levels', 'render_levels'),
+                    'SCREW': ('steps', 'render_steps'), 'OCEAN': ('viewport_resolution', 'resolution')}
+_SIMPLIFIED = (('simplify_subdivision', 'simplify_subdivision_render'),
+               ('simplify_child_particles', 'simplify_child_particles_render'))
+
+
+def render_difference(scene, view_layer):
+    """Why a render may evaluate the view layer otherwise than the viewport does (a phrase),
+    or None: a switch, level or resolution that differs anywhere in the file, a hidden
+    object or collection (the viewport skips it), an object in a mode of its own (Edit,
+    Sculpt, paint), Simplify's viewport settings, a Geometry Nodes Is Viewport node."""
+    render = scene.render
+    if render.use_simplify and (render.use_simplify_normals
+                                or any(getattr(render, a) != getattr(render, b) for a, b in _SIMPLIFIED)):
+        return "Simplify"
+    hidden = _hidden_layer_collection(view_layer.layer_collection)
+    if hidden:
+        return f"collection '{hidden}' is hidden in the viewport"
+    for collection in bpy.data.collections:
+        if collection.hide_viewport != collection.hide_render:
+            return f"collection '{collection.name}' differs for renders"
+    for obj in view_layer.objects:
+        if obj.hide_get(view_layer=view_layer) or obj.mode != 'OBJECT':
+            return f"object '{obj.name}' is hidden or in {obj.mode.title()} Mode"
+    for obj in bpy.data.objects:
+        reason = _object_difference(obj)
+        if reason:
+            return f"object '{obj.name}': {reason}"
+    viewport = next((tree for tree in bpy.data.node_groups if tree.bl_idname == 'GeometryNodeTree'
+                     and any(node.bl_idname == 'GeometryNodeIsViewport' for node in tree.nodes)), None)
+    return f"node group '{viewport.name}' asks whether it is in the viewport" if viewport else None
+
+
+def _hidden_layer_collection(layer_collection):
+    if layer_collection.exclude:
+        return None
+    if layer_collection.hide_viewport:
+        return layer_collection.name
+    return next(filter(None, map(_hidden_layer_collection, layer_collection.children)), None)
+
+
+def _object_difference(obj):
+    if obj.hide_viewport != obj.hide_render or obj.show_instancer_for_viewport != obj.show_instancer_for_render:
+        return "its viewport and render switches differ"
+    for modifier in obj.modifiers:
+        levels = _MODIFIER_LEVELS.get(modifier.type)
+        if modifier.show_viewport != modifier.show_render or (
+                levels and getattr(modifier, levels[0]) != getattr(modifier, levels[1])):
+            return f"modifier '{modifier.name}' differs for renders"
+    for system in getattr(obj, 'particle_systems', ()):
+        particles = system.settings
+        if (particles.display_percentage != 100 or particles.display_step != particles.render_step
+                or (particles.child_type != 'NONE' and particles.child_percent != particles.rendered_child_count)
+                or (particles.render_type in ('OBJECT', 'COLLECTION') and particles.display_method != 'RENDER')):
+            return f"particles '{particles.name}' differ for renders"
+    data = obj.data
+    if obj.type in ('CURVE', 'FONT', 'SURFACE') and any(
+            getattr(data, f'render_resolution_{axis}') not in (0, getattr(data, f'resolution_{axis}')) for axis in 'uv'):
+        return "its render resolution differs"
+    if obj.type == 'META' and data.render_resolution != data.resolution:
+        return "its render resolution differs"
+    return None
+
+
+def is_temporary(scene):
+    """Whether ``scene`` is one this package made (a reading, the ray engine's): its updates
+    and frame changes are none of the user's."""
+    return bool(scene.original.get(TAG))
+
+
+def keep_temporary(made, datablock):
+    """``datablock``, marked as this package's temporary (never saved) and added to ``made``."""
+    datablock.is_runtime_data = True   # never saved
+    datablock[TAG] = True
+    made.append(datablock)
+    return datablock
+
+
+def alive(datablock):
+    try:
+        datablock.name
+        return True
+    except ReferenceError:
+        return False
