@@ -44,6 +44,16 @@ def add_light(kind, name=None, location=(0.0, 0.0, 0.0), target=None, **properti
     return obj
 
 
+def geometry_nodes(obj, build):
+    """A Geometry Nodes modifier on ``obj`` whose tree ``build(tree, group input, group output)`` fills."""
+    tree = bpy.data.node_groups.new(f"{obj.name} Nodes", 'GeometryNodeTree')
+    tree.interface.new_socket("Geometry", in_out='INPUT', socket_type='NodeSocketGeometry')
+    tree.interface.new_socket("Geometry", in_out='OUTPUT', socket_type='NodeSocketGeometry')
+    build(tree, tree.nodes.new('NodeGroupInput'), tree.nodes.new('NodeGroupOutput'))
+    obj.modifiers.new("Nodes", 'NODES').node_group = tree
+    return tree
+
+
 def select_only(*objects):
     for obj in bpy.context.view_layer.objects:
         obj.select_set(obj in objects)

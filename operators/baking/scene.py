@@ -36,14 +36,16 @@ def scene_lights(view, names=None, warnings=None):
 
 
 def _portal(data):
-    """An area light that is Cycles' portal guides the world's light and gives none itself."""
-    return data.type == 'AREA' and getattr(getattr(data, 'cycles', None), 'is_portal', False)
+    """An area light that is Cycles' portal guides the world's light and gives none itself
+    (Cycles' settings are on the original: an evaluated copy does not carry them)."""
+    return data.type == 'AREA' and getattr(getattr(data.original, 'cycles', None), 'is_portal', False)
 
 
 def light_emission(data, name, warnings):
     """What a light's node tree multiplies its colour and power by, as Cycles renders it: an
     Emission node's constant colour times strength; nothing linked, no light.  Any other node
     is not read (a warning names it) and the light bakes without its nodes."""
+    data = data.original   # its tree as edited: an evaluated copy may predate the last edit
     if not uses_nodes(data):
         return np.ones(3)
     tree = data.node_tree

@@ -100,7 +100,7 @@ def visibility(settings, lights, world, sources, engines):
     """Per source, its Visibility: rays cast only with ``settings.shadows``, by ``engines``
     (prepared for ``needed_blockers``); ``world`` (a ``kernels.world.World``) or None."""
     per_light = [light_factors_of(settings, light, sources, engines) for light in lights]
-    blocking = _blocking(settings, sources, engines)
+    blocking = _blocking(settings, sources, engines) if world is not None else None
     return [Visibility([factors[number] for factors in per_light],
                        world_term(source, world, blocking, settings.world_samples).times(world.rgb)
                        if world is not None else None) for number, source in enumerate(sources)]
