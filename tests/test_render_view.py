@@ -245,7 +245,8 @@ def test_a_light_invisible_to_diffuse_rays_gives_no_light(stage):
 
 def light_nodes(light, build):
     """The light's node tree, made by ``build(tree, output)``."""
-    light.data.use_nodes = True
+    if bpy.app.version < (5, 0, 0):   # Blender 5 gives every light its nodes, and always uses them
+        light.data.use_nodes = True
     tree = light.data.node_tree
     output = next(node for node in tree.nodes if node.bl_idname == 'ShaderNodeOutputLight')
     for node in [node for node in tree.nodes if node != output]:

@@ -178,20 +178,41 @@ def test_the_same_colours_every_bake_and_for_any_thread_count(stage, make_world)
     assert np.array_equal(first, ours(floor, "Threads", threads=2))
 
 
-def test_an_unread_world_shader_warns_and_bakes_its_viewport_colour(stage):
-    floor, cube = stage
-    world = uniform_world(bpy.context.scene, SKY, STRENGTH)
-    world.color = (0.3, 0.2, 0.1)
-    tree = world.node_tree
+def sky_texture(tree, into):
     sky = tree.nodes.new('ShaderNodeTexSky')
-    tree.links.new(sky.outputs['Color'], tree.nodes['Background'].inputs['Color'])
-    cube.hide_render = True
-    got = ours(floor)
-    assert np.allclose(got, np.broadcast_to(np.float32([0.3, 0.2, 0.1]), got.shape))
-    from lambert_bake.operators.baking import BakeSettings, bake
-    result = bake(bpy.context, BakeSettings(), [floor])
-    assert any("Sky Texture" in warning and "viewport colour" in warning for warning in result.warnings), \
-        result.warnings
+    sky.sun_elevation, sky.sun_rotation = 0.6, 0.8
+    tree.links.new(sky.outputs['Color'], into)
+
+
+def gradient(tree, into):
+    coordinates = tree.nodes.new('ShaderNodeTexCoord')
+    ramp = tree.nodes.new('ShaderNodeTexGradient')
+    ramp.gradient_type = 'LINEAR'   # brighter towards +X, black on the -X half
+    tree.links.new(coordinates.outputs['Generated'], ramp.inputs['Vector'])
+    tree.links.new(ramp.outputs['Color'], into)
+
+
+def mixed_shaders(tree, _into):
+    """Two Backgrounds mixed: a Gradient's and an orange one, half and half."""
+    background, output = tree.nodes['Background'], tree.nodes['World Output']
+    gradient(tree, background.inputs['Color'])
+    orange = tree.nodes.new('ShaderNodeBackground')
+    orange.inputs['Color'].default_value = (1.0, 0.5, 0.1, 1.0)
+    mix = tree.nodes.new('ShaderNodeMixShader')
+    tree.links.new(background.outputs[0], mix.inputs[1])
+    tree.links.new(orange.outputs[0], mix.inputs[2])
+    tree.links.new(mix.outputs[0], output.inputs['Surface'])
+
+
+@pytest.mark.parametrize('shader', [sky_texture, gradient, mixed_shaders], ids=['sky texture', 'gradient', 'mix'])
+def test_any_world_cycles_renders_lights_the_bake_as_cycles(stage, shader):
+    floor, cube = stage
+    world = uniform_world(bpy.context.scene, SKY, 1.0)
+    shader(world.node_tree, world.node_tree.nodes['Background'].inputs['Color'])
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(1.2, 1.2, 0.8))
+    ball = bpy.context.active_object
+    for obj in (floor, ball):   # the gradient's black half: an edge across every sky, 4.2 % at 64 rays
+        assert_as_converged_cycles(ours(obj), cycles_bake_world(obj, CONVERGED), mean=0.05)
 
 
 def test_an_environment_without_its_image_is_magenta_as_in_cycles(stage):
@@ -207,6 +228,7 @@ def test_an_environment_without_its_image_is_magenta_as_in_cycles(stage):
 def test_a_byte_image_is_read_in_linear_light():
     image = bpy.data.images.new("Bytes", 4, 2)
     values = np.linspace(0.0, 1.0, 4 * 2 * 4, dtype=np.float32)
+    values[3::4] = 1.0   # opaque: a transparent image is for a render to read
     image.pixels.foreach_set(values)
     got = image_pixels(image)
     stored = np.round(values.reshape(2, 4, 4)[..., :3] * 255.0) / 255.0   # what 8 bits keep
@@ -243,3 +265,37 @@ def test_live_relighting_keeps_the_worlds_rays_until_a_caster_moves(live_world):
     bpy.context.evaluated_depsgraph_get()
     assert not LIVE.pending
 
+
+
+def test_a_world_of_strength_zero_bakes_black_and_is_not_called_no_world(stage, capfd):
+    floor, cube = stage
+    uniform_world(bpy.context.scene, SKY, 0.0)
+    got = ours(floor)
+    assert not got.any() and not cycles_bake_world(floor, 1).any()
+    out = capfd.readouterr().out
+    assert "World 'Sky' gives no light" in out and "No lights" not in out
+
+
+def test_a_world_invisible_to_diffuse_rays_gives_no_light_as_in_cycles(stage, capfd):
+    floor, cube = stage
+    world = uniform_world(bpy.context.scene, SKY, STRENGTH)
+    add_light('POINT', "Lamp", location=(0.5, 0.5, 3.0), energy=200.0)
+    world.cycles_visibility.diffuse = False
+    got = ours(floor)
+    expected = cycles_bake_world(floor, 1)   # the world alone: Cycles gives it nothing
+    assert not expected.any()
+    without_world = ours(floor, "NoWorld", world=False)
+    np.testing.assert_array_equal(got, without_world)
+    assert "Diffuse ray visibility is off" in capfd.readouterr().out
+
+
+def test_a_light_path_node_in_the_world_is_named_in_a_warning(stage, capfd):
+    floor, cube = stage
+    world = uniform_world(bpy.context.scene, SKY, STRENGTH)
+    tree = world.node_tree
+    path = tree.nodes.new('ShaderNodeLightPath')
+    mix = tree.nodes.new('ShaderNodeMixRGB')
+    tree.links.new(path.outputs['Is Camera Ray'], mix.inputs['Fac'])
+    tree.links.new(mix.outputs['Color'], tree.nodes['Background'].inputs['Color'])
+    ours(floor)
+    assert "Light Path" in capfd.readouterr().out

@@ -99,20 +99,24 @@ def build_checked_kernel(method, table_size, rounding, dtype=np.float32):
         raise BakeError(str(error)) from None
 
 
-def plan_bake(view, settings, meshes, warnings, attribute_names=None, light_names=None):
+def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None, light_names=None):
     """Every check of a bake on the render's ``view`` of the scene, before anything is read
     or written: a BakePlan or a BakeError.  ``meshes`` (``bake_candidates``) are checked;
+    ``world`` is the scene's (``scene_world``) when the bake lights with it;
     ``attribute_names`` are the color attributes the operation will write (default: the
     settings' one), each checked on every mesh.  ``light_names`` keeps only those lights."""
-    lights, world = [], None
+    lights = []
     if settings.bake_type == 'LIGHTING':
         lights = scene_lights(view, light_names, warnings)
         _missing_lights(lights, light_names, warnings)
-        world = scene_world(view.scene, warnings) if settings.world else None
         if not lights and world is None:
             raise BakeError("No lights: add a light that is enabled for renders, in a collection enabled for "
                             "renders and not excluded from the view layer, or give the scene a world "
                             "(with the World option on)")
+        if world is not None and not np.any(world.rgb):
+            if not lights:
+                warnings.append(f"World '{world.name}' gives no light and there are no lights: the bake is black")
+            world = None
     names = attribute_names or [settings.attribute_name]
     targets = [_check(obj, view.depsgraph, settings, names, warnings) for obj in meshes]
     # A mesh without vertices gets nothing written, not even an empty attribute.
@@ -138,8 +142,10 @@ def read_scene(context, settings, meshes, warnings, attribute_names=None, light_
     about BATCH_ELEMENTS (one batch unless ``batched``), and the ray engines the bake needs
     made in ``rays`` (an ``Engines`` or ``KeptVisibility``).  ``advance`` is called after
     each object is read."""
+    world = scene_world(context.scene, warnings) if settings.bake_type == 'LIGHTING' and settings.world else None
+
     def reader(view):
-        plan = plan_bake(view, settings, meshes, warnings, attribute_names, light_names)
+        plan = plan_bake(view, settings, meshes, warnings, world, attribute_names, light_names)
         groups = list(_batches(plan.targets)) if batched else [plan.targets]
         batches = read_geometry_batches(groups, settings.domain, advance, settings.casts_rays)
         if rays is not None and batches:

@@ -17,6 +17,7 @@ objects), so where nothing in the file evaluates differently for a render
 viewport's evaluation, already made and kept, is read instead: the same depsgraph contents.
 """
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import bpy
@@ -62,36 +63,52 @@ def read_as_rendered(context, reader):
     depsgraph = context.evaluated_depsgraph_get()   # every cache hears of the edits since the last evaluation first
     if render_difference(scene, view_layer) is None:
         return reader(SceneView(depsgraph, scene, view_layer))
-    if bpy.app.is_job_running('RENDER'):
-        raise BakeError("A render is running: bake once it has finished")
     outcome = {}
-    made = []
-    had_result = any(image.type == 'RENDER_RESULT' for image in bpy.data.images)
     bpy.utils.register_class(_Reader)
     try:
-        copy = keep_temporary(made, scene.copy())
-        copy.name = PREFIX
-        copy.render.engine = _Reader.bl_idname
-        copy.render.resolution_x = copy.render.resolution_y = 4
-        copy.render.resolution_percentage = 100
-        for layer in copy.view_layers:
-            layer.use = layer.name == view_layer.name
-        if copy.camera is None:   # a render needs one; it sees nothing of it
-            copy.camera = keep_temporary(made, bpy.data.objects.new(PREFIX, keep_temporary(made, bpy.data.cameras.new(PREFIX))))
-        _Reader.request = (view_layer.name, scene, view_layer, reader, outcome)
-        with bpy.context.temp_override(scene=copy, view_layer=copy.view_layers[view_layer.name]):
-            bpy.ops.render.render()
+        with temporaries() as keep:
+            copy = keep(scene.copy())
+            copy.name = PREFIX
+            copy.render.engine = _Reader.bl_idname
+            copy.render.resolution_x = copy.render.resolution_y = 4
+            copy.render.resolution_percentage = 100
+            for layer in copy.view_layers:
+                layer.use = layer.name == view_layer.name
+            if copy.camera is None:   # a render needs one; it sees nothing of it
+                copy.camera = keep(bpy.data.objects.new(PREFIX, keep(bpy.data.cameras.new(PREFIX))))
+            _Reader.request = (view_layer.name, scene, view_layer, reader, outcome)
+            render_temporary(copy, copy.view_layers[view_layer.name])
     finally:
         _Reader.request = None
-        if not had_result:   # the render made one: it shows nothing of the user's
-            made += [image for image in bpy.data.images if image.type == 'RENDER_RESULT']
-        bpy.data.batch_remove([datablock for datablock in made if alive(datablock)])
         bpy.utils.unregister_class(_Reader)
     if 'error' in outcome:
         raise outcome['error']
     if 'value' not in outcome:
         raise BakeError(f"View layer '{view_layer.name}' could not be read as a render reads it")
     return outcome['value']
+
+
+def render_temporary(scene, view_layer=None, write_still=False):
+    """Render one of this package's temporary scenes (it is the context's meanwhile, so
+    that the user's scene sees no frame change, and its last render stays)."""
+    if bpy.app.is_job_running('RENDER'):
+        raise BakeError("A render is running: bake once it has finished")
+    with bpy.context.temp_override(scene=scene, view_layer=view_layer or scene.view_layers[0]):
+        bpy.ops.render.render(write_still=write_still)
+
+
+@contextmanager
+def temporaries():
+    """Yields ``keep(datablock)``, which marks a datablock as this package's temporary; all
+    are removed at the end, with a Render Result image that was not there before."""
+    made = []
+    had_result = any(image.type == 'RENDER_RESULT' for image in bpy.data.images)
+    try:
+        yield lambda datablock: keep_temporary(made, datablock)
+    finally:
+        if not had_result:   # a render made one: it shows nothing of the user's
+            made += [image for image in bpy.data.images if image.type == 'RENDER_RESULT']
+        bpy.data.batch_remove([datablock for datablock in made if alive(datablock)])
 
 
 # Pairs of (viewport, render) settings: where they differ, so do the evaluations.

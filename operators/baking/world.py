@@ -1,46 +1,61 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The scene's world as the kernels' ``World``: what Cycles lights a bake with.
 
-Read from the active World Output's Surface: a Background whose Color is a constant (a
-uniform world) or an Environment Texture (equirectangular, through an optional Mapping
-and Texture Coordinate Generated); its Strength a constant.  A world without nodes (Blender
-4.x) is its colour.  Anything else is not read: a warning names the node, and the bake takes
-the world's viewport colour instead, as Workbench and EEVEE's probes do without nodes.
+Read directly where that is exact: a world without nodes (Blender 4.x) is its colour; a
+Background whose Color and Strength are constants is uniform; a Background whose Color is
+an equirectangular Environment Texture with Linear interpolation (through an optional
+Mapping that only turns directions, and Texture Coordinate Generated) of a still image that
+Blender holds in scene-linear (a float image, or an 8-bit sRGB or Non-Color one) is that
+image, its pixels that are not finite black, as Cycles makes them.
+
+Any other world Cycles renders (a Sky Texture, a Gradient, mixed shaders, other colour
+spaces, other interpolations, image sequences and movies, a Mapping that moves or
+stretches directions, a scale of 0) is rendered by
+Cycles itself into an equirectangular image (``rendered_world``), and the bake is lit from
+that image; it is kept until the world (its nodes, images or the frame they depend on)
+changes.  A world invisible to diffuse rays gives no light, as in Cycles.
 """
+
+from dataclasses import dataclass
+import math
+import os
+import tempfile
 
 import bpy
 from mathutils import Euler
 import numpy as np
 
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
+from ...kernels.sky import LUMINANCE
 from ...kernels.world import World
 from .errors import BakeError
+from .rendered import render_temporary, temporaries
 from .scene import uses_nodes
 
 MISSING_IMAGE = (1.0, 0.0, 1.0)   # what Cycles shows for an image it cannot read
 
 
 class _Unread(Exception):
-    """The world uses a node or link this reader does not follow: the message says which."""
+    """The world uses a node or setting that only a render reads exactly: the message says which."""
 
 
 def scene_world(scene, warnings):
-    """The scene's world (a ``World``), or None when it has none or it is black."""
+    """The scene's world (a ``World``; its ``rgb`` is 0 where it gives no light), or None
+    when the scene has none."""
     world = scene.world
     if world is None:
         return None
+    if not world.cycles_visibility.diffuse:
+        warnings.append(f"World '{world.name}': its Diffuse ray visibility is off, so it gives no light, as in Cycles")
+        return World(world.name, (0.0, 0.0, 0.0))
     try:
         light = _world_light(world)
     except _Unread as unread:
-        warnings.append(f"World '{world.name}': {unread}, which Lambert Bake does not read; "
-                        f"its viewport colour is baked instead")
-        light = World(world.name, tuple(world.color), signature=('colour',))
+        light = rendered_world(scene, world, str(unread), warnings)
     rgb = np.asarray(light.rgb, np.float64)
     if not np.all(np.isfinite(rgb)) or np.abs(rgb).max() > MAGNITUDE_LIMIT:
         raise BakeError(f"World '{world.name}': its colour times strength is not finite or is beyond "
                         f"{MAX_MAGNITUDE:g}")
-    if not rgb.any():
-        return None
     return light
 
 
@@ -52,7 +67,7 @@ def _world_light(world):
         return World(world.name, (0.0, 0.0, 0.0))
     background = _linked_node(surface)
     if background.bl_idname != 'ShaderNodeBackground':
-        raise _Unread(f"its Surface is a {background.name} node, not a Background")
+        raise _Unread(f"its Surface is a {background.name} node")
     strength = _constant(background.inputs['Strength'], background)
     color = background.inputs['Color']
     if not color.is_linked:
@@ -72,8 +87,8 @@ def _active_output(tree):
 
 def _linked_node(socket):
     link = socket.links[0]
-    if link.is_muted or not link.is_valid:
-        raise _Unread(f"its {socket.name} link is muted or invalid")
+    if link.is_muted or not link.is_valid or link.from_node.mute:
+        raise _Unread(f"its {socket.name} link or node is muted or invalid")
     return link.from_node
 
 
@@ -84,12 +99,12 @@ def _constant(socket, node):
 
 
 def _environment(world, texture, strength):
-    if texture.bl_idname != 'ShaderNodeTexEnvironment' or texture.projection != 'EQUIRECTANGULAR':
-        raise _Unread(f"its Background colour comes from a {texture.name} node, not an equirectangular "
-                      f"Environment Texture")
+    if texture.bl_idname != 'ShaderNodeTexEnvironment' or texture.projection != 'EQUIRECTANGULAR' \
+            or texture.interpolation != 'Linear':
+        raise _Unread(f"its Background colour comes from a {texture.name} node")
     mapping, translation = _mapping(texture.inputs['Vector'])
     image = texture.image
-    if image is None or 0 in tuple(image.size):   # no image, or its file cannot be read
+    if image is None or (image.source in ('FILE', 'GENERATED') and 0 in tuple(image.size)):   # no image, or unreadable
         return World(world.name, tuple(strength * value for value in MISSING_IMAGE), signature=('missing',))
     pixels = image_pixels(image)
     signature = ('image', image.name_full, image.filepath, tuple(image.size), image.colorspace_settings.name,
@@ -98,7 +113,9 @@ def _environment(world, texture, strength):
 
 
 def _mapping(vector):
-    """The Environment Texture's vector as (linear (3, 3), translation (3,)) of the direction."""
+    """The Environment Texture's vector as (linear (3, 3), translation (3,)) of the direction:
+    a turn, and a uniform scale (which changes no direction); any other Mapping is for a
+    render, whose sky is then drawn from as any image's is."""
     identity = (np.eye(3), np.zeros(3))
     if not vector.is_linked:
         return identity
@@ -110,14 +127,12 @@ def _mapping(vector):
     inputs = node.inputs
     if inputs['Vector'].is_linked:
         _generated(inputs['Vector'], identity)
-    location, rotation, scale = (_constant_vector(inputs[name], node) for name in ('Location', 'Rotation', 'Scale'))
+    rotation, scale = (_constant_vector(inputs[name], node) for name in ('Rotation', 'Scale'))
+    moves = node.vector_type in ('POINT', 'TEXTURE') and np.any(_constant_vector(inputs['Location'], node))
+    if moves or not (np.all(scale > 0.0) and np.ptp(scale) == 0.0):
+        raise _Unread(f"its {node.name} node moves, stretches or flattens directions")
     turn = np.array(Euler(rotation, 'XYZ').to_matrix())
-    if node.vector_type == 'TEXTURE':   # the inverse transform
-        linear = np.diag(1.0 / scale) @ turn.T
-        return linear, -linear @ location
-    if node.vector_type == 'NORMAL':
-        return turn @ np.diag(1.0 / scale), np.zeros(3)
-    return turn @ np.diag(scale), location if node.vector_type == 'POINT' else np.zeros(3)
+    return (turn.T if node.vector_type == 'TEXTURE' else turn), np.zeros(3)
 
 
 def _generated(socket, identity):
@@ -135,12 +150,22 @@ def _constant_vector(socket, node):
 
 
 def image_pixels(image):
-    """An image's colours (H, W, 3) float32, linear, bottom row first, as Cycles reads them."""
+    """A still image's colours (H, W, 3) float32, linear, bottom row first, as Cycles reads
+    them: a pixel with a channel that is not finite is black.  Only images Blender holds in
+    scene-linear, or sRGB, are read; any other is for a render."""
+    if image.source not in ('FILE', 'GENERATED'):
+        raise _Unread(f"its image '{image.name}' is a {image.source.lower()}")
+    colorspace = image.colorspace_settings
+    if not (image.is_float or colorspace.is_data or colorspace.name == 'sRGB'):
+        raise _Unread(f"its image '{image.name}' is in {colorspace.name}")
     width, height = image.size
     pixels = np.empty(width * height * image.channels, np.float32)
     image.pixels.foreach_get(pixels)
-    rgb = pixels.reshape(height, width, image.channels)[..., :3]
-    if not image.is_float and image.colorspace_settings.name == 'sRGB':
+    pixels = pixels.reshape(height, width, image.channels)
+    if image.channels == 4 and np.any(pixels[..., 3] < 1.0) and image.alpha_mode != 'CHANNEL_PACKED':
+        raise _Unread(f"its image '{image.name}' has transparent pixels")
+    rgb = np.where(np.all(np.isfinite(pixels), axis=2, keepdims=True), pixels, 0.0)[..., :3]
+    if not image.is_float and not colorspace.is_data:
         rgb = srgb_to_linear(rgb)
     return np.ascontiguousarray(rgb, np.float32)
 
@@ -149,3 +174,150 @@ def srgb_to_linear(values):
     values = np.asarray(values, np.float32)
     return np.where(values <= 0.04045, values / 12.92, ((values + 0.055) / 1.055) ** 2.4).astype(np.float32)
 
+
+# --- any other world: Cycles renders it -----------------------------------------------------
+
+RENDERED_SIZE = (512, 256)   # the equirectangular image a world is rendered into
+RENDERED_SAMPLES = 16
+SPOT_SCALE = 16              # a bright spot (a sun) rendered again this many times finer
+SPOT_PAD = 3                 # pixels around it
+SPOT_BRIGHTNESS = 64.0       # brighter than this many times the median pixel: a spot
+SPOTS = 4                    # spots rendered again at most
+_RENDERED = {}               # signature -> pixels: the last world rendered
+
+
+@dataclass(frozen=True)
+class _Spot:
+    """A window of pixels [row, row + size) x [column, column + size) of the rendered image."""
+    row: int
+    column: int
+    size: int
+
+
+def rendered_world(scene, world, reason, warnings):
+    """The world as Cycles renders it, into an equirectangular image (``RENDERED_SIZE``, box
+    filtered; its brightest spots rendered again ``SPOT_SCALE`` times finer and averaged, so
+    that a sun smaller than a pixel keeps its light), as a ``World``; ``reason`` says why."""
+    signature = (world.name_full, scene.frame_current, _tree_signature(world.node_tree))
+    if any(node.bl_idname == 'ShaderNodeLightPath' for node in _all_nodes(world.node_tree)):
+        warnings.append(f"World '{world.name}': its Light Path node is read as a camera ray sees it, not as the "
+                        f"rays that light a bake do")
+    if signature not in _RENDERED:
+        _RENDERED.clear()
+        _RENDERED[signature] = _render(scene, world)
+    pixels = _RENDERED[signature]
+    return World(world.name, (1.0, 1.0, 1.0), pixels, signature=('rendered', reason) + signature)
+
+
+def _render(scene, world):
+    with temporaries() as keep:
+        copy = keep(world.copy())
+        copy.cycles_visibility.camera = True   # the render looks at it, whatever the user's camera sees
+        stage = keep(bpy.data.scenes.new(".LambertBake World"))
+        stage.world, stage.frame_current = copy, scene.frame_current
+        camera = keep(bpy.data.objects.new(".LambertBake World", keep(bpy.data.cameras.new(".LambertBake World"))))
+        camera.data.type, camera.data.panorama_type = 'PANO', 'EQUIRECTANGULAR'
+        camera.rotation_euler = (math.pi / 2, 0.0, -math.pi / 2)   # the Environment Texture's own directions
+        stage.collection.objects.link(camera)
+        stage.camera = camera
+        _set_up(stage)
+        pixels = _rendered_pixels(stage, *RENDERED_SIZE)
+        for spot in _spots(pixels):
+            finer = _rendered_pixels(stage, *(SPOT_SCALE * size for size in RENDERED_SIZE), spot)
+            pixels[spot.row:spot.row + spot.size, spot.column:spot.column + spot.size] = \
+                finer.reshape(spot.size, SPOT_SCALE, spot.size, SPOT_SCALE, 3).mean(axis=(1, 3))
+    return np.ascontiguousarray(np.where(np.isfinite(pixels), pixels, 0.0), np.float32)
+
+
+def _set_up(stage):
+    render, cycles = stage.render, stage.cycles
+    render.engine = 'CYCLES'
+    cycles.device, cycles.samples, cycles.use_adaptive_sampling, cycles.use_denoising = 'CPU', RENDERED_SAMPLES, False, False
+    cycles.pixel_filter_type, cycles.filter_width = 'BOX', 1.0   # each pixel the mean over its area
+    render.resolution_percentage = 100
+    render.image_settings.file_format, render.image_settings.color_depth = 'OPEN_EXR', '32'
+    render.film_transparent = False
+
+
+def _rendered_pixels(stage, width, height, spot=None):
+    """The stage's render (H, W, 3) at ``width`` x ``height``, or only ``spot`` (its window
+    in the coarse image) at that resolution, bottom row first."""
+    render = stage.render
+    render.resolution_x, render.resolution_y = width, height
+    render.use_border = render.use_crop_to_border = spot is not None
+    if spot is not None:
+        coarse_width, coarse_height = RENDERED_SIZE
+        render.border_min_x, render.border_max_x = spot.column / coarse_width, (spot.column + spot.size) / coarse_width
+        render.border_min_y, render.border_max_y = spot.row / coarse_height, (spot.row + spot.size) / coarse_height
+    with tempfile.TemporaryDirectory() as folder:
+        render.filepath = os.path.join(folder, "world.exr")
+        render_temporary(stage, write_still=True)
+        image = bpy.data.images.load(render.filepath, check_existing=False)
+        try:
+            columns, rows = image.size
+            pixels = np.empty(columns * rows * image.channels, np.float32)
+            image.pixels.foreach_get(pixels)
+        finally:
+            bpy.data.images.remove(image)
+    expected = (spot.size * SPOT_SCALE,) * 2 if spot else (height, width)
+    pixels = pixels.reshape(rows, columns, -1)[..., :3]
+    return pixels if pixels.shape[:2] == expected else pixels[:expected[0], :expected[1]]
+
+
+def _spots(pixels):
+    """The windows around the brightest spots, far brighter than most of the image."""
+    brightness = pixels @ LUMINANCE.astype(np.float32)
+    threshold = SPOT_BRIGHTNESS * max(float(np.median(brightness)), 1e-30)
+    size = 2 * SPOT_PAD + 1
+    height, width = brightness.shape
+    spots = []
+    while len(spots) < SPOTS:
+        row, column = np.unravel_index(int(np.argmax(brightness)), brightness.shape)
+        if brightness[row, column] <= threshold:
+            break
+        spot = _Spot(int(np.clip(row - SPOT_PAD, 0, height - size)), int(np.clip(column - SPOT_PAD, 0, width - size)),
+                     size)
+        brightness[spot.row:spot.row + size, spot.column:spot.column + size] = 0.0
+        spots.append(spot)
+    return spots
+
+
+def _all_nodes(tree, seen=None):
+    """The nodes of ``tree`` and of the node groups in it, all the way down."""
+    seen = set() if seen is None else seen
+    if tree is None or tree.name_full in seen:
+        return
+    seen.add(tree.name_full)
+    for node in tree.nodes:
+        yield node
+        yield from _all_nodes(getattr(node, 'node_tree', None), seen)
+
+
+def _tree_signature(tree):
+    """What a render of the tree depends on: every node's settings, inputs and links, and
+    its images' files and settings, as a tuple."""
+    if tree is None:
+        return ()
+    parts = []
+    for node in _all_nodes(tree):
+        settings = tuple((name, _value(getattr(node, name))) for name in node.bl_rna.properties.keys()
+                         if name not in ('rna_type', 'location', 'width', 'select', 'dimensions', 'location_absolute'))
+        inputs = tuple(_value(getattr(socket, 'default_value', None)) for socket in node.inputs)
+        parts.append((node.name, node.bl_idname, settings, inputs))
+    links = tuple((link.from_node.name, link.from_socket.identifier, link.to_node.name, link.to_socket.identifier,
+                   link.is_muted) for link in tree.links)
+    return tuple(parts) + (links,)
+
+
+def _value(value):
+    if isinstance(value, bpy.types.Image):
+        return ('image', value.name_full, value.filepath, value.source, value.colorspace_settings.name,
+                value.alpha_mode, tuple(value.size), value.is_dirty)
+    if isinstance(value, bpy.types.ID):
+        return ('id', value.name_full)
+    if isinstance(value, (bool, int, float, str)) or value is None:
+        return value
+    try:
+        return tuple(value)
+    except TypeError:
+        return repr(type(value))

@@ -195,7 +195,7 @@ def _raycast_tree(caster):
 def leftovers():
     """Datablocks an engine made that came back (an undo, a redo) with no engine to own them."""
     return [datablock for collection in (bpy.data.objects, bpy.data.meshes, bpy.data.node_groups, bpy.data.scenes,
-                                         bpy.data.cameras)
+                                         bpy.data.cameras, bpy.data.worlds)
             for datablock in collection if datablock.get(TAG)]
 
 
