@@ -28,9 +28,12 @@ whose rays escape add up to the fraction that reaches the element (``shadows``).
 cone or spread the shares are the samples' weights normalized to 1, so an element that sees
 all of a light gets exactly its closed form.  A spot's cone multiplies them per direction.
 An area light's spread (Cycles' attenuation ``N max(0, tan h - tan a)``, which keeps the
-power) narrows its light to a disk of the light's plane around the element's foot point:
-the samples are spread over that disk, where it is smaller than the light, and give the
-spread's value as a share of the closed form times the attenuation's peak.
+power) narrows its light to a disk of the light's plane around the element's foot point, of
+radius ``height tan h``: its value is that disk's part of the light integrated by a fixed
+quadrature (``SPREAD_ANGLES`` directions around the foot point, Gauss-Legendre in each, and
+``SPREAD_RADII`` Gauss-Legendre points out along each to the light's edge or the disk's),
+so it has no noise; the samples, spread over that disk where it is smaller than the light,
+give only the shadow's fraction.
 """
 
 import math
@@ -39,6 +42,8 @@ import numpy as np
 
 ELLIPSE_CORNERS = 32
 FAR_POLYGON = 1e4
+SPREAD_ANGLES, SPREAD_RADII = 32, 8   # the spread's quadrature: around the foot point, and out from it
+SPREAD_CHUNK = 2048                   # elements at once in it
 # The R2 sequence's steps: 1 / g and 1 / g^2, g the plastic number (Roberts 2018).
 _PLASTIC = 1.324717957244746
 _R2 = np.array([1.0 / _PLASTIC, 1.0 / _PLASTIC ** 2])
@@ -275,10 +280,8 @@ class Polygon:
         self.spread_tan = math.tan(half) if half < math.pi / 2 - 1e-6 else None
         self.spread_norm = (3.0 / half ** 3 if half <= 0.05 else 1.0 / (self.spread_tan - half)) \
             if self.spread_tan is not None else 1.0
-        self.attenuated = self.spread_tan is not None
-        # The spread's attenuation peaks at its axis, at spread_norm tan(h): the samples give
-        # it as a fraction of that peak (the shadow fractions are in [0, 1]), the value the peak.
-        self.peak = self.spread_norm * self.spread_tan if self.attenuated else 1.0
+        self.spread = self.spread_tan is not None
+        self.attenuated = False   # the spread is in the value: without shadows, nothing is sampled
 
     def _lit_side(self, positions):
         return np.einsum('ij,ij->j', positions - self.centre, np.broadcast_to(self.emission, positions.shape)) > 0.0
@@ -292,9 +295,84 @@ class Polygon:
             cos_r = np.maximum(np.einsum('ij,ij->j', normals64, towards) / distance, 0.0)
             cos_e = np.maximum(-np.einsum('ij,ij->j', towards, self.emission) / distance, 0.0)
             far_field = self.area * cos_r * cos_e / (distance * distance)
-        integral = np.where(far, far_field, polygon_integral(self.corners, points, normals64))
-        integral = np.maximum(integral, 0.0) * self.peak
+        if self.spread:
+            tangent = np.sqrt(np.maximum(1.0 - cos_e * cos_e, 0.0)) / np.maximum(cos_e, 1e-30)
+            far_field = far_field * self.spread_norm * np.maximum(self.spread_tan - tangent, 0.0)
+            near = self._spread_value(points, normals64)
+        else:
+            near = polygon_integral(self.corners, points, normals64)
+        integral = np.maximum(np.where(far, far_field, near), 0.0)
         return np.where(self._lit_side(points), integral, 0.0).astype(positions.dtype)
+
+    def _spread_value(self, points, normals):
+        """The spread's value (k,): ``integral of cos cos_e N max(0, tan h - tan a) / d^2 dA``
+        over the light, in polar coordinates about each element's foot point (see the module)."""
+        edges = np.linalg.norm(self.axes, axis=0)
+        units = self.axes / np.maximum(edges, np.finfo(np.float64).tiny)
+        corners = units.T @ (self.corners - self.centre)                       # (2, K), anticlockwise
+        outward = np.stack([np.roll(corners, -1, axis=1)[1] - corners[1], corners[0] - np.roll(corners, -1, axis=1)[0]])
+        offsets = np.einsum('ik,ik->k', outward, corners)
+        # Only elements in front whose disk reaches the light: beyond an edge by less than its radius.
+        height = np.einsum('ik,i->k', points - self.centre, self.emission[:, 0])
+        beyond = ((outward.T @ (units.T @ (points - self.centre)) - offsets[:, None])
+                  / np.linalg.norm(outward, axis=0)[:, None]).max(axis=0)
+        reached = np.flatnonzero((height > 0.0) & (beyond < height * self.spread_tan))
+        out = np.zeros(points.shape[1], np.float64)
+        for start in range(0, len(reached), SPREAD_CHUNK):
+            part = reached[start:start + SPREAD_CHUNK]
+            out[part] = self._spread_chunk(points[:, part], normals[:, part], units, corners, outward, offsets)
+        return out
+
+    def _spread_chunk(self, points, normals, units, corners, outward, offsets):
+        emission = self.emission[:, 0]
+        height = np.einsum('ik,i->k', points - self.centre, emission)
+        foot = units.T @ (points - self.centre)                                # (2, k)
+        angles, angle_weights = self._foot_angles(foot, corners, outward, offsets)   # (k, A) each
+        across = np.stack([np.cos(angles), np.sin(angles)])                     # (2, k, A)
+        facing = np.einsum('ik,ij->jk', normals, units)                         # (2, k): the normal along the axes
+        # Where each direction's line leaves and enters the light: its convex edges' half-planes.
+        along = np.einsum('ie,ika->eka', outward, across)
+        room = (offsets[:, None] - outward.T @ foot)[:, :, None]
+        with np.errstate(divide='ignore', invalid='ignore'):
+            bound = room / along
+        inf = np.inf
+        start = np.maximum(np.where(along < 0.0, bound, -inf).max(axis=0), 0.0)
+        stop = np.minimum(np.where(along > 0.0, bound, inf).min(axis=0), (height * self.spread_tan)[:, None])
+        blocked = np.any((along == 0.0) & (room < 0.0), axis=0)
+        length = np.where(blocked, 0.0, np.maximum(stop - start, 0.0))
+        nodes, node_weights = np.polynomial.legendre.leggauss(SPREAD_RADII)
+        radii = start[..., None] + length[..., None] * (nodes + 1.0) / 2.0     # (k, A, R)
+        lift = np.einsum('i,ik->k', emission, normals)[:, None, None]
+        cos_r = np.maximum(radii * np.einsum('ik,ika->ka', facing, across)[..., None] - height[:, None, None] * lift, 0.0)
+        h = np.maximum(height, np.finfo(np.float64).tiny)[:, None, None]
+        squared = radii * radii + h * h
+        attenuation = self.spread_norm * np.maximum(self.spread_tan - radii / h, 0.0)
+        integrand = cos_r * h * attenuation * radii / (squared * squared)
+        radial = (integrand * node_weights).sum(axis=2) * length / 2.0
+        return (radial * angle_weights).sum(axis=1)
+
+    @staticmethod
+    def _foot_angles(foot, corners, outward, offsets):
+        """Directions about each foot point (k, A) and their weights, Gauss-Legendre over arcs
+        of the whole turn (from inside the light) or of the angle the light spans (from
+        outside): a rectangle's arcs go from corner to corner, where its edge, and so the
+        integrand, turns; an ellipse's polygon, which turns a little at every corner, is one arc."""
+        count = corners.shape[1]
+        inside = np.all(outward.T @ foot <= offsets[:, None], axis=0)
+        towards = corners[:, None, :] - foot[:, :, None]                       # (2, k, K)
+        middle = np.arctan2(*(corners.mean(axis=1)[:, None] - foot)[::-1])
+        turn = np.sort((np.arctan2(towards[1], towards[0]) - middle[:, None] + math.pi) % (2.0 * math.pi) - math.pi,
+                       axis=1)
+        if count > 4:
+            turn = turn[:, [0, -1]]
+        # Inside, the arcs go round from each corner to the next, the last to the first again.
+        starts = np.where(inside[:, None], turn, np.concatenate([turn[:, :1], turn[:, :-1]], axis=1))
+        ends = np.where(inside[:, None], np.concatenate([turn[:, 1:], turn[:, :1] + 2.0 * math.pi], axis=1),
+                        np.concatenate([turn[:, :1], turn[:, 1:]], axis=1))
+        nodes, weights = np.polynomial.legendre.leggauss(SPREAD_ANGLES // turn.shape[1])
+        half = (ends - starts)[:, :, None] / 2.0                                # (k, arcs, 1)
+        angles = middle[:, None, None] + starts[:, :, None] + half * (nodes + 1.0)
+        return angles.reshape(len(middle), -1), (half * weights).reshape(len(middle), -1)
 
     def samples(self, positions, normals, count):
         """Rays to samples of the light (or of its spread's disk), worked out in float64."""
@@ -311,7 +389,7 @@ class Polygon:
         else:
             x, y = u - 0.5, v - 0.5
         lit = self._lit_side(positions)[None]
-        if self.attenuated:
+        if self.spread:
             return self._spread_samples(positions, normals, u, v, x, y, lit)
         points = self.centre[:, :, None] + self.axes[:, :1, None] * x[None] + self.axes[:, 1:, None] * y[None]
         directions, lengths, weights = self._towards(points, positions, normals)
@@ -327,7 +405,7 @@ class Polygon:
 
     def _spread_samples(self, positions, normals, u, v, x, y, lit):
         """Samples of the spread's disk around each element's foot point (of the light where
-        the light is smaller), shares of ``peak * closed form``."""
+        the light is smaller), shares of the shadow's fraction."""
         height = np.einsum('ij,ij->j', positions - self.centre, np.broadcast_to(self.emission, positions.shape))
         foot = positions - self.emission * height
         radius = np.maximum(height, 0.0) * self.spread_tan
@@ -344,9 +422,5 @@ class Polygon:
         inside = (4.0 * (local[0] ** 2 + local[1] ** 2) <= 1.0) if self.ellipse else \
             (np.abs(local[0]) <= 0.5) & (np.abs(local[1]) <= 0.5)
         tangent = np.sqrt(np.maximum(1.0 - self._emitted ** 2, 0.0)) / np.maximum(self._emitted, 1e-30)
-        attenuation = np.maximum(self.spread_tan - tangent, 0.0) * (self.spread_norm / self.peak)
-        cell = np.where(on_disk, math.pi * radius * radius, light_area) / u.shape[0]
-        closed = np.maximum(polygon_integral(self.corners, positions, normals), 0.0)
-        with np.errstate(invalid='ignore', divide='ignore'):
-            shares = np.where(closed > 0.0, weights * attenuation * inside * cell / closed, 0.0)
+        shares = _normalized(weights * np.maximum(self.spread_tan - tangent, 0.0) * inside)
         return directions, lengths, np.where(lit, shares, 0.0)

@@ -222,6 +222,43 @@ def _area_value(data, matrix, positions, normals):
     return integral / (math.pi ** 2 * area * scale), QUADRATURE + coarse
 
 
+def spread_value(light, positions, normals, radii=200, angles=400):
+    """An area light with a spread, float64, by a fine polar midpoint rule about each
+    element's foot point over the disk its spread lights (E,), in the bake's units: the
+    attenuated Lambert integral times the light's power over pi^2 A."""
+    data = light.data
+    matrix = np.array(light.matrix_world, np.float64)
+    size_y = data.size_y if data.shape in ('RECTANGLE', 'ELLIPSE') else data.size
+    u_axis, v_axis = matrix[:3, 0] * data.size, matrix[:3, 1] * size_y
+    lengths = np.array([np.linalg.norm(u_axis), np.linalg.norm(v_axis)])
+    units = np.stack([u_axis / lengths[0], v_axis / lengths[1]])
+    emission = -matrix[:3, 2] / np.linalg.norm(matrix[:3, 2])
+    half = data.spread / 2.0
+    tangent = math.tan(half)
+    norm = 3.0 / half ** 3 if half <= 0.05 else 1.0 / (tangent - half)
+    radius = (np.arange(radii) + 0.5) / radii
+    angle = (np.arange(angles) + 0.5) * (2.0 * math.pi / angles)
+    rr, aa = (grid.ravel() for grid in np.meshgrid(radius, angle))
+    values = np.zeros(len(positions))
+    for index, (point, normal) in enumerate(zip(positions, normals)):
+        height = (point - matrix[:3, 3]) @ emission
+        if height <= 0.0:
+            continue
+        reach = rr * height * tangent
+        local = units @ (point - matrix[:3, 3]) + reach[:, None] * np.stack([np.cos(aa), np.sin(aa)], axis=1)
+        scaled = local / lengths
+        inside = (4.0 * (scaled ** 2).sum(axis=1) <= 1.0) if data.shape in ('DISK', 'ELLIPSE') else \
+            (np.abs(scaled) <= 0.5).all(axis=1)
+        towards = reach[:, None] * (np.cos(aa)[:, None] * units[0] + np.sin(aa)[:, None] * units[1]) - height * emission
+        squared = reach ** 2 + height ** 2
+        cos_r = np.maximum(towards @ normal, 0.0)
+        attenuation = norm * np.maximum(tangent - reach / height, 0.0)
+        cell = (height * tangent / radii) * (2.0 * math.pi / angles)
+        values[index] = (cos_r * height * attenuation * reach * inside / squared ** 2).sum() * cell
+    area = lengths.prod() * (math.pi / 4.0 if data.shape in ('DISK', 'ELLIPSE') else 1.0)
+    return values * light_power(light)[0] / (math.pi ** 2 * area)
+
+
 def light_terms(light, positions, normals):
     """Per element: the light's value rgb (E, 3); the value with cos = 1 and no mask, the scale
     of an absolute error; the distance to the light (inf for a sun); and the steepness of a

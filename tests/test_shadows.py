@@ -11,6 +11,7 @@ from mathutils import Vector
 
 from helpers import (add_light, analytic_point, cycles_bake, live_session, read_colors, relight, select_only,
                      world_vertices)
+from oracle import spread_value
 from lambert_bake.operators.baking.live import LIVE
 from lambert_bake.operators.rays import casters as ray_casters, engine as ray_engine
 
@@ -258,15 +259,19 @@ def test_live_relighting_casts_again_only_for_what_changed(live_stage):
 
 
 @pytest.mark.parametrize('spread_degrees', [90.0, 45.0, 15.0])
-def test_an_area_light_with_a_spread_against_converged_cycles(stage, spread_degrees):
-    """A spread is sampled over the light, not integrated: at the default samples, the median
-    ratio within 2 %, as for the other soft lights."""
+def test_an_area_light_with_a_spread_is_integrated_without_noise_as_cycles(stage, spread_degrees):
+    """A spread is integrated over the light, not sampled: without shadows the bake is the
+    float64 integral (to 0.5 % of its largest value), and Cycles' converged value."""
     floor, cube = stage
     cube.hide_render = True
     light = add_light('AREA', location=(0.0, 0.0, 1.5), target=(0.3, 0.2, 0.0), energy=225.0, shape='SQUARE',
                       size=1.5, spread=math.radians(spread_degrees))
-    expected = cycles(floor, [light], samples=1024)
     got = ours(floor, shadows=False)
+    positions, normals = world_vertices(floor)
+    exact = spread_value(light, positions, normals)
+    assert np.abs(got - exact).max() < 0.005 * exact.max()
+    expected = cycles(floor, [light], samples=1024)
     judged = expected > 0.05 * expected.max()
     ratio = got[judged] / expected[judged]
     assert abs(np.median(ratio) - 1.0) < 0.02, np.median(ratio)
+    assert np.abs(got - expected)[judged].mean() < 0.02 * expected[judged].mean()
