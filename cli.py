@@ -116,7 +116,7 @@ def _add_bake_options(parser):
                         help="RGB (default), or one of R, G, B, A taking the bake's luminance; the other channels "
                              "keep their values")
     parser.add_argument('--normalize', action=argparse.BooleanOptionalAction, default=defaults.normalize,
-                        help="scale the bake so that its brightest value is 1 (default: off)")
+                        help="scale the bake so that its largest magnitude is 1 (default: off)")
     parser.add_argument('--topology-modifiers', type=str.upper, choices=list(TOPOLOGY_MODIFIERS),
                         default=defaults.topology_modifiers,
                         help="BEFORE (default): a mesh whose modifiers change its topology is baked as it is before "

@@ -21,15 +21,16 @@ def baked_values(rgba, channel):
     return (rgba[:, :3] @ LUMINANCE)[:, None]
 
 
-def brightest(rgba, channel):
-    """The largest value the bake puts in, over every element and channel (0 for none)."""
+def largest_magnitude(rgba, channel):
+    """The largest magnitude of a value the bake puts in, over every element and channel (0
+    for none): Normalize divides by it, so a negative light's bake keeps its sign."""
     values = baked_values(rgba, channel)
-    return float(values.max()) if values.size else 0.0
+    return float(np.abs(values).max()) if values.size else 0.0
 
 
 def combined(rgba, existing, blend_mode, channel, divisor=1.0):
     """RGBA rows (N, 4) float32 to write: the bake ``rgba`` (N, 4) over ``divisor`` (Normalize
-    divides by the brightest value, which so becomes exactly 1), in ``channel``, blended by
+    divides by the largest magnitude, which so becomes exactly 1 or -1), in ``channel``, blended by
     ``blend_mode`` with ``existing`` (N, 4) (None: a new attribute, which the bake replaces).
     Every channel the bake does not take keeps its value, an RGB bake's alpha too."""
     out = np.empty((len(rgba), 4), np.float32)

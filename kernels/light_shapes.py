@@ -44,6 +44,7 @@ ELLIPSE_CORNERS = 32
 FAR_POLYGON = 1e4
 SPREAD_ANGLES, SPREAD_RADII = 32, 8   # the spread's quadrature: around the foot point, and out from it
 SPREAD_CHUNK = 2048                   # elements at once in it
+COLLIMATED = 1e-4                     # half a spread narrower than this (radians): straight down
 # The R2 sequence's steps: 1 / g and 1 / g^2, g the plastic number (Roberts 2018).
 _PLASTIC = 1.324717957244746
 _R2 = np.array([1.0 / _PLASTIC, 1.0 / _PLASTIC ** 2])
@@ -278,9 +279,11 @@ class Polygon:
         self.area = float(edges[0] * edges[1]) * (math.pi / 4 if ellipse else 1.0)
         half = spread / 2.0
         self.spread_tan = math.tan(half) if half < math.pi / 2 - 1e-6 else None
-        self.spread_norm = (3.0 / half ** 3 if half <= 0.05 else 1.0 / (self.spread_tan - half)) \
-            if self.spread_tan is not None else 1.0
         self.spread = self.spread_tan is not None
+        # Narrower than this, the spread's light is the limit Cycles tends to: straight along -Z.
+        self.collimated = half < COLLIMATED
+        self.spread_norm = 1.0 if not self.spread or self.collimated else \
+            3.0 / half ** 3 if half <= 0.05 else 1.0 / (self.spread_tan - half)
         self.attenuated = False   # the spread is in the value: without shadows, nothing is sampled
 
     def _lit_side(self, positions):
@@ -295,7 +298,9 @@ class Polygon:
             cos_r = np.maximum(np.einsum('ij,ij->j', normals64, towards) / distance, 0.0)
             cos_e = np.maximum(-np.einsum('ij,ij->j', towards, self.emission) / distance, 0.0)
             far_field = self.area * cos_r * cos_e / (distance * distance)
-        if self.spread:
+        if self.collimated:
+            near = far_field = self._collimated_value(points, normals64)
+        elif self.spread:
             tangent = np.sqrt(np.maximum(1.0 - cos_e * cos_e, 0.0)) / np.maximum(cos_e, 1e-30)
             far_field = far_field * self.spread_norm * np.maximum(self.spread_tan - tangent, 0.0)
             near = self._spread_value(points, normals64)
@@ -303,6 +308,14 @@ class Polygon:
             near = polygon_integral(self.corners, points, normals64)
         integral = np.maximum(np.where(far, far_field, near), 0.0)
         return np.where(self._lit_side(points), integral, 0.0).astype(positions.dtype)
+
+    def _collimated_value(self, points, normals):
+        """A spread of 0's value (k,): ``pi cos`` towards the light where the element's foot
+        point is on it, 0 elsewhere (the limit of the spread's integral)."""
+        edges = np.linalg.norm(self.axes, axis=0)
+        local = (self.axes / np.maximum(edges, np.finfo(np.float64).tiny) ** 2).T @ (points - self.centre)
+        inside = (4.0 * (local ** 2).sum(axis=0) <= 1.0) if self.ellipse else (np.abs(local) <= 0.5).all(axis=0)
+        return math.pi * np.maximum(-normals.T @ self.emission[:, 0], 0.0) * inside
 
     def _spread_value(self, points, normals):
         """The spread's value (k,): ``integral of cos cos_e N max(0, tan h - tan a) / d^2 dA``
@@ -422,5 +435,6 @@ class Polygon:
         inside = (4.0 * (local[0] ** 2 + local[1] ** 2) <= 1.0) if self.ellipse else \
             (np.abs(local[0]) <= 0.5) & (np.abs(local[1]) <= 0.5)
         tangent = np.sqrt(np.maximum(1.0 - self._emitted ** 2, 0.0)) / np.maximum(self._emitted, 1e-30)
-        shares = _normalized(weights * np.maximum(self.spread_tan - tangent, 0.0) * inside)
+        attenuation = 1.0 if self.collimated else np.maximum(self.spread_tan - tangent, 0.0)
+        shares = _normalized(weights * attenuation * inside)
         return directions, lengths, np.where(lit, shares, 0.0)

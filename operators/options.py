@@ -49,7 +49,7 @@ class BakeOptions(MethodOptions):
     channel: EnumProperty(name="Channel", description="Which channels take the bake; the others keep their values",
                           items=_items(CHANNELS), default=BakeSettings.channel)
     normalize: BoolProperty(name="Normalize", default=BakeSettings.normalize,
-                            description="Scale the bake so that its brightest value is 1 (one factor for every "
+                            description="Scale the bake so that its largest magnitude is 1 (one factor for every "
                                         "object, reported), so that 8-bit colors keep the whole range")
     topology_modifiers: EnumProperty(name="Topology Modifiers", description="What a mesh gets whose modifiers "
                                      "change its topology, so that colors cannot be stored as it is evaluated",

@@ -109,6 +109,21 @@ def test_normalize_maps_the_brightest_value_of_every_object_to_exactly_one(grid)
     np.testing.assert_allclose(near_values, light_of(near) / brightest, rtol=5e-5, atol=1e-7)
 
 
+@pytest.mark.parametrize('negative', ['all of it', 'a part'])
+def test_normalize_with_negative_light_keeps_the_sign(grid, negative):
+    """Normalize divides by the largest magnitude: a negative light stays negative."""
+    light = next(obj for obj in bpy.data.objects if obj.type == 'LIGHT')
+    light.data.energy = -POWER
+    expected = -light_of(grid)
+    if negative == 'a part':   # a weaker positive light beside: the largest magnitude is the negative one's
+        add_light('POINT', "Positive", location=(-0.8, 0.6, 3.0), energy=0.3 * POWER, color=(0.2, 1.0, 1.0))
+        positions, normals = world_vertices(grid)
+        expected = expected + analytic_point(positions, normals, (-0.8, 0.6, 3.0), 0.3 * POWER, (0.2, 1.0, 1.0))
+    got = baked(grid, normalize=True, attribute_name="Normalized")[:, :3]
+    assert got.min() == -1.0 and np.abs(got).max() == 1.0
+    np.testing.assert_allclose(got, expected / np.abs(expected).max(), rtol=5e-5, atol=1e-7)
+
+
 def test_normalize_reports_its_factor(grid):
     from lambert_bake.operators.baking import BakeSettings, bake
     result = bake(bpy.context, BakeSettings(normalize=True, channel='G', shadows=False))

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from ...kernels.blending import brightest, clamped_rows, combined
+from ...kernels.blending import clamped_rows, combined, largest_magnitude
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame, set_ray_ways
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
@@ -110,9 +110,10 @@ def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None
         lights = scene_lights(view, light_names, warnings)
         _missing_lights(lights, light_names, warnings)
         if not lights and world is None:
-            raise BakeError("No lights: add a light that is enabled for renders, in a collection enabled for "
-                            "renders and not excluded from the view layer, or give the scene a world "
-                            "(with the World option on)")
+            why = "".join(f" ({warning})" for warning in warnings if warning.startswith("Light '"))
+            raise BakeError(f"No lights{why}: add a light that is enabled for renders, in a collection enabled for "
+                            f"renders and not excluded from the view layer, or give the scene a world "
+                            f"(with the World option on)")
         if world is not None and not np.any(world.rgb):
             if not lights:
                 warnings.append(f"World '{world.name}' gives no light and there are no lights: the bake is black")
@@ -203,24 +204,24 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
 def _first_pass(colors, settings, batches):
     """(colors, Normalize's divisor).  Several batches are each shaded once before the first
     is written, so that a value float32 cannot hold stops the bake before any write, and
-    Normalize takes their brightest value on the way; one batch that Normalize needs first
+    Normalize takes their largest magnitude on the way; one batch that Normalize needs first
     is shaded once and kept."""
     if len(colors) <= 1:
         if not (colors and settings.normalize):
             return colors, 1.0
         rgba = colors[0]()
-        return [lambda out=None: rgba], _divisor([brightest(rgba, settings.channel)])
+        return [lambda out=None: rgba], _divisor([largest_magnitude(rgba, settings.channel)])
     scratch = np.empty((max(geometry.source.size for geometry in batches), 4), np.float32)
     peaks = []
     for geometry, rgba in zip(batches, colors):
         shaded = rgba(scratch[:geometry.source.size])
         if settings.normalize:
-            peaks.append(brightest(shaded, settings.channel))
+            peaks.append(largest_magnitude(shaded, settings.channel))
     return colors, _divisor(peaks) if settings.normalize else 1.0
 
 
 def _divisor(peaks):
-    """Normalize's divisor: the brightest value, or 1 when nothing is lit."""
+    """Normalize's divisor: the largest magnitude, or 1 when nothing is lit."""
     return max(peaks) or 1.0
 
 

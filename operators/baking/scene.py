@@ -30,9 +30,28 @@ def scene_lights(view, names=None, warnings=None):
             continue
         name = light.name if instancer is None else f"{light.name} (instanced by {instancer.name})"
         data = instance.object.data
-        if data.type in LIGHT_KINDS and light.visible_diffuse and not _portal(data):
-            lights.append(_light_record(name, data, np.array(instance.matrix_world), light, warnings))
+        matrix = np.array(instance.matrix_world)
+        if not light.visible_diffuse:
+            warnings.append(f"Light '{name}': its Diffuse ray visibility is off, so it gives no light, as in Cycles")
+        elif data.type in LIGHT_KINDS and not _portal(data) and _shines(name, data, matrix, warnings):
+            lights.append(_light_record(name, data, matrix, light, warnings))
     return sorted(lights, key=lambda light: light.name)   # a fixed order: the same sum every time
+
+
+# The axes (of the light object's world matrix) a light needs, and what it is without one.
+_AXES_NEEDED = {'SUN': ((2,), "its scale leaves it no direction"), 'SPOT': ((0, 1, 2), "its scale flattens its cone"),
+                'AREA': ((0, 1, 2), "its scale leaves it no area"), 'POINT': ((), "")}
+
+
+def _shines(name, data, matrix, warnings):
+    """Whether the light's transform lets it shine: a sun scaled to 0 along Z, a spot or area
+    light along any axis, gives no light in Cycles (a warning says so); a point light's scale
+    changes nothing."""
+    axes, why = _AXES_NEEDED[data.type]
+    if all(np.linalg.norm(matrix[:3, axis]) > 0.0 for axis in axes):
+        return True
+    warnings.append(f"Light '{name}': {why}, so it gives no light, as in Cycles")
+    return False
 
 
 def _portal(data):
@@ -198,6 +217,8 @@ def read_topology(mesh, piece):
     sizes for face corners, else its edges; ``mesh`` is its mesh."""
     if piece.element_vertices is not None:
         return read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
+    if not len(mesh.edges):   # loose vertices: Blender keeps no edge attribute
+        return np.zeros((0, 2), np.int32)
     return read_array(mesh.attributes['.edge_verts'].data, 'value', len(mesh.edges), 2, np.int32)
 
 
