@@ -25,6 +25,14 @@ def add_sphere(name="Sphere", location=(0.0, 0.0, 0.0), segments=32, rings=16, r
     return obj
 
 
+def cycles_stage(scene, world=None):
+    """The scene set up for Cycles' bakes (CPU) and for baking with shadows; ``world`` its world."""
+    scene.lambert_bake.shadows = True
+    scene.world = world
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device = 'CPU'
+
+
 def add_light(kind, name=None, location=(0.0, 0.0, 0.0), target=None, **properties):
     """A light object; ``target`` aims its -Z axis at a point."""
     data = bpy.data.lights.new(name or kind.title(), kind)

@@ -9,16 +9,13 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, cycles_bake, read_colors, select_only
+from helpers import add_light, cycles_bake, cycles_stage, read_colors, select_only
 from lambert_bake.operators.baking import BakeError, BakeSettings, bake
 
 
 @pytest.fixture
 def floor(scene):
-    scene.lambert_bake.shadows = True
-    scene.world = None
-    scene.render.engine = 'CYCLES'
-    scene.cycles.device = 'CPU'
+    cycles_stage(scene)
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=20, y_subdivisions=20, size=4.0)
     floor = bpy.context.active_object
     select_only(floor)

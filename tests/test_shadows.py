@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from mathutils import Vector
 
-from helpers import (add_light, analytic_point, cycles_bake, live_session, read_colors, relight, select_only,
-                     world_vertices)
+from helpers import (add_light, analytic_point, cycles_bake, cycles_stage, live_session, read_colors, relight,
+                     select_only, world_vertices)
 from oracle import spread_value
 from lambert_bake.operators.baking.live import LIVE
 from lambert_bake.operators.rays import casters as ray_casters, engine as ray_engine
@@ -19,10 +19,7 @@ from lambert_bake.operators.rays import casters as ray_casters, engine as ray_en
 @pytest.fixture
 def stage(scene):
     """A floor grid, a cube standing over it, Cycles set up for baking; shadows on."""
-    scene.lambert_bake.shadows = True
-    scene.world = None
-    scene.render.engine = 'CYCLES'
-    scene.cycles.device = 'CPU'
+    cycles_stage(scene)
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=40, y_subdivisions=40, size=6.0)
     floor = bpy.context.active_object
     floor.name = "Floor"

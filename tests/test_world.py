@@ -8,7 +8,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, cycles_bake_world, live_session, read_colors, relight, select_only, world_vertices
+from helpers import add_light, cycles_bake_world, cycles_stage, live_session, read_colors, relight, select_only, world_vertices
 from lambert_bake.operators.baking.live import LIVE
 from lambert_bake.operators.baking.world import image_pixels, srgb_to_linear
 from procedural_sky import image_world, uniform_world
@@ -20,9 +20,7 @@ SKY, STRENGTH = (0.2, 0.4, 0.8), 2.0
 @pytest.fixture
 def stage(scene):
     """A floor grid, a cube standing over it and a ball beside; Cycles set up; shadows on."""
-    scene.lambert_bake.shadows = True
-    scene.render.engine = 'CYCLES'
-    scene.cycles.device = 'CPU'
+    cycles_stage(scene, scene.world)
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=24, y_subdivisions=24, size=4.0)
     floor = bpy.context.active_object
     floor.name = "Floor"

@@ -10,7 +10,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import cycles_bake_world, read_colors, select_only
+from helpers import cycles_bake_world, cycles_stage, read_colors, select_only
 from procedural_sky import node_world, sky_image
 
 CONVERGED = 1024
@@ -19,9 +19,7 @@ CONVERGED = 1024
 @pytest.fixture
 def stage(scene):
     """A floor and a ball beside it (every way a normal can face), Cycles set up; shadows on."""
-    scene.lambert_bake.shadows = True
-    scene.render.engine = 'CYCLES'
-    scene.cycles.device = 'CPU'
+    cycles_stage(scene, scene.world)
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=12, y_subdivisions=12, size=3.0)
     floor = bpy.context.active_object
     bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8, radius=0.5, location=(0.0, 0.0, 1.5))
