@@ -255,6 +255,44 @@ def test_live_relighting_casts_again_only_for_what_changed(live_stage):
     assert not LIVE.pending                   # the re-bake's own writes ask for nothing
 
 
+def test_live_relighting_follows_a_casters_shadow_switch_and_an_excluded_collection(live_stage):
+    floor, cube, lights = live_stage
+    cube.visible_shadow = False
+    relight()
+    unshadowed = sum(analytic_point(*world_vertices(floor), tuple(light.location), light.data.energy)[:, 0]
+                     for light in lights)
+    np.testing.assert_allclose(read_colors(floor.data, "LambertBake")[:, 0], unshadowed, rtol=1e-4, atol=1e-6)
+    cube.visible_shadow = True
+    relight()
+    assert_shadowed_point_lights(floor, cube, lights)
+    blocks = bpy.data.collections.new("Blocks")
+    bpy.context.scene.collection.children.link(blocks)
+    blocks.objects.link(cube)
+    bpy.context.scene.collection.objects.unlink(cube)
+    relight()
+    assert_shadowed_point_lights(floor, cube, lights)
+    bpy.context.view_layer.layer_collection.children["Blocks"].exclude = True
+    relight()
+    np.testing.assert_allclose(read_colors(floor.data, "LambertBake")[:, 0], unshadowed, rtol=1e-4, atol=1e-6)
+
+
+@pytest.mark.parametrize('animated', ['light', 'caster'])
+def test_live_relighting_follows_a_frame_change(live_stage, animated):
+    floor, cube, (left, right) = live_stage
+    moving = left if animated == 'light' else cube
+    scene = bpy.context.scene
+    scene.frame_set(1)
+    moving.keyframe_insert('location', frame=1)
+    moving.location.x += 0.8
+    moving.keyframe_insert('location', frame=10)
+    scene.frame_set(1)
+    relight()
+    assert_shadowed_point_lights(floor, cube, [left, right])
+    scene.frame_set(10)
+    relight()
+    assert_shadowed_point_lights(floor, cube, [left, right])
+
+
 @pytest.mark.parametrize('spread_degrees', [90.0, 45.0, 15.0])
 def test_an_area_light_with_a_spread_is_integrated_without_noise_as_cycles(stage, spread_degrees):
     """A spread is integrated over the light, not sampled: without shadows the bake is the

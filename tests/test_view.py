@@ -106,6 +106,45 @@ def test_side_by_side_is_laid_out_and_removed_without_a_trace(compared):
 
 
 @needs_oiio
+def test_removing_side_by_side_keeps_what_the_user_put_in_its_collection(compared):
+    scene = bpy.context.scene
+    assert bpy.ops.lambert_bake.side_by_side() == {'FINISHED'}
+    layout = scene.lambert_bake.side_by_side
+    layout.objects.link(compared)   # the original, dragged in as well
+    guest = add_sphere("Guest", location=(0.0, 5.0, 0.0))
+    for owner in list(guest.users_collection):
+        owner.objects.unlink(guest)
+    layout.objects.link(guest)      # only in the layout's collection
+    assert bpy.ops.lambert_bake.side_by_side_clear() == {'FINISHED'}
+    assert bpy.data.objects.get(compared.name) == compared and bpy.data.objects.get("Guest") == guest
+    assert scene.objects.get("Guest") == guest and scene.objects.get(compared.name) == compared
+
+
+@needs_oiio
+def test_side_by_side_copies_do_not_move_and_bake_all_skips_them(compared):
+    compared.keyframe_insert('location', frame=1)
+    compared.location.x += 4.0
+    compared.keyframe_insert('location', frame=20)
+    compared.constraints.new('LIMIT_LOCATION')
+    bpy.context.scene.frame_set(1)
+    assert bpy.ops.lambert_bake.side_by_side() == {'FINISHED'}
+    copies = [obj for obj in bpy.context.scene.lambert_bake.side_by_side.objects if obj.type == 'MESH']
+    places = [tuple(copy.matrix_world.translation) for copy in copies]
+    assert all(copy.animation_data is None and not copy.constraints for copy in copies)
+    bpy.context.scene.frame_set(20)
+    assert [tuple(copy.matrix_world.translation) for copy in copies] == places
+    result = lambert_bake_all()
+    assert compared.name in result and not any(copy.name in result for copy in copies)
+
+
+def lambert_bake_all():
+    """The objects Bake All bakes, from its report."""
+    from lambert_bake.operators.baking import BakeSettings, bake
+    from lambert_bake.operators.baking.scene import view_layer_meshes
+    return bake(bpy.context, BakeSettings(shadows=False), view_layer_meshes(bpy.context.view_layer)).objects
+
+
+@needs_oiio
 def test_side_by_side_stands_beyond_everything_in_view_with_labels_facing_it(compared):
     """The demo's trouble: a floor under the sphere and a block beside it, the view from the
     front and the right."""
@@ -321,6 +360,46 @@ def test_a_renamed_live_object_keeps_relighting_and_its_old_name_is_not_followed
     relight()
     assert_live_colors(sphere)
     assert "LambertBake" not in impostor.data.color_attributes
+
+
+def test_relighting_writes_only_to_its_scene_and_stops_when_another_is_shown(live):
+    sphere, light = live
+    other = bpy.data.scenes.new("Other")
+    other.collection.objects.link(sphere)    # the same object, in a second scene too
+    bpy.context.window.scene = other
+    settle()                                 # the other scene's first evaluation: nothing changed yet
+    sphere.location.x += 0.5                 # the artist works there
+    relight()
+    assert not LIVE.running and "'Other'" in LIVE.message and "'Scene'" in LIVE.message
+
+
+def test_a_live_object_that_leaves_the_scene_stops_relighting(live):
+    sphere, light = live
+    keeper = bpy.data.collections.new("Kept")   # not in the scene: the object still exists
+    keeper.use_fake_user = True
+    keeper.objects.link(sphere)
+    bpy.context.scene.collection.objects.unlink(sphere)
+    light.location.x += 1.0
+    relight()
+    assert not LIVE.running and LIVE.message == "Live relighting stopped: 'Sphere' left the scene 'Scene'"
+
+
+def test_multiply_keeps_the_painting_it_started_from_across_a_rename(scene):
+    sphere = add_sphere()
+    light = add_light('POINT', location=(2.0, -2.0, 3.0), energy=300.0)
+    paint = sphere.data.color_attributes.new("LambertBake", 'FLOAT_COLOR', 'POINT')
+    paint.data.foreach_set('color', np.tile([0.5, 0.25, 1.0, 1.0], len(sphere.data.vertices)).astype(np.float32))
+    scene.lambert_bake.blend_mode = 'MULTIPLY'
+    select_only(sphere)
+    assert bpy.ops.lambert_bake.live_toggle() == {'FINISHED'}
+    try:
+        sphere.data.name = "Renamed mesh"
+        light.location.x += 1.0
+        relight()
+        got = read_colors(sphere.data, "LambertBake")[:, :3]
+        np.testing.assert_allclose(got, expected_light(sphere, [light]) * [0.5, 0.25, 1.0], rtol=2e-5, atol=1e-7)
+    finally:
+        LIVE.stop()
 
 
 def test_deleting_a_live_object_stops_with_a_message(live):

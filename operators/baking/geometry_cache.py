@@ -127,9 +127,9 @@ class GeometryCache:
         touched = set()
         for update in updates:
             original = update.id.original
-            if isinstance(original, bpy.types.Collection) or (
-                    isinstance(original, bpy.types.Object) and original.type in CASTING
-                    and (update.is_updated_geometry or update.is_updated_transform)):
+            # Any update of a caster (its Shadow switch too) or of a collection may change a shadow.
+            if isinstance(original, (bpy.types.Collection, bpy.types.Scene)) or (
+                    isinstance(original, bpy.types.Object) and original.type in CASTING):
                 self.changes += 1
             if update.is_updated_geometry:
                 touched.add(original.session_uid)

@@ -4,8 +4,9 @@
 A depsgraph handler only notes that a re-bake is wanted, and a timer runs it: a burst of
 updates (a light dragged across the viewport) before the timer fires makes one re-bake.
 The handler asks for one on any update of a light, the world or its image, a collection or
-the scene (a light added, deleted or hidden, another world chosen), of a live object (moved, edited, its modifiers changed) and of
-any other mesh (a caster of shadows); it
+the scene (a light added, deleted or hidden, another world chosen), of a live object (moved,
+edited, its modifiers changed) and of any other mesh (a caster of shadows), and on a frame
+change (what is animated moves); it
 ignores what the re-bake itself causes: a bake evaluates its own writes before it returns,
 while the handler is told to look away.  Geometry comes from the cache, which checks it
 against Blender, so a re-bake reads only what changed.  Shadows are kept per light, and the
@@ -15,9 +16,11 @@ everything once a caster may have changed; a change of power, colour or strength
 nothing.  The engine's temporary datablocks live while relighting does.
 
 Live objects are followed by identity (``session_uid``), not by name: a renamed object keeps
-relighting, and another that takes its old name is never written.  Deleting a live object
-stops relighting with a message; while one is in Edit Mode, relighting pauses (a slow timer
-watches for the mode to end) and resumes after.  The toggle is an undo step, recorded in
+relighting, and another that takes its old name is never written; the values a blend mode
+starts from are kept by mesh identity too, across a rename.  Relighting writes only to the
+scene it started in: it stops with a message when a live object is deleted or leaves that
+scene, or when the window shows another scene; while one is in Edit Mode, relighting pauses
+(a slow timer watches for the mode to end) and resumes after.  The toggle is an undo step, recorded in
 ``scene.lambert_bake.live``: undoing past it stops relighting.  Re-bakes made by the timer
 are not undo steps.  The handler is removed when relighting stops, when the add-on is
 unregistered and when a file loads.
@@ -46,6 +49,7 @@ EDIT_MODE_POLL = 0.25  # seconds between looks at a paused relighting's objects
 class LiveRelight:
     def __init__(self):
         self.objects = {}          # session_uid -> the name it had, for messages
+        self.scene = None          # the session_uid of the scene it relights, and its name
         self.pending = False
         self.paused = False
         self._baking = False
@@ -65,6 +69,7 @@ class LiveRelight:
         self.bases = {}
         result = self._bake(context, settings, objects)
         self.objects = {obj.session_uid: obj.name for obj in objects}
+        self.scene = (context.scene.session_uid, context.scene.name)
         self.message = ""
         self.paused = False
         if not self.running:
@@ -106,19 +111,28 @@ class LiveRelight:
         if not self.paused and not bpy.app.timers.is_registered(run_pending):
             bpy.app.timers.register(run_pending, first_interval=0.0)
 
-    def live_objects(self):
-        """The live objects that still exist, by identity; stops relighting if one is gone."""
+    def live_objects(self, scene):
+        """The live objects, by identity, while they and the window's ``scene`` are those it
+        started with; else relighting stops with a message, and None."""
+        if scene.session_uid != self.scene[0]:
+            self.stop(f"Live relighting stopped: the window shows the scene '{scene.name}', not "
+                      f"'{self.scene[1]}', which it relights")
+            return None
         found = {obj.session_uid: obj for obj in bpy.data.objects if obj.session_uid in self.objects}
         missing = [name for uid, name in self.objects.items() if uid not in found]
         if missing:
             self.stop(f"Live relighting stopped: '{missing[0]}' was deleted")
+            return None
+        outside = [obj.name for obj in found.values() if scene.objects.get(obj.name) != obj]
+        if outside:
+            self.stop(f"Live relighting stopped: '{outside[0]}' left the scene '{scene.name}'")
             return None
         return [found[uid] for uid in self.objects]
 
     def rebake(self, context):
         """The pending re-bake, with the scene's current settings; its rate goes to the history."""
         self.pending = False
-        objects = self.live_objects()
+        objects = self.live_objects(context.scene)
         if objects is None:
             return
         editing = [obj.name for obj in objects if obj.mode == 'EDIT']
@@ -143,7 +157,7 @@ class LiveRelight:
 
     def resume_if_editing_ended(self):
         """The slow timer's look: once no live object is in Edit Mode, re-bake."""
-        objects = self.live_objects()
+        objects = self.live_objects(bpy.context.scene)
         if objects is None or any(obj.mode == 'EDIT' for obj in objects):
             return objects is not None
         self.paused, self.message = False, ""
@@ -167,8 +181,19 @@ def _watch_edit_mode():
 
 @persistent
 def _on_depsgraph_update(scene, depsgraph):
-    if not is_temporary(scene):
+    if is_temporary(scene):
+        return
+    if LIVE.scene is not None and scene.session_uid != LIVE.scene[0]:
+        LIVE.request()   # another scene is shown: the re-bake stops relighting, saying so
+    else:
         LIVE.note_updates(depsgraph)
+
+
+@persistent
+def _on_frame_change(scene, *_):
+    """A frame change moves what is animated, and Blender reports it to no depsgraph update handler."""
+    if LIVE.running and not is_temporary(scene):
+        LIVE.request()
 
 
 @persistent
@@ -189,7 +214,7 @@ def _on_undo(*_):
 
 
 _HANDLERS = ((bpy.app.handlers.load_post, _on_load), (bpy.app.handlers.undo_post, _on_undo),
-             (bpy.app.handlers.redo_post, _on_undo))
+             (bpy.app.handlers.redo_post, _on_undo), (bpy.app.handlers.frame_change_post, _on_frame_change))
 
 
 def register():

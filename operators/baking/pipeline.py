@@ -352,7 +352,7 @@ def _base(bases, mesh, name, replace, domain, count):
     (read again when the mesh no longer has ``count`` elements: it was edited meanwhile)."""
     if bases is None:
         return existing_colors(mesh, name, replace)
-    key = (mesh.name_full, name, domain)
+    key = (mesh.session_uid, name, domain)   # by identity: a renamed mesh keeps what it started from
     if key not in bases or (bases[key] is not None and len(bases[key]) != count):
         bases[key] = existing_colors(mesh, name, replace)
     return bases[key]

@@ -10,6 +10,8 @@ from ...kernels.geometry import MeshPiece
 from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
 from .errors import BakeError
 
+LAYOUT_TAG = "lambert_bake_layout"   # a side-by-side layout's copies and labels: not the user's meshes
+
 
 def scene_lights(view, names=None, warnings=None):
     """The lights a Cycles render of the view uses (a ``rendered.SceneView``), in world space;
@@ -90,8 +92,9 @@ def uses_nodes(datablock):
 
 
 def view_layer_meshes(view_layer):
-    """Every mesh object of the view layer, hidden or not (Bake All, and ``--objects all``)."""
-    return [obj for obj in view_layer.objects if obj.type == 'MESH']
+    """Every mesh object of the view layer, hidden or not, but a side-by-side layout's copies
+    (Bake All, and ``--objects all``)."""
+    return [obj for obj in view_layer.objects if obj.type == 'MESH' and not obj.get(LAYOUT_TAG)]
 
 
 def light_links(collection):

@@ -6,9 +6,11 @@ camera), beyond everything visible, so that no copy stands inside another object
 face that view, under their copies, and the viewport is framed on the original and the row.
 
 The layout lives in a collection of its own (``scene.lambert_bake.side_by_side``), which
-survives saving the file; its copies and labels have Shadow ray visibility off, so they cast
-no shadow in a bake or a Cycles render; removing it deletes everything it added and restores the
-viewport shading it changed.
+survives saving the file; its copies and labels are tagged as the layout's (``is_layout``),
+carry no animation, drivers or constraints that would move them, and have Shadow ray
+visibility off, so they cast no shadow in a bake or a Cycles render, and Bake All skips
+them.  Removing it deletes only what it added (an object the user linked into its collection
+stays, in the scene's collection if it had no other) and restores the viewport shading it changed.
 """
 
 import json
@@ -17,6 +19,7 @@ import math
 import bpy
 from mathutils import Matrix, Vector
 
+from ..baking.scene import LAYOUT_TAG
 from .run import ATTRIBUTE_PREFIX
 
 COLLECTION_NAME = "LambertBake Side by Side"
@@ -24,6 +27,11 @@ COLLECTION_NAME = "LambertBake Side by Side"
 FIELD_OF_VIEW = 2.0 * math.atan(18.0 / 50.0)
 # Objects with a surface to stand in; lights, cameras and empties take no room.
 SOLID_TYPES = {'MESH', 'CURVE', 'SURFACE', 'META', 'FONT', 'CURVES', 'POINTCLOUD', 'VOLUME', 'GREASEPENCIL', 'GPENCIL'}
+
+
+def is_layout(obj):
+    """Whether ``obj`` is one of a side-by-side layout's copies or labels."""
+    return bool(obj.get(LAYOUT_TAG))
 
 
 def compared_attributes(mesh, results):
@@ -131,9 +139,12 @@ def _add_copies(obj, names, results, collection, view, occupied):
         copy.data = obj.data.copy()   # its own mesh, so that its active color is its own
         copy.name = copy.data.name = f"{obj.name} {name.removeprefix(ATTRIBUTE_PREFIX)}"
         copy.parent = None
+        copy.animation_data_clear()   # nothing may move it from its place in the row
+        copy.constraints.clear()
         copy.matrix_world = Matrix.Translation(offset) @ obj.matrix_world
         show(copy.data, name)
         copy.visible_shadow = False   # the layout casts no shadow, on the scene or on itself
+        copy[LAYOUT_TAG] = True
         collection.objects.link(copy)
         below = up * (min(heights) - centre.dot(up) - 0.08 * width)
         collection.objects.link(_label(f"{copy.name} label", label_text(name, results), 0.09 * width,
@@ -149,6 +160,7 @@ def _label(name, body, size, location, view):
     label = bpy.data.objects.new(name, text)
     label.matrix_world = Matrix.Translation(location) @ view.to_4x4()
     label.visible_shadow = False
+    label[LAYOUT_TAG] = True
     return label
 
 
@@ -167,14 +179,21 @@ def _frame_view(region, view, objects):
 
 def remove(context):
     """Delete the layout's collection, copies, meshes, labels, curves and fonts, and restore
-    the viewport shading."""
+    the viewport shading; anything else in its collection is the user's and stays."""
     settings = context.scene.lambert_bake
     collection = settings.side_by_side
     for obj in list(collection.objects):
+        if not is_layout(obj):
+            if len(obj.users_collection) == 1:   # it would belong nowhere: the scene keeps it
+                context.scene.collection.objects.link(obj)
+            continue
         data = obj.data
         bpy.data.objects.remove(obj)
         if data is not None and data.users == 0:
             (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.curves).remove(data)
+    for child in list(collection.children):   # a collection the user put in it goes to the scene's
+        if child.name not in context.scene.collection.children:
+            context.scene.collection.children.link(child)
     bpy.data.collections.remove(collection)
     settings.side_by_side = None
     state = json.loads(settings.layout_state or '{}')
