@@ -25,6 +25,7 @@ from .operators.baking.settings import BAKE_TYPES, BLEND_MODES, CHANNELS, COLOR_
 from .operators.comparison import compare, listed_specs, record_results, strict_json
 
 OK, BAD_INPUT, FAILURE = 0, 1, 2
+BENCH_VERTICES_MAX = 100_000_000   # the bench's random vertices: beyond, their arrays outgrow most machines
 
 
 class UsageError(Exception):
@@ -135,6 +136,15 @@ def _color(text):
     return values
 
 
+def _write(stream, text):
+    """A line on ``stream``; one that cannot be written (closed, full, gone) is dropped, as a
+    line nobody can read: the exit code and the JSON summary still say what happened."""
+    try:
+        print(text, file=stream, flush=True)
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
 class _Output:
     """Human lines on stderr (or nothing with --quiet); --json keeps stdout for the summary."""
 
@@ -144,24 +154,24 @@ class _Output:
 
     def info(self, text):
         if not self.quiet:
-            print(text, file=sys.stderr if self.json else sys.stdout, flush=True)
+            _write(sys.stderr if self.json else sys.stdout, text)
 
     def progress(self, text):
         if not self.quiet:
-            print(text, file=sys.stderr, flush=True)
+            _write(sys.stderr, text)
 
     @staticmethod
     def error(text):
-        print(f"lambert_bake: error: {text}", file=sys.stderr, flush=True)
+        _write(sys.stderr, f"lambert_bake: error: {text}")
 
 
 def main(argv):
     """Run one command line; returns the exit code."""
+    argv = list(argv)
     try:
-        args = _parser().parse_args(list(argv))
+        args = _parser().parse_args(argv)
     except UsageError as error:
-        _Output.error(str(error).split(': ', 1)[-1])
-        return BAD_INPUT
+        return _usage_error(str(error).split(': ', 1)[-1], argv)
     except SystemExit as done:  # --help
         return OK if not done.code else BAD_INPUT
     output = _Output(args)
@@ -170,6 +180,15 @@ def main(argv):
     if args.command == 'bench':
         return _bench(args, output)
     return _run_on_files(args, output)
+
+
+def _usage_error(message, argv, command=None):
+    """Bad arguments: the message on stderr, and with --json a summary on stdout too; exit 1."""
+    _Output.error(message)
+    if '--json' in argv:
+        known = next((argument for argument in argv if argument in ('bake', 'compare', 'bench', 'methods')), None)
+        _write(sys.stdout, strict_json({'command': command or known, 'exit': BAD_INPUT, 'error': message}))
+    return BAD_INPUT
 
 
 @contextmanager
@@ -204,9 +223,12 @@ def _list_methods(args, output):
 
 
 def _bench(args, output):
-    if args.vertices < 1 or args.lights < 1:
-        _Output.error("--vertices and --lights must be at least 1")
-        return BAD_INPUT
+    if not (1 <= args.vertices <= BENCH_VERTICES_MAX and 1 <= args.lights <= 1024):
+        return _usage_error(f"--vertices must be from 1 to {BENCH_VERTICES_MAX:,} and --lights from 1 to 1,024",
+                            ['--json'] if args.json else [], 'bench')
+    if args.threads < 0:
+        return _usage_error(f"--threads must be 0 (every core) or more, not {args.threads}",
+                            ['--json'] if args.json else [], 'bench')
     rows = kernel_throughput(benchmark_comparison(), args.vertices, args.lights, args.threads)
     for row in rows:
         output.progress(f"  {row['method']}: {row['mvl_per_s']:.1f} M vertex-lights/s")
@@ -221,19 +243,17 @@ def _bench(args, output):
 
 
 def _run_on_files(args, output):
+    argv = ['--json'] if args.json else []
     if args.save_as and len(args.files) > 1:
-        _Output.error("--save-as takes one file; use --save to write several back")
-        return BAD_INPUT
+        return _usage_error("--save-as takes one file; use --save to write several back", argv, args.command)
     if args.save and not args.files and not bpy.data.filepath:
-        _Output.error("--save needs a file that was opened or saved before; use --save-as")
-        return BAD_INPUT
+        return _usage_error("--save needs a file that was opened or saved before; use --save-as", argv, args.command)
     if args.command == 'compare' and args.methods is not None:
         try:
             # An empty spec is an empty list, which the comparison refuses as the panel's would be.
             args.specs = parse_method_specs(args.methods) if args.methods.strip() else []
         except ValueError as error:
-            _Output.error(str(error))
-            return BAD_INPUT
+            return _usage_error(str(error), argv, args.command)
     files = args.files or [None]
     quiet = open(os.devnull, 'w') if args.quiet else None
     try:
@@ -297,8 +317,10 @@ def _scope(args):
     view_layer = bpy.context.view_layer
     if args.objects == 'all':
         objects = view_layer_meshes(view_layer)
+        if not objects:
+            raise UsageError(f"no meshes in the view layer '{view_layer.name}' of the scene '{bpy.context.scene.name}'")
     else:
-        names = [name.strip() for name in args.objects.split(',') if name.strip()]
+        names = list(dict.fromkeys(name.strip() for name in args.objects.split(',') if name.strip()))   # once each
         unknown = [name for name in names if name not in bpy.data.objects]
         if unknown:
             raise UsageError(f"unknown object(s): {', '.join(unknown)}")

@@ -74,7 +74,7 @@ def test_only_non_meshes_selected(lit_sphere):
     assert_error("No mesh selected")
 
 
-def test_linked_mesh_is_an_error_and_untouched(lit_sphere, tmp_path):
+def test_a_linked_mesh_is_skipped_with_a_warning_untouched_and_the_rest_bake(lit_sphere, tmp_path, capfd):
     library = tmp_path / "library.blend"
     bpy.data.libraries.write(str(library), {lit_sphere.data})
     with bpy.data.libraries.load(str(library), link=True) as (source, target):
@@ -84,10 +84,13 @@ def test_linked_mesh_is_an_error_and_untouched(lit_sphere, tmp_path):
     linked = bpy.data.objects.new("Linked", linked_mesh)
     bpy.context.scene.collection.objects.link(linked)
     select_only(linked, lit_sphere)
-    before, before_local = snapshot(linked_mesh), snapshot(lit_sphere.data)
-    assert_error("Object 'Linked': its mesh 'Sphere' is linked from a library")
+    before = snapshot(linked_mesh)
+    assert bpy.ops.lambert_bake.bake() == {'FINISHED'}
+    assert "Skipped 'Linked': its mesh 'Sphere' is linked from a library" in capfd.readouterr().out
     assert snapshot(linked_mesh) == before
-    assert snapshot(lit_sphere.data) == before_local
+    assert "LambertBake" in lit_sphere.data.color_attributes
+    select_only(linked)
+    assert_error("No mesh selected \\(Skipped 'Linked'")
 
 
 def test_mesh_without_vertices_writes_nothing(lit_sphere):
@@ -245,6 +248,15 @@ def test_names_blender_uses_are_never_replaced(lit_sphere, name, use):
     before = snapshot(mesh)
     assert_error(f"Attribute name '{name}' is Blender's own \\({use}\\)", attribute_name=name, replace=True)
     assert snapshot(mesh) == before and name not in mesh.color_attributes
+
+
+@pytest.mark.parametrize('replace', [False, True])
+def test_a_vertex_groups_name_is_refused_and_never_becomes_a_numbered_attribute(lit_sphere, replace):
+    lit_sphere.vertex_groups.new(name="LambertBake")
+    mesh = lit_sphere.data
+    for _ in range(2):
+        assert_error("Attribute name 'LambertBake' is a vertex group's on object 'Sphere'", replace=replace)
+    assert not [name for name in mesh.attributes.keys() if name.startswith("LambertBake")]
 
 
 @pytest.mark.parametrize('kind,words', [('EMPTY', "an empty"), ('ARMATURE', "an armature"), ('CAMERA', "a camera")])

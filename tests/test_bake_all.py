@@ -4,6 +4,7 @@ menu entries are drawn in test_panels)."""
 
 import bpy
 import numpy as np
+import pytest
 
 from helpers import add_light, add_sphere, analytic_point, read_colors, select_only, world_vertices
 from test_conventions import refused
@@ -45,3 +46,9 @@ def test_bake_works_in_vertex_paint_mode_and_is_refused_in_edit_mode(scene):
     finally:
         bpy.ops.object.mode_set(mode='OBJECT')
 
+
+
+def test_bake_all_with_no_mesh_says_there_is_none_in_the_view_layer(scene):
+    add_light('POINT', location=LIGHT, energy=POWER)
+    with pytest.raises(RuntimeError, match="No meshes to bake in the view layer 'ViewLayer'"):
+        bpy.ops.lambert_bake.bake_all()

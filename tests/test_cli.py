@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO
-from helpers import add_light, add_sphere, read_colors, world_vertices
+from helpers import add_light, add_sphere, read_colors, select_only, world_vertices
 
 RUNNER = REPO / 'scripts' / 'lambert_bake.py'
 
@@ -215,3 +215,76 @@ def test_a_file_saved_in_edit_mode_is_named_as_such(scene, tmp_path):
     done = run('bake', path)
     assert done.returncode == 1, done.stderr
     assert "Object 'Sphere' is in Edit Mode" in done.stderr and "modifiers" not in done.stderr
+
+
+@pytest.mark.parametrize('arguments,message', [
+    (['bake', '--frobnicate'], "unrecognized arguments: --frobnicate"),
+    (['bake', '{shot}', '--ambient', '1,2'], "is not R,G,B"),
+    (['compare', '{shot}', '--methods', 'INTEGRATED:abc', '--out', '{tmp}'], "Bad method spec"),
+    (['bake', '{shot}', '{shot}', '--save-as', '{tmp}/x.blend'], "--save-as takes one file"),
+    (['bench', '--vertices', '10000000000'], "--vertices must be from 1 to 100,000,000"),
+    (['bench', '--threads', '-1'], "--threads must be 0 (every core) or more, not -1"),
+])
+def test_every_failure_prints_its_json_under_json(shot, tmp_path, arguments, message):
+    done = run(*[argument.format(shot=shot, tmp=tmp_path) for argument in arguments], '--json')
+    assert done.returncode == 1 and message in done.stderr and "Traceback" not in done.stderr
+    document = summary(done)
+    assert document['exit'] == 1 and message in document['error'] and document['command'] == arguments[0]
+
+
+def test_objects_all_with_no_mesh_says_so(scene, tmp_path):
+    add_light('SUN', "Sun")
+    path = tmp_path / "empty.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    done = run('bake', path, '--objects', 'all')
+    assert done.returncode == 1 and "no meshes in the view layer 'ViewLayer'" in done.stderr
+
+
+def test_an_object_named_twice_is_baked_once(shot):
+    done = run('bake', shot, '--objects', 'Left,Left', '--no-shadows', '--json')
+    assert done.returncode == 0, done.stderr
+    (record,) = summary(done)['files']
+    assert record['objects'] == ['Left'] and not record['warnings']
+
+
+@pytest.mark.parametrize('command', ['bake', 'compare'])
+def test_an_object_of_another_scene_is_refused(shot, tmp_path, command):
+    other = bpy.data.scenes.new("Other")
+    stranger = add_sphere("Stranger")
+    bpy.context.scene.collection.objects.unlink(stranger)
+    other.collection.objects.link(stranger)
+    bpy.ops.wm.save_as_mainfile(filepath=str(shot))
+    done = run(command, shot, '--objects', 'Stranger', *(['--out', tmp_path] if command == 'compare' else []))
+    assert done.returncode == 1 and "Object 'Stranger' is not in the view layer 'ViewLayer'" in done.stderr
+
+
+def test_a_render_disabled_light_named_in_lights_is_named_in_the_message(shot):
+    bpy.data.objects["Lamp"].hide_render = True
+    bpy.ops.wm.save_as_mainfile(filepath=str(shot))
+    done = run('bake', shot, '--lights', 'Lamp')
+    assert done.returncode == 1 and "No lights (Light 'Lamp' gives no light in a render" in done.stderr
+
+
+def test_an_unwritable_stderr_does_not_stop_the_bake(shot, tmp_path):
+    unwritable = tmp_path / "stderr"
+    unwritable.write_text("")
+    with open(unwritable, 'rb') as read_only:   # writes to it fail
+        done = subprocess.run([sys.executable, str(RUNNER), 'bake', str(shot), '--no-shadows', '--json'],
+                              stdout=subprocess.PIPE, stderr=read_only, text=True, timeout=600, env=dict(os.environ))
+    assert done.returncode == 0
+    assert summary(done)['files'][0]['exit'] == 0
+
+
+def test_a_file_saved_sculpting_with_dynamic_topology_is_refused_and_not_saved(scene, tmp_path):
+    sphere = add_sphere()
+    add_light('SUN', "Sun")
+    select_only(sphere)
+    bpy.ops.object.mode_set(mode='SCULPT')
+    bpy.ops.sculpt.dynamic_topology_toggle()
+    assert sphere.use_dynamic_topology_sculpting
+    path = tmp_path / "sculpting.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.object.mode_set(mode='OBJECT')
+    done = run('bake', path, '--save', '--json')
+    assert done.returncode == 1 and "Sculpt Mode with Dynamic Topology" in done.stderr
+    assert summary(done)['files'][0].get('saved') is None

@@ -361,3 +361,24 @@ def test_a_run_in_progress_is_hidden_and_says_it_is_incomplete(small_scene, tmp_
                         for names in seen)
     assert folder.name.startswith("compare-") and (folder / "report.json").exists()
     assert sorted(entry.name for entry in tmp_path.iterdir()) == [folder.name]
+
+
+def test_a_disk_full_midway_leaves_the_meshes_as_they_were_and_says_so(small_scene, tmp_path, monkeypatch):
+    """Blender's render writer only prints that it failed: the third render writes nothing."""
+    from lambert_bake.operators.comparison import files
+    before = {sphere.name: sorted(a.name for a in sphere.data.attributes) for sphere in small_scene}
+    renders = []
+
+    def full_disk_render(scene, path):
+        renders.append(path)
+        if len(renders) < 3:
+            comparison_render(scene, path)
+
+    comparison_render = run.render_to
+    monkeypatch.setattr(run, 'render_to', full_disk_render)
+    monkeypatch.setattr(files.shutil, 'disk_usage', lambda folder: type('Usage', (), {'free': 4096})())
+    with pytest.raises(RuntimeError, match="no space left on its device") as raised:
+        bpy.ops.lambert_bake.compare(directory=str(tmp_path))
+    assert "read" not in str(raised.value)
+    assert {sphere.name: sorted(a.name for a in sphere.data.attributes) for sphere in small_scene} == before
+    assert not list(tmp_path.iterdir())

@@ -14,18 +14,22 @@ BLENDER_ATTRIBUTES = {'material_index': "material indices", 'sharp_face': "flat 
                       'custom_normal': "custom normals"}
 
 
-def check_target(mesh, name, domain, color_type, replace):
-    """Raise BakeError unless ``name`` can take this bake; True when an attribute must be replaced.
+def check_target(obj, name, domain, color_type, replace):
+    """Raise BakeError unless ``name`` can take this bake on ``obj``'s mesh; True when an
+    attribute must be replaced.
 
     An attribute of that name that is a color attribute of the same domain and type is
     reused.  Any other is an error unless ``replace`` is set; required and internal
     attributes (positions, topology) and those Blender itself uses (UV maps, material
     indices, sharpness, creases) are never replaced.
     """
+    mesh = obj.data
     if not name:
         raise BakeError("The attribute name is empty")
     if name.startswith('.'):
         raise BakeError(f"Attribute name '{name}' starts with '.', which Blender keeps for internal data")
+    if name in obj.vertex_groups:   # it shares the attributes' names: Blender would name a new one '.001'
+        raise BakeError(f"Attribute name '{name}' is a vertex group's on object '{obj.name}': choose another name")
     use = "a UV map" if name in mesh.uv_layers else BLENDER_ATTRIBUTES.get(name)
     if use:
         raise BakeError(f"Attribute name '{name}' is Blender's own ({use}) on mesh '{mesh.name}': "
@@ -65,6 +69,10 @@ def write_colors(mesh, name, domain, color_type, rgba, replace):
     attribute = mesh.color_attributes.get(name)
     if attribute is None:
         attribute = mesh.color_attributes.new(name, color_type, domain)
+        if attribute.name != name:   # a name taken by data no check knew of: never a '.001' of it
+            mesh.attributes.remove(attribute)
+            raise BakeError(f"Attribute name '{name}' is taken on mesh '{mesh.name}' by data that is not a color "
+                            f"attribute: choose another name")
     attribute.data.foreach_set('color', np.ascontiguousarray(rgba, dtype=np.float32).reshape(-1))
     colors = mesh.color_attributes
     # Setting a name that is already set still costs an RNA update: a re-bake skips it.

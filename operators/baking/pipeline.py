@@ -378,6 +378,9 @@ def bake_candidates(context, objects, warnings):
     for obj in sorted(candidates, key=lambda o: (o != context.active_object, o.name)):
         if obj.type != 'MESH':
             warnings.append(f"Skipped '{obj.name}': it is {kind_with_article(obj.type)}, not a mesh")
+        elif not obj.data.is_editable:
+            warnings.append(f"Skipped '{obj.name}': its mesh '{obj.data.name}' is linked from a library or otherwise "
+                            f"not editable; make it local to bake it")
         elif obj.data.name_full in owners:
             warnings.append(f"Skipped '{obj.name}': it shares its mesh with '{owners[obj.data.name_full]}', "
                             f"which was baked")
@@ -385,7 +388,10 @@ def bake_candidates(context, objects, warnings):
             owners[obj.data.name_full] = obj.name
             meshes.append(obj)
     if not meshes:
-        raise BakeError("No mesh selected: select the mesh objects to bake")
+        skipped = "".join(f" ({warning})" for warning in warnings if warning.startswith("Skipped"))
+        if objects is None:
+            raise BakeError(f"No mesh selected{skipped}: select the mesh objects to bake")
+        raise BakeError(f"No meshes to bake in the view layer '{layer.name}'{skipped}")
     return meshes
 
 
@@ -395,9 +401,6 @@ def _check(obj, depsgraph, settings, attribute_names, warnings):
         # Its mesh is being edited: what is written now, leaving Edit Mode overwrites.
         raise BakeError(f"Object '{obj.name}' is in Edit Mode (a file saved in Edit Mode opens in it): "
                         f"switch it to Object Mode to bake it")
-    if not mesh.is_editable:
-        raise BakeError(f"Object '{obj.name}': its mesh '{mesh.name}' is linked from a library or "
-                        f"otherwise not editable; make it local first")
     if obj.mode == 'SCULPT' and obj.use_dynamic_topology_sculpting:
         # Its mesh lives in the sculpt's own copy, which leaving the mode writes back over it.
         raise BakeError(f"Object '{obj.name}' is in Sculpt Mode with Dynamic Topology (a file saved so opens "
@@ -406,7 +409,7 @@ def _check(obj, depsgraph, settings, attribute_names, warnings):
     if not evaluated_object.is_evaluated:
         warnings.append(f"Object '{obj.name}' is disabled for renders: it is baked without its modifiers, and "
                         f"casts no shadow")
-    replace = {name: check_target(mesh, name, settings.domain, settings.color_type, settings.replace)
+    replace = {name: check_target(obj, name, settings.domain, settings.color_type, settings.replace)
                for name in attribute_names}
     size = shape[0] if settings.domain == 'POINT' else shape[3]
     return Target(obj, evaluated_object, evaluated_data, size, replace)

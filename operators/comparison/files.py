@@ -4,8 +4,10 @@ reader sees half done."""
 
 from contextlib import contextmanager
 import datetime
+import errno
 import os
 import pathlib
+import shutil
 
 import bpy
 
@@ -32,15 +34,30 @@ def mask_file(spec):
 @contextmanager
 def written_atomically(path):
     """Yield a hidden temporary path beside ``path`` to write; it is moved into place when
-    the block succeeds and removed when it fails."""
+    the block succeeds and removed when it fails.  A write that left no file (Blender's
+    render writer only prints its error) or found no room is a BakeError saying why."""
     path = pathlib.Path(path)
     partial = path.with_name(f".{path.stem}.partial{path.suffix}")
     try:
         yield partial
+        if not partial.is_file() or not partial.stat().st_size:
+            raise BakeError(f"Could not write {path.name} in {path.parent}: {_why_not_written(path.parent)}")
+    except OSError as error:
+        partial.unlink(missing_ok=True)
+        if error.errno == errno.ENOSPC:
+            raise BakeError(f"Could not write {path.name}: no space left on the device of {path.parent}") from None
+        raise
     except BaseException:
         partial.unlink(missing_ok=True)
         raise
     os.replace(partial, path)
+
+
+def _why_not_written(folder):
+    free = shutil.disk_usage(folder).free
+    if free < 1 << 20:
+        return f"no space left on its device ({free:,} bytes free)"
+    return "nothing was written (see Blender's messages)"
 
 
 def write_text(path, text):

@@ -183,7 +183,7 @@ def _write_difference_images(folder, measured):
 @contextmanager
 def _scene_state(context, targets, names, keep_attributes):
     """Restore render settings, active and render colors, selection and the active object;
-    remove the attributes this run created unless they are kept."""
+    remove the attributes this run created unless they are kept (and always when it fails)."""
     scene = context.scene
     view_layer = context.view_layer
     selected = [obj for obj in view_layer.objects if obj.select_get()]
@@ -192,12 +192,14 @@ def _scene_state(context, targets, names, keep_attributes):
     colors = {target.obj.data: (target.obj.data.color_attributes.active_color_name,
                                 target.obj.data.color_attributes.default_color_name) for target in targets}
     existing = {mesh: {name for name in names if name in mesh.attributes} for mesh in colors}
+    failed = True
     try:
         with preserved_render_settings(scene):
             yield
+        failed = False
     finally:
         for mesh, (active_name, default_name) in colors.items():
-            if not keep_attributes:
+            if failed or not keep_attributes:   # a run that failed leaves no attribute of its own
                 for name in names:
                     if name in mesh.attributes and name not in existing[mesh]:
                         mesh.attributes.remove(mesh.attributes[name])
