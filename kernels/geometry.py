@@ -163,8 +163,16 @@ class MeshPiece:
     def transform(self, frame):
         """The piece's (linear, translation, normal linear) in ``frame``, kept until the
         matrix or the frame changes."""
+        return self._in_frame(frame)[0]
+
+    def stretch(self, frame):
+        """How much the piece's matrix in ``frame`` lengthens a line at most (its largest column)."""
+        return self._in_frame(frame)[1]
+
+    def _in_frame(self, frame):
         if self._framed is None or self._framed[0] != frame:
-            self._framed = (frame, frame.transform(self.matrix))
+            transform = frame.transform(self.matrix)
+            self._framed = (frame, (transform, np.float32(np.linalg.norm(transform[0], axis=0).max())))
         return self._framed[1]
 
     def fill(self, start, stop, positions_out, normals_out, gathered, frame):
@@ -195,7 +203,7 @@ class MeshPiece:
             out[:] = 0.0
             return
         rows = self.spacing if self.element_vertices is None else self.spacing[self.element_vertices]
-        out[:] = rows[start:stop] * np.float32(np.linalg.norm(self.transform(frame)[0], axis=0).max())
+        np.multiply(rows[start:stop], self.stretch(frame), out=out)
 
 
 # How far rays start from their element: enough float32 steps of its coordinates, and a

@@ -369,7 +369,8 @@ def bake_candidates(context, objects, warnings):
     warnings for what is skipped."""
     candidates = list(context.selected_objects if objects is None else objects)
     layer = context.view_layer
-    outside = next((obj for obj in candidates if layer.objects.get(obj.name) != obj), None)
+    members = set(layer.objects)
+    outside = next((obj for obj in candidates if obj not in members), None)
     if outside is not None:
         raise BakeError(f"Object '{outside.name}' is not in the view layer '{layer.name}' of the scene "
                         f"'{context.scene.name}' (its collection is excluded, or it is in another scene): "
