@@ -299,3 +299,11 @@ def test_a_portal_gives_no_light(stage):
     expected = cycles_bake(floor, [key], 1)[:, 0]
     share, error = agreement(got, expected, ours(floor, shadows=False, attribute_name="Unshadowed"))
     assert share >= 0.99 and error <= 0.02, (share, error)
+
+
+def test_hair_which_casts_nothing_here_is_named_in_a_warning(stage, capfd):
+    floor, cube = stage
+    cube.modifiers.new("Hair", 'PARTICLE_SYSTEM').particle_system.settings.type = 'HAIR'
+    add_light('POINT', location=(0.0, 0.0, 4.0), energy=300.0)
+    ours(floor)
+    assert "Object 'Cube': its hair particles cast no shadow" in capfd.readouterr().out

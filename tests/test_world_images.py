@@ -173,3 +173,40 @@ def test_an_image_sequence_lights_with_the_frame_cycles_uses(stage, tmp_path):
     assert_as_converged_cycles(stage)
     got = ours(ball)
     assert got[:, 1].mean() > 2.0 * got[:, 0].mean()   # the green frame's light
+
+
+def movie(folder, tints):
+    """A lossless movie (PNG frames in Matroska) of one coloured frame per tint, 32 x 16."""
+    maker = bpy.data.scenes.new("Maker")
+    editor = maker.sequence_editor_create()
+    strips = editor.strips if hasattr(editor, 'strips') else editor.sequences
+    span = {'length': 1} if bpy.app.version >= (5, 0, 0) else {}   # Blender 5 takes a length, 4.2 an end
+    for frame, tint in enumerate(tints, 1):
+        strips.new_effect(f"Frame {frame}", 'COLOR', channel=1, frame_start=frame,
+                          **(span or {'frame_end': frame + 1})).color = tint
+    maker.frame_start, maker.frame_end = 1, len(tints)
+    render = maker.render
+    render.resolution_x, render.resolution_y, render.resolution_percentage = 32, 16, 100
+    if hasattr(render.image_settings, 'media_type'):   # Blender 5 keeps movies apart from images
+        render.image_settings.media_type = 'VIDEO'
+    render.image_settings.file_format = 'FFMPEG'
+    render.ffmpeg.format, render.ffmpeg.codec = 'MKV', 'PNG'
+    render.filepath = str(pathlib.Path(folder) / "sky.mkv")
+    with bpy.context.temp_override(scene=maker):
+        bpy.ops.render.render(animation=True)
+    bpy.data.scenes.remove(maker)
+    return bpy.data.images.load(str(pathlib.Path(folder) / "sky.mkv"))
+
+
+@pytest.mark.skipif(not bpy.app.ffmpeg.supported, reason="this Blender makes no movie")
+def test_a_movie_lights_with_the_frame_cycles_uses(stage, tmp_path):
+    scene = bpy.context.scene
+    clip = movie(tmp_path, [(1.0, 0.2, 0.2), (0.2, 1.0, 0.2), (0.2, 0.2, 1.0)])
+    assert clip.source == 'MOVIE'
+    texture = texture_world(scene, clip)
+    texture.image_user.frame_duration, texture.image_user.frame_start = 3, 1
+    scene.frame_set(3)
+    floor, ball = stage
+    assert_as_converged_cycles(stage)
+    got = ours(ball)
+    assert got[:, 2].mean() > 2.0 * got[:, 0].mean()   # the blue frame's light

@@ -18,8 +18,8 @@ here as Blender gave them.  How the cache knows that a kept mesh is still Blende
 
 No count of updates decides whether a mesh is stale: whatever happens between two bakes,
 a kept mesh is either untouched since it was checked or checked again.  (``changes`` counts
-the foreign updates that may have moved or reshaped a caster of shadows: kept shadows are
-dropped with any.)  (Blender 4.2 keeps custom normals where Python
+the foreign updates that may have changed a shadow, of any caster (its Shadow switch too), a
+collection or the scene (a collection excluded): kept shadows are dropped with any.)  (Blender 4.2 keeps custom normals where Python
 cannot read them: such a mesh's corner normals are read afresh every time.)  An object that
 only moved keeps its arrays and gets a new matrix.  Loading a file empties the cache, and an
 undo step drops the objects that are gone.

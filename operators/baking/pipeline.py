@@ -108,7 +108,6 @@ def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None
     lights = []
     if settings.bake_type == 'LIGHTING':
         lights = scene_lights(view, light_names, warnings)
-        _missing_lights(lights, light_names, warnings)
         if not lights and world is None:
             why = "".join(f" ({warning})" for warning in warnings if warning.startswith("Light '"))
             raise BakeError(f"No lights{why}: add a light that is enabled for renders, in a collection enabled for "
@@ -122,18 +121,6 @@ def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None
     targets = [_check(obj, view.depsgraph, settings, names, warnings) for obj in meshes]
     # A mesh without vertices gets nothing written, not even an empty attribute.
     return BakePlan([target for target in targets if target.size], lights, warnings, world)
-
-
-def _missing_lights(lights, light_names, warnings):
-    """A light named that the render does not light with is named in a warning."""
-    if light_names is None:
-        return
-    found = {light.name.split(" (instanced by ")[0] for light in lights}
-    found |= {light.name.split(" (instanced by ")[1][:-1] for light in lights if " (instanced by " in light.name}
-    for name in sorted(set(light_names) - found):
-        warnings.append(f"Light '{name}' gives no light in a render: it is disabled for renders, in a collection "
-                        f"disabled for renders or excluded from the view layer, or its Diffuse ray visibility "
-                        f"is off")
 
 
 def read_scene(context, settings, meshes, warnings, attribute_names=None, light_names=None, rays=None,
@@ -229,8 +216,8 @@ def _lighting_colors(settings, shader, plan, batches, kept, engines):
     """Per batch, a function that shades it (into ``out`` when given); its rays are cast now."""
     sources = [geometry.source for geometry in batches]
     lights = shader.prepared(sources[0].frame) if sources else []
-    terms = received((kept.terms if kept else visibility)(settings, lights, plan.world, sources, engines), batches,
-                     lights)
+    terms = received(kept.terms(settings, lights, plan.world, sources) if kept
+                     else visibility(settings, lights, plan.world, sources, engines), batches, lights)
     return [lambda out=None, geometry=geometry, visible=visible: shade_checked(
         shader, geometry, out, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
 

@@ -35,10 +35,6 @@ class SceneView:
     scene: object
     view_layer: object
 
-    def evaluated(self, obj):
-        """``obj`` as the render evaluates it (itself when the render does not evaluate it)."""
-        return obj.evaluated_get(self.depsgraph)
-
 
 class _Reader(bpy.types.RenderEngine):
     bl_idname = 'LAMBERT_BAKE_SCENE_READER'

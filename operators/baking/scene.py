@@ -20,9 +20,10 @@ def scene_lights(view, names=None, warnings=None):
     Those are the lights the render's depsgraph holds, at any depth of instancing, with
     their switches as Cycles reads them: no light where Diffuse ray visibility is off, no
     shadow where Cast Shadow is off, portals none; a node tree's constant Emission colour
-    and strength (``light_emission``).
+    and strength (``light_emission``).  A light named that the render does not hold, or
+    that gives no light, is named in ``warnings``.
     """
-    lights = []
+    lights, found = [], set()
     for instance in view.depsgraph.object_instances:
         if instance.object.type != 'LIGHT':
             continue
@@ -30,6 +31,7 @@ def scene_lights(view, names=None, warnings=None):
         instancer = instance.parent.original if instance.is_instance else None
         if names is not None and light.name not in names and (instancer is None or instancer.name not in names):
             continue
+        found |= {light.name, instancer.name if instancer else light.name}
         name = light.name if instancer is None else f"{light.name} (instanced by {instancer.name})"
         data = instance.object.data
         matrix = np.array(instance.matrix_world)
@@ -37,6 +39,9 @@ def scene_lights(view, names=None, warnings=None):
             warnings.append(f"Light '{name}': its Diffuse ray visibility is off, so it gives no light, as in Cycles")
         elif data.type in LIGHT_KINDS and not _portal(data) and _shines(name, data, matrix, warnings):
             lights.append(_light_record(name, data, matrix, light, warnings))
+    for name in sorted(set(names or ()) - found):
+        warnings.append(f"Light '{name}' gives no light in a render: it is disabled for renders, or in a collection "
+                        f"disabled for renders or excluded from the view layer")
     return sorted(lights, key=lambda light: light.name)   # a fixed order: the same sum every time
 
 

@@ -122,7 +122,7 @@ def occlusion_values(settings, sources, distance, engines):
 
 class KeptVisibility:
     """Visibility kept between bakes of the same objects (live relighting): ``prepare`` and
-    ``terms`` have the signatures of ``Engines.prepare`` and ``visibility``.  What is kept is
+    ``terms`` do what ``Engines.prepare`` and ``visibility`` do, with its own engines.  What is kept is
     dropped when the frame, the elements or, by the geometry cache's count of foreign
     changes, any caster may have changed; a light is cast again when it moves or changes its
     shape or samples, the world when its image, mapping or samples change (its colour and
@@ -143,7 +143,7 @@ class KeptVisibility:
             self._state = state
         self.engines.prepare(view, sources, blocker_sets, warnings)
 
-    def terms(self, settings, lights, world, sources, _engines=None):
+    def terms(self, settings, lights, world, sources):
         kept = {}
         rays = (settings.shadows, settings.shadow_samples)
         for light in lights:
