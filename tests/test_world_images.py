@@ -161,18 +161,26 @@ def test_a_mapping_scale_of_zero_as_cycles(stage, tmp_path, vector_type):
 
 
 def test_an_image_sequence_lights_with_the_frame_cycles_uses(stage, tmp_path):
-    scene = bpy.context.scene
-    for frame, tint in ((1, (1.0, 0.2, 0.2)), (2, (0.2, 1.0, 0.2)), (3, (0.2, 0.2, 1.0))):
+    for frame, tint in enumerate(TINTS, 1):
         saved_image(tmp_path, f"seq_{frame:04d}", banded_sky() * np.float32(tint), 'OPEN_EXR')
     sequence = bpy.data.images.load(str(tmp_path / "seq_0001.exr"))
     sequence.source = 'SEQUENCE'
-    texture = texture_world(scene, sequence)
-    texture.image_user.frame_duration, texture.image_user.frame_start = 3, 1
-    scene.frame_set(2)
-    floor, ball = stage
+    assert_lit_by_frame(stage, sequence, 2)
+
+
+TINTS = [(1.0, 0.2, 0.2), (0.2, 1.0, 0.2), (0.2, 0.2, 1.0)]   # a red, a green and a blue frame
+
+
+def assert_lit_by_frame(stage, frames, frame):
+    """At ``frame``, the world of ``frames`` (TINTS) lights the bake as Cycles, in that frame's colour."""
+    scene = bpy.context.scene
+    texture = texture_world(scene, frames)
+    texture.image_user.frame_duration, texture.image_user.frame_start = len(TINTS), 1
+    scene.frame_set(frame)
     assert_as_converged_cycles(stage)
-    got = ours(ball)
-    assert got[:, 1].mean() > 2.0 * got[:, 0].mean()   # the green frame's light
+    got = ours(stage[1])
+    others = [channel for channel in range(3) if channel != frame - 1]
+    assert got[:, frame - 1].mean() > 2.0 * got[:, others].mean()
 
 
 def movie(folder, tints):
@@ -200,13 +208,6 @@ def movie(folder, tints):
 
 @pytest.mark.skipif(not bpy.app.ffmpeg.supported, reason="this Blender makes no movie")
 def test_a_movie_lights_with_the_frame_cycles_uses(stage, tmp_path):
-    scene = bpy.context.scene
-    clip = movie(tmp_path, [(1.0, 0.2, 0.2), (0.2, 1.0, 0.2), (0.2, 0.2, 1.0)])
+    clip = movie(tmp_path, TINTS)
     assert clip.source == 'MOVIE'
-    texture = texture_world(scene, clip)
-    texture.image_user.frame_duration, texture.image_user.frame_start = 3, 1
-    scene.frame_set(3)
-    floor, ball = stage
-    assert_as_converged_cycles(stage)
-    got = ours(ball)
-    assert got[:, 2].mean() > 2.0 * got[:, 0].mean()   # the blue frame's light
+    assert_lit_by_frame(stage, clip, 3)
