@@ -309,22 +309,32 @@ class Polygon:
         integral = np.maximum(np.where(far, far_field, near), 0.0)
         return np.where(self._lit_side(points), integral, 0.0).astype(positions.dtype)
 
+    def _plane(self):
+        """The light's plane: an orthonormal basis of it (3, 2), its corners there (2, K),
+        anticlockwise, and their edges' outward normals (2, K) and offsets (K,), inside where
+        ``outward.T @ x <= offsets`` (a mirrored or sheared light's too)."""
+        first = self.axes[:, 0] - self.emission[:, 0] * (self.axes[:, 0] @ self.emission[:, 0])
+        first = first / max(np.linalg.norm(first), np.finfo(np.float64).tiny)
+        units = np.stack([first, np.cross(self.emission[:, 0], first)], axis=1)
+        corners = units.T @ (self.corners - self.centre)
+        following = np.roll(corners, -1, axis=1)
+        if np.sum(corners[0] * following[1] - following[0] * corners[1]) < 0.0:   # clockwise there
+            corners = corners[:, ::-1]
+            following = np.roll(corners, -1, axis=1)
+        outward = np.stack([following[1] - corners[1], corners[0] - following[0]])
+        return units, corners, outward, np.einsum('ik,ik->k', outward, corners)
+
     def _collimated_value(self, points, normals):
         """A spread of 0's value (k,): ``pi cos`` towards the light where the element's foot
         point is on it, 0 elsewhere (the limit of the spread's integral)."""
-        edges = np.linalg.norm(self.axes, axis=0)
-        local = (self.axes / np.maximum(edges, np.finfo(np.float64).tiny) ** 2).T @ (points - self.centre)
-        inside = (4.0 * (local ** 2).sum(axis=0) <= 1.0) if self.ellipse else (np.abs(local) <= 0.5).all(axis=0)
+        units, _, outward, offsets = self._plane()
+        inside = np.all(outward.T @ (units.T @ (points - self.centre)) <= offsets[:, None], axis=0)
         return math.pi * np.maximum(-normals.T @ self.emission[:, 0], 0.0) * inside
 
     def _spread_value(self, points, normals):
         """The spread's value (k,): ``integral of cos cos_e N max(0, tan h - tan a) / d^2 dA``
         over the light, in polar coordinates about each element's foot point (see the module)."""
-        edges = np.linalg.norm(self.axes, axis=0)
-        units = self.axes / np.maximum(edges, np.finfo(np.float64).tiny)
-        corners = units.T @ (self.corners - self.centre)                       # (2, K), anticlockwise
-        outward = np.stack([np.roll(corners, -1, axis=1)[1] - corners[1], corners[0] - np.roll(corners, -1, axis=1)[0]])
-        offsets = np.einsum('ik,ik->k', outward, corners)
+        units, corners, outward, offsets = self._plane()
         # Only elements in front whose disk reaches the light: beyond an edge by less than its radius.
         height = np.einsum('ik,i->k', points - self.centre, self.emission[:, 0])
         beyond = ((outward.T @ (units.T @ (points - self.centre)) - offsets[:, None])

@@ -289,6 +289,23 @@ def test_a_light_node_tree_it_cannot_read_is_named_in_a_warning(stage, capfd):
     assert "Light 'Lamp'" in out and "Warm" in out
 
 
+@pytest.mark.parametrize('muted', ['link', 'node'])
+def test_a_muted_emission_gives_no_light_as_in_cycles(stage, muted):
+    floor, cube = stage
+    key = add_light('POINT', "Key", location=(0.5, 0.5, 3.0), energy=200.0)
+    light = add_light('POINT', "Muted", location=(0.0, 0.0, 4.0), energy=300.0)
+
+    def build(tree, output):
+        emission = tree.nodes.new('ShaderNodeEmission')
+        link = tree.links.new(emission.outputs[0], output.inputs['Surface'])
+        link.is_muted, emission.mute = muted == 'link', muted == 'node'
+    light_nodes(light, build)
+    expected = cycles_bake(floor, [key, light], 1)[:, 0]
+    got = ours(floor)
+    share, error = agreement(got, expected, ours(floor, shadows=False, attribute_name="Unshadowed"))
+    assert share >= 0.99 and error <= 0.02, (share, error)
+
+
 def test_a_portal_gives_no_light(stage):
     floor, cube = stage
     key = add_light('POINT', "Key", location=(0.0, 0.0, 4.0), energy=300.0)
@@ -307,3 +324,24 @@ def test_hair_which_casts_nothing_here_is_named_in_a_warning(stage, capfd):
     add_light('POINT', location=(0.0, 0.0, 4.0), energy=300.0)
     ours(floor)
     assert "Object 'Cube': its hair particles cast no shadow" in capfd.readouterr().out
+
+
+def test_a_rigid_body_casts_where_its_simulation_puts_it(stage):
+    """A render difference elsewhere sends the bake through a copy of the scene, whose rigid
+    body world has no cache: the cube must still cast from where it fell, as in Cycles."""
+    floor, cube = stage
+    scene = bpy.context.scene
+    select_only(floor)
+    bpy.ops.rigidbody.object_add(type='PASSIVE')
+    cube.location = (0.4, -0.3, 3.0)
+    select_only(cube)
+    bpy.ops.rigidbody.object_add(type='ACTIVE')
+    ball = bpy.data.objects.new("Elsewhere", bpy.data.meshes.new("Elsewhere"))
+    scene.collection.objects.link(ball)
+    ball.modifiers.new("Subdivision", 'SUBSURF').render_levels = 3   # a render difference
+    for frame in range(1, 41):
+        scene.frame_set(frame)
+    assert cube.matrix_world.translation.z < 1.0   # it fell
+    light = add_light('POINT', location=(-0.3, 0.2, 4.0), energy=300.0)
+    assert_as_cycles(floor, [light])
+    assert shadowed_share(floor) > 0.01

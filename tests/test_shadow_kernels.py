@@ -107,3 +107,21 @@ def test_soft_values_computed_once_shade_as_computed_each_time():
     np.testing.assert_array_equal(shader.shade(source, factors=factors, soft_values=soft),
                                   shader.shade(source, factors=factors))
     np.testing.assert_array_equal(shader.shade(source, soft_values=soft), shader.shade(source))
+
+
+@pytest.mark.parametrize('shape', ['SQUARE', 'DISK'])
+@pytest.mark.parametrize('spread_degrees', [60.0, 0.0])
+def test_a_mirrored_area_lights_spread_lights_as_the_unmirrored_one(shape, spread_degrees):
+    """A light mirrored along X (a negative scale) emits along -Z all the same: its corners
+    turn the other way round, and the spread's integral must not care."""
+    positions = np.array([[0.1, 0.2, -1.0], [0.4, -0.3, -0.7], [1.2, 0.1, -1.5], [-0.3, 0.45, -0.2]]).T
+    normals = np.array([[0.0, 0.0, 1.0], [0.3, 0.0, 0.95], [-0.2, 0.1, 0.97], [0.0, 0.0, 1.0]]).T
+
+    def value(mirror):
+        axes = ((mirror, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+        light = Light('Area', 'AREA', (1.0, 1.0, 1.0), axes=axes, shape=shape, size=(1.0, 0.8),
+                      spread=math.radians(spread_degrees)).prepare(np.float64)
+        return light.shape.value(positions, normals)
+    unmirrored = value(1.0)
+    assert unmirrored.max() > 0.0
+    np.testing.assert_allclose(value(-1.0), unmirrored, rtol=1e-12)

@@ -276,6 +276,26 @@ def test_live_relighting_follows_a_casters_shadow_switch_and_an_excluded_collect
     np.testing.assert_allclose(read_colors(floor.data, "LambertBake")[:, 0], unshadowed, rtol=1e-4, atol=1e-6)
 
 
+def test_live_relighting_follows_a_moving_instancer(live_stage):
+    floor, cube, lights = live_stage
+    blocks = bpy.data.collections.new("Blocks")
+    bpy.context.scene.collection.children.link(blocks)
+    blocks.objects.link(cube)
+    bpy.context.scene.collection.objects.unlink(cube)
+    bpy.context.view_layer.layer_collection.children["Blocks"].exclude = True
+    instancer = bpy.data.objects.new("Instancer", None)
+    instancer.instance_type, instancer.instance_collection = 'COLLECTION', blocks
+    bpy.context.scene.collection.objects.link(instancer)
+    relight()
+    for shift in (0.6, -1.3):
+        instancer.location.x += shift   # only the Empty is updated
+        relight()
+        live_colours = read_colors(floor.data, "LambertBake")[:, 0]
+        fresh = ours(floor, attribute_name="Fresh")
+        np.testing.assert_array_equal(live_colours, fresh)
+        assert (fresh == 0.0).mean() > 0.01   # the instance's shadow is there
+
+
 @pytest.mark.parametrize('animated', ['light', 'caster'])
 def test_live_relighting_follows_a_frame_change(live_stage, animated):
     floor, cube, (left, right) = live_stage

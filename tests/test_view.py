@@ -121,6 +121,18 @@ def test_removing_side_by_side_keeps_what_the_user_put_in_its_collection(compare
 
 
 @needs_oiio
+def test_a_duplicate_of_a_layout_copy_is_the_users(compared):
+    assert bpy.ops.lambert_bake.side_by_side() == {'FINISHED'}
+    layout = bpy.context.scene.lambert_bake.side_by_side
+    copy = next(obj for obj in layout.objects if obj.type == 'MESH')
+    duplicate = copy.copy()   # what Shift+D makes: the tag is copied, the name is new
+    layout.objects.link(duplicate)
+    assert bpy.ops.lambert_bake.side_by_side_clear() == {'FINISHED'}
+    assert bpy.data.objects.get(duplicate.name) == duplicate
+    assert duplicate.name in lambert_bake_all()
+
+
+@needs_oiio
 def test_side_by_side_copies_do_not_move_and_bake_all_skips_them(compared):
     compared.keyframe_insert('location', frame=1)
     compared.location.x += 4.0

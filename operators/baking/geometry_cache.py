@@ -40,7 +40,9 @@ from .scene import read_array, read_piece
 # Per-face and per-edge attributes that, with the positions and topology, make a mesh's
 # corner normals.
 _CORNER_NORMAL_INPUTS = ('sharp_face', 'sharp_edge', 'custom_normal')
-CASTING = {'MESH', 'CURVE', 'SURFACE', 'FONT', 'META', 'CURVES'}   # object types that cast shadows
+# Object types whose changes cannot change a shadow; any other may (a mesh, an instancer
+# Empty, a point cloud, an armature that deforms a mesh).
+SHADOWLESS = {'LIGHT', 'CAMERA', 'SPEAKER', 'LIGHT_PROBE'}
 _FIELDS = {'BOOLEAN': ('value', 1, bool), 'INT16_2D': ('value', 2, np.int32),
            'FLOAT_VECTOR': ('vector', 3, np.float32)}
 
@@ -129,7 +131,7 @@ class GeometryCache:
             original = update.id.original
             # Any update of a caster (its Shadow switch too) or of a collection may change a shadow.
             if isinstance(original, (bpy.types.Collection, bpy.types.Scene)) or (
-                    isinstance(original, bpy.types.Object) and original.type in CASTING):
+                    isinstance(original, bpy.types.Object) and original.type not in SHADOWLESS):
                 self.changes += 1
             if update.is_updated_geometry:
                 touched.add(original.session_uid)

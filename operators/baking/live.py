@@ -5,7 +5,8 @@ A depsgraph handler only notes that a re-bake is wanted, and a timer runs it: a 
 updates (a light dragged across the viewport) before the timer fires makes one re-bake.
 The handler asks for one on any update of a light, the world or its image, a collection or
 the scene (a light added, deleted or hidden, another world chosen), of a live object (moved,
-edited, its modifiers changed) and of any other mesh (a caster of shadows), and on a frame
+edited, its modifiers changed) and of any other object that may cast (a mesh, an instancer,
+a point cloud), and on a frame
 change (what is animated moves); it
 ignores what the re-bake itself causes: a bake evaluates its own writes before it returns,
 while the handler is told to look away.  Geometry comes from the cache, which checks it
@@ -35,7 +36,7 @@ from bpy.app.handlers import persistent
 from ...kernels.methods import MethodSpec
 from ..rays.visibility import KeptVisibility
 from .errors import BakeError
-from .geometry_cache import CASTING
+from .geometry_cache import SHADOWLESS
 from .pipeline import bake
 from .rendered import is_temporary
 from .settings import BakeSettings
@@ -101,9 +102,9 @@ class LiveRelight:
             return
         for update in depsgraph.updates:
             original = update.id.original
-            if isinstance(original, _RELIGHTING_TYPES) or (
-                    isinstance(original, bpy.types.Object) and (original.type in ('LIGHT', *CASTING)
-                                                                or original.session_uid in self.objects)):
+            lights_or_casts = isinstance(original, bpy.types.Object) and (
+                original.type not in SHADOWLESS - {'LIGHT'} or original.session_uid in self.objects)
+            if isinstance(original, _RELIGHTING_TYPES) or lights_or_casts:
                 return self.request()
 
     def request(self):

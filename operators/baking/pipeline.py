@@ -118,7 +118,7 @@ def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None
                 warnings.append(f"World '{world.name}' gives no light and there are no lights: the bake is black")
             world = None
     names = attribute_names or [settings.attribute_name]
-    targets = [_check(obj, view.depsgraph, settings, names, warnings) for obj in meshes]
+    targets = [_check(obj, view, settings, names, warnings) for obj in meshes]
     # A mesh without vertices gets nothing written, not even an empty attribute.
     return BakePlan([target for target in targets if target.size], lights, warnings, world)
 
@@ -356,6 +356,7 @@ def bake_candidates(context, objects, warnings):
     warnings for what is skipped."""
     candidates = list(context.selected_objects if objects is None else objects)
     layer = context.view_layer
+    layer.update()   # an object a script linked just now is in the layer only once it is updated
     members = set(layer.objects)
     outside = next((obj for obj in candidates if obj not in members), None)
     if outside is not None:
@@ -383,7 +384,7 @@ def bake_candidates(context, objects, warnings):
     return meshes
 
 
-def _check(obj, depsgraph, settings, attribute_names, warnings):
+def _check(obj, view, settings, attribute_names, warnings):
     mesh = obj.data
     if obj.mode == 'EDIT':
         # Its mesh is being edited: what is written now, leaving Edit Mode overwrites.
@@ -393,11 +394,12 @@ def _check(obj, depsgraph, settings, attribute_names, warnings):
         # Its mesh lives in the sculpt's own copy, which leaving the mode writes back over it.
         raise BakeError(f"Object '{obj.name}' is in Sculpt Mode with Dynamic Topology (a file saved so opens "
                         f"in it): switch it to Object Mode to bake it")
-    evaluated_object, evaluated_data, shape = evaluated_mesh(obj, depsgraph, settings.topology_modifiers, warnings)
+    evaluated_object, evaluated_data, shape = evaluated_mesh(obj, view.depsgraph, settings.topology_modifiers,
+                                                             warnings)
     if not evaluated_object.is_evaluated:
         warnings.append(f"Object '{obj.name}' is disabled for renders: it is baked without its modifiers, and "
                         f"casts no shadow")
     replace = {name: check_target(obj, name, settings.domain, settings.color_type, settings.replace)
                for name in attribute_names}
     size = shape[0] if settings.domain == 'POINT' else shape[3]
-    return Target(obj, evaluated_object, evaluated_data, size, replace)
+    return Target(obj, view.placed_object(obj, evaluated_object), evaluated_data, size, replace)

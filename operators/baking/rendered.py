@@ -6,8 +6,9 @@ disabled in viewports but enabled for renders, instances at any depth (collectio
 Geometry Nodes, vertices and faces, particles) are what Cycles lights and shadows with.
 Blender gives that evaluation (a depsgraph in ``RENDER`` mode) only to a render engine, so
 ``read_as_rendered`` renders a temporary copy of the scene (its objects, collections,
-view layers, world and frame shared, nothing copied but the scene itself) with an engine of
-its own that runs the reader on the render's depsgraph and draws nothing.  The user's
+view layers, world and frame shared; the copy's rigid body world has no simulation cache,
+so rigid bodies are placed as the viewport simulated them) with an engine of its own that
+runs the reader on the render's depsgraph and draws nothing.  The user's
 scene, its render engine and its last render stay as they were; the copy, its camera and
 the engine are removed afterwards, also when the reader fails.
 
@@ -18,9 +19,10 @@ viewport's evaluation, already made and kept, is read instead: the same depsgrap
 """
 
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import bpy
+import numpy as np
 
 from .errors import BakeError
 
@@ -30,10 +32,22 @@ TAG = "lambert_bake_temporary"
 
 @dataclass
 class SceneView:
-    """What a reader gets: the render's depsgraph, and the user's own scene and view layer."""
+    """What a reader gets: the render's depsgraph, and the user's own scene and view layer.
+    ``simulated``: the rigid bodies as the viewport simulated them (session_uid -> evaluated
+    object), where the depsgraph is a copy's, which has no simulation cache."""
     depsgraph: object
     scene: object
     view_layer: object
+    simulated: dict = field(default_factory=dict)
+
+    def placed(self, instance):
+        """The world matrix (4, 4) float64 of a depsgraph instance, a rigid body's as simulated."""
+        simulated = None if instance.is_instance else self.simulated.get(instance.object.original.session_uid)
+        return np.array((simulated or instance).matrix_world, np.float64)
+
+    def placed_object(self, obj, evaluated):
+        """The evaluated object whose matrix places ``obj``: ``evaluated``, or the simulated rigid body."""
+        return self.simulated.get(obj.session_uid, evaluated)
 
 
 class _Reader(bpy.types.RenderEngine):
@@ -43,11 +57,11 @@ class _Reader(bpy.types.RenderEngine):
     request = None               # the read under way: (view layer name, scene, view layer, reader, outcome)
 
     def render(self, depsgraph):
-        name, scene, view_layer, reader, outcome = _Reader.request
+        name, scene, view_layer, simulated, reader, outcome = _Reader.request
         if depsgraph.view_layer.name != name or 'value' in outcome or 'error' in outcome:
             return
         try:
-            outcome['value'] = reader(SceneView(depsgraph, scene, view_layer))
+            outcome['value'] = reader(SceneView(depsgraph, scene, view_layer, simulated))
         except BaseException as error:   # Blender would print it and go on: the bake raises it
             outcome['error'] = error
 
@@ -72,7 +86,7 @@ def read_as_rendered(context, reader):
                 layer.use = layer.name == view_layer.name
             if copy.camera is None:   # a render needs one; it sees nothing of it
                 copy.camera = keep(bpy.data.objects.new(PREFIX, keep(bpy.data.cameras.new(PREFIX))))
-            _Reader.request = (view_layer.name, scene, view_layer, reader, outcome)
+            _Reader.request = (view_layer.name, scene, view_layer, _simulated(scene, depsgraph), reader, outcome)
             render_temporary(copy, copy.view_layers[view_layer.name])
     finally:
         _Reader.request = None
@@ -82,6 +96,15 @@ def read_as_rendered(context, reader):
     if 'value' not in outcome:
         raise BakeError(f"View layer '{view_layer.name}' could not be read as a render reads it")
     return outcome['value']
+
+
+def _simulated(scene, depsgraph):
+    """The scene's rigid bodies as the viewport's ``depsgraph`` simulated them: a copy of the
+    scene gets a rigid body world of its own, without the simulation's cache."""
+    world = scene.rigidbody_world
+    if world is None or not world.enabled or world.collection is None:
+        return {}
+    return {obj.session_uid: obj.evaluated_get(depsgraph) for obj in world.collection.all_objects}
 
 
 def render_temporary(scene, view_layer=None, write_still=False):
@@ -110,17 +133,20 @@ def temporaries():
 # Pairs of (viewport, render) settings: where they differ, so do the evaluations.
 _MODIFIER_LEVELS = {'SUBSURF': ('levels', 'render_levels'), 'MULTIRES': ('levels', 'render_levels'),
                     'SCREW': ('steps', 'render_steps'), 'OCEAN': ('viewport_resolution', 'resolution')}
+_VIEWPORT_NODES = {'GeometryNodeIsViewport', 'GeometryNodeViewportTransform'}   # Geometry Nodes that read the viewport
 _SIMPLIFIED = (('simplify_subdivision', 'simplify_subdivision_render'),
                ('simplify_child_particles', 'simplify_child_particles_render'))
 
 
 def render_difference(scene, view_layer):
     """Why a render may evaluate the view layer otherwise than the viewport does (a phrase),
-    or None: a switch, level or resolution that differs anywhere in the file, a hidden
-    object or collection (the viewport skips it), an object in a mode of its own (Edit,
-    Sculpt, paint), Simplify's viewport settings, a Geometry Nodes Is Viewport node."""
+    or None: a modifier's or object's viewport and render switches, a Subdivision, Multires,
+    Screw or Ocean level, adaptive subdivision, particles' display amounts, a curve's or
+    metaball's render resolution that differs anywhere in the file, a hidden object or
+    collection (the viewport skips it), an object in a mode of its own (Edit, Sculpt, paint),
+    Simplify's viewport settings, a Geometry Nodes node that reads the viewport."""
     render = scene.render
-    if render.use_simplify and (render.use_simplify_normals
+    if render.use_simplify and (render.use_simplify_normals or render.simplify_volumes != 1.0
                                 or any(getattr(render, a) != getattr(render, b) for a, b in _SIMPLIFIED)):
         return "Simplify"
     hidden = _hidden_layer_collection(view_layer.layer_collection)
@@ -137,8 +163,8 @@ def render_difference(scene, view_layer):
         if reason:
             return f"object '{obj.name}': {reason}"
     viewport = next((tree for tree in bpy.data.node_groups if tree.bl_idname == 'GeometryNodeTree'
-                     and any(node.bl_idname == 'GeometryNodeIsViewport' for node in tree.nodes)), None)
-    return f"node group '{viewport.name}' asks whether it is in the viewport" if viewport else None
+                     and any(node.bl_idname in _VIEWPORT_NODES for node in tree.nodes)), None)
+    return f"node group '{viewport.name}' reads the viewport" if viewport else None
 
 
 def _hidden_layer_collection(layer_collection):
@@ -149,9 +175,18 @@ def _hidden_layer_collection(layer_collection):
     return next(filter(None, map(_hidden_layer_collection, layer_collection.children)), None)
 
 
+def adaptive_subdivision(obj):
+    """Whether Cycles dices ``obj`` at render time (adaptive subdivision: a Subdivision
+    modifier's in Blender 5, the object's Cycles setting before)."""
+    return any(getattr(modifier, 'use_adaptive_subdivision', False) for modifier in obj.modifiers) or \
+        getattr(getattr(obj, 'cycles', None), 'use_adaptive_subdivision', False)
+
+
 def _object_difference(obj):
     if obj.hide_viewport != obj.hide_render or obj.show_instancer_for_viewport != obj.show_instancer_for_render:
         return "its viewport and render switches differ"
+    if adaptive_subdivision(obj):
+        return "Cycles dices its adaptive subdivision at render time"
     for modifier in obj.modifiers:
         levels = _MODIFIER_LEVELS.get(modifier.type)
         if modifier.show_viewport != modifier.show_render or (

@@ -13,7 +13,7 @@ from .errors import BakeError
 LAYOUT_TAG = "lambert_bake_layout"   # a side-by-side layout's copies and labels: not the user's meshes
 
 
-def scene_lights(view, names=None, warnings=None):
+def scene_lights(view, names, warnings):
     """The lights a Cycles render of the view uses (a ``rendered.SceneView``), in world space;
     only those called ``names`` (a light object's name, or its instancer's) when given.
 
@@ -34,7 +34,7 @@ def scene_lights(view, names=None, warnings=None):
         found |= {light.name, instancer.name if instancer else light.name}
         name = light.name if instancer is None else f"{light.name} (instanced by {instancer.name})"
         data = instance.object.data
-        matrix = np.array(instance.matrix_world)
+        matrix = view.placed(instance)
         if not light.visible_diffuse:
             warnings.append(f"Light '{name}': its Diffuse ray visibility is off, so it gives no light, as in Cycles")
         elif data.type in LIGHT_KINDS and not _portal(data) and _shines(name, data, matrix, warnings):
@@ -69,8 +69,9 @@ def _portal(data):
 
 def light_emission(data, name, warnings):
     """What a light's node tree multiplies its colour and power by, as Cycles renders it: an
-    Emission node's constant colour times strength; nothing linked, no light.  Any other node
-    is not read (a warning names it) and the light bakes without its nodes."""
+    Emission node's constant colour times strength; nothing linked (or a muted link or node),
+    no light.  Any other node is not read (a warning names it) and the light bakes without
+    its nodes."""
     data = data.original   # its tree as edited: an evaluated copy may predate the last edit
     if not uses_nodes(data):
         return np.ones(3)
@@ -82,8 +83,10 @@ def light_emission(data, name, warnings):
         return np.zeros(3)
     link = output.inputs['Surface'].links[0]
     node = link.from_node
+    if link.is_muted or node.mute:   # as nothing linked, in Cycles
+        return np.zeros(3)
     linked = next((socket for socket in node.inputs if socket.is_linked), None)
-    if node.bl_idname == 'ShaderNodeEmission' and linked is None and not link.is_muted and not node.mute:
+    if node.bl_idname == 'ShaderNodeEmission' and linked is None:
         return np.array(node.inputs['Color'].default_value[:3], np.float64) * node.inputs['Strength'].default_value
     culprit = linked.links[0].from_node if node.bl_idname == 'ShaderNodeEmission' and linked else node
     warnings.append(f"Light '{name}': its {culprit.name} node is not read by Lambert Bake, which bakes the light "
@@ -99,7 +102,13 @@ def uses_nodes(datablock):
 def view_layer_meshes(view_layer):
     """Every mesh object of the view layer, hidden or not, but a side-by-side layout's copies
     (Bake All, and ``--objects all``)."""
-    return [obj for obj in view_layer.objects if obj.type == 'MESH' and not obj.get(LAYOUT_TAG)]
+    return [obj for obj in view_layer.objects if obj.type == 'MESH' and not is_layout(obj)]
+
+
+def is_layout(obj):
+    """Whether ``obj`` is one of a side-by-side layout's own copies or labels: tagged with its
+    own name (a user's duplicate of one, named anew, is the user's)."""
+    return obj.get(LAYOUT_TAG) == obj.name
 
 
 def light_links(collection):

@@ -45,7 +45,8 @@ def scene_world(scene, warnings):
     world = scene.world
     if world is None:
         return None
-    if not world.cycles_visibility.diffuse:
+    visibility = getattr(world, 'cycles_visibility', None)   # the Cycles add-on's: absent without it
+    if visibility is not None and not visibility.diffuse:
         warnings.append(f"World '{world.name}': its Diffuse ray visibility is off, so it gives no light, as in Cycles")
         return World(world.name, (0.0, 0.0, 0.0))
     try:
@@ -202,6 +203,8 @@ def rendered_world(scene, world, reason, warnings):
     if any(node.bl_idname == 'ShaderNodeLightPath' for node in _all_nodes(world.node_tree)):
         warnings.append(f"World '{world.name}': its Light Path node is read as a camera ray sees it, not as the "
                         f"rays that light a bake do")
+    if not hasattr(bpy.types.Scene, 'cycles'):
+        raise BakeError(f"World '{world.name}' ({reason}) is read through a Cycles render: enable the Cycles add-on")
     if signature not in _RENDERED:
         _RENDERED.clear()
         _RENDERED[signature] = _render(scene, world)
@@ -252,6 +255,9 @@ def _rendered_pixels(stage, width, height, spot=None):
     with tempfile.TemporaryDirectory() as folder:
         render.filepath = os.path.join(folder, "world.exr")
         render_temporary(stage, write_still=True)
+        if not os.path.isfile(render.filepath):   # Blender's writer only prints why
+            raise BakeError(f"The world could not be rendered into {folder}: see Blender's messages (is the disk "
+                            f"full?)")
         image = bpy.data.images.load(render.filepath, check_existing=False)
         try:
             columns, rows = image.size
@@ -293,23 +299,29 @@ def _all_nodes(tree, seen=None):
         yield from _all_nodes(getattr(node, 'node_tree', None), seen)
 
 
-def _tree_signature(tree):
-    """What a render of the tree depends on: every node's settings, inputs and links, and
-    its images' files and settings, as a tuple."""
-    if tree is None:
+def _tree_signature(tree, seen=None):
+    """What a render of the tree depends on: every node's settings and socket values (an RGB
+    or Value node keeps its value on its output) and every link, in it and in the node groups
+    it uses, all the way down, with its images' files and settings, as a tuple."""
+    seen = set() if seen is None else seen
+    if tree is None or tree.name_full in seen:
         return ()
+    seen.add(tree.name_full)
     parts = []
-    for node in _all_nodes(tree):
+    for node in tree.nodes:
         settings = tuple((name, _value(getattr(node, name))) for name in node.bl_rna.properties.keys()
                          if name not in ('rna_type', 'location', 'width', 'select', 'dimensions', 'location_absolute'))
-        inputs = tuple(_value(getattr(socket, 'default_value', None)) for socket in node.inputs)
-        parts.append((node.name, node.bl_idname, settings, inputs))
+        sockets = tuple(_value(getattr(socket, 'default_value', None)) for socket in (*node.inputs, *node.outputs))
+        parts.append((node.name, node.bl_idname, settings, sockets, _tree_signature(getattr(node, 'node_tree', None),
+                                                                                     seen)))
     links = tuple((link.from_node.name, link.from_socket.identifier, link.to_node.name, link.to_socket.identifier,
                    link.is_muted) for link in tree.links)
-    return tuple(parts) + (links,)
+    return (tree.name_full, tuple(parts), links)
 
 
 def _value(value):
+    if isinstance(value, bpy.types.ImageUser):
+        return (value.frame_duration, value.frame_start, value.frame_offset, value.use_cyclic)
     if isinstance(value, bpy.types.Image):
         return ('image', value.name_full, value.filepath, value.source, value.colorspace_settings.name,
                 value.alpha_mode, tuple(value.size), value.is_dirty)

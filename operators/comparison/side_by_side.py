@@ -19,7 +19,7 @@ import math
 import bpy
 from mathutils import Matrix, Vector
 
-from ..baking.scene import LAYOUT_TAG
+from ..baking.scene import LAYOUT_TAG, is_layout
 from .run import ATTRIBUTE_PREFIX
 
 COLLECTION_NAME = "LambertBake Side by Side"
@@ -27,11 +27,6 @@ COLLECTION_NAME = "LambertBake Side by Side"
 FIELD_OF_VIEW = 2.0 * math.atan(18.0 / 50.0)
 # Objects with a surface to stand in; lights, cameras and empties take no room.
 SOLID_TYPES = {'MESH', 'CURVE', 'SURFACE', 'META', 'FONT', 'CURVES', 'POINTCLOUD', 'VOLUME', 'GREASEPENCIL', 'GPENCIL'}
-
-
-def is_layout(obj):
-    """Whether ``obj`` is one of a side-by-side layout's copies or labels."""
-    return bool(obj.get(LAYOUT_TAG))
 
 
 def compared_attributes(mesh, results):
@@ -82,6 +77,7 @@ def lay_out(context, obj):
     occupied = [other for other in context.view_layer.objects if other.visible_get() and other.type in SOLID_TYPES]
     fonts = set(bpy.data.fonts)
     collection = bpy.data.collections.new(COLLECTION_NAME)
+    collection[LAYOUT_TAG] = True
     context.scene.collection.children.link(collection)
     settings.side_by_side = collection
     _add_copies(obj, names, settings.compare_results, collection, view, occupied)
@@ -139,12 +135,14 @@ def _add_copies(obj, names, results, collection, view, occupied):
         copy.data = obj.data.copy()   # its own mesh, so that its active color is its own
         copy.name = copy.data.name = f"{obj.name} {name.removeprefix(ATTRIBUTE_PREFIX)}"
         copy.parent = None
-        copy.animation_data_clear()   # nothing may move it from its place in the row
+        copy.animation_data_clear()   # nothing may move or reshape it in its place in the row
         copy.constraints.clear()
+        if copy.data.shape_keys is not None:
+            copy.data.shape_keys.animation_data_clear()
         copy.matrix_world = Matrix.Translation(offset) @ obj.matrix_world
         show(copy.data, name)
         copy.visible_shadow = False   # the layout casts no shadow, on the scene or on itself
-        copy[LAYOUT_TAG] = True
+        copy[LAYOUT_TAG] = copy.name
         collection.objects.link(copy)
         below = up * (min(heights) - centre.dot(up) - 0.08 * width)
         collection.objects.link(_label(f"{copy.name} label", label_text(name, results), 0.09 * width,
@@ -160,7 +158,7 @@ def _label(name, body, size, location, view):
     label = bpy.data.objects.new(name, text)
     label.matrix_world = Matrix.Translation(location) @ view.to_4x4()
     label.visible_shadow = False
-    label[LAYOUT_TAG] = True
+    label[LAYOUT_TAG] = label.name
     return label
 
 
@@ -182,8 +180,10 @@ def remove(context):
     the viewport shading; anything else in its collection is the user's and stays."""
     settings = context.scene.lambert_bake
     collection = settings.side_by_side
+    # A layout made before copies were tagged: its copies and labels are those that cast no shadow.
+    legacy = not collection.get(LAYOUT_TAG)
     for obj in list(collection.objects):
-        if not is_layout(obj):
+        if not (is_layout(obj) or (legacy and not obj.visible_shadow)):
             if len(obj.users_collection) == 1:   # it would belong nowhere: the scene keeps it
                 context.scene.collection.objects.link(obj)
             continue

@@ -2,8 +2,9 @@
 """The casters: every surface a Cycles render of the view layer shows, as triangles in a frame.
 
 They are read from the render's depsgraph (``baking.rendered``), so they are what Cycles
-renders: meshes (and curves, text, surfaces and metaballs, as Blender meshes them, and point
-clouds, each point a small sphere) with their render modifiers, instanced at any depth
+renders: meshes (and curves, text, surfaces and metaballs, as the meshes the depsgraph
+evaluates them to, and point clouds, each point a small sphere) with their render
+modifiers, instanced at any depth
 (collections, Geometry Nodes, vertices and faces, particles), except those whose Shadow ray
 visibility is off, or whose instancer's is (``Object.visible_shadow``, Cycles' own switch;
 the side-by-side layout's copies and labels have it off).  What Cycles shows that casts
@@ -20,7 +21,7 @@ from mathutils import Matrix
 import numpy as np
 
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
-from ..baking.geometry_cache import CASTING
+from ..baking.rendered import adaptive_subdivision
 from ..baking.scene import read_array
 
 GROUP = 1 << 20   # caster vertices gathered through numpy into one temporary mesh
@@ -41,8 +42,12 @@ def caster_instances(view, blockers=None, warnings=None):
             continue
         if obj.type in UNCAST or _has_hair(obj, instance):
             _warn_once(warnings, named, original.name, UNCAST.get(obj.type, "its hair particles cast no shadow"))
-        if (obj.type in CASTING or obj.type == 'POINTCLOUD') and (blockers is None or blockers.links(original.name_full)):
-            yield obj, np.array(instance.matrix_world, np.float64), original.name
+        if not instance.is_instance and adaptive_subdivision(original):
+            _warn_once(warnings, named, original.name, "its adaptive subdivision, which Cycles dices at render time, "
+                                                       "casts at its Subdivision's render level")
+        # Curves, text, surfaces and metaballs come again as the meshes they evaluate to: those cast.
+        if obj.type in ('MESH', 'POINTCLOUD') and (blockers is None or blockers.links(original.name_full)):
+            yield obj, view.placed(instance), original.name
 
 
 def _has_hair(obj, instance):
@@ -53,7 +58,7 @@ def _has_hair(obj, instance):
 def _warn_once(warnings, named, name, what):
     if warnings is not None and (name, what) not in named:
         named.add((name, what))
-        warnings.append(f"Object '{name}': {what} in Lambert Bake, as it does in Cycles' render")
+        warnings.append(f"Object '{name}': {what} in Lambert Bake")
 
 
 def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None):
@@ -71,19 +76,19 @@ def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None):
         if obj.type == 'MESH' and len(obj.data.vertices) > GROUP and _finite_box(obj, matrix, frame):
             yield _moved_copy(obj, matrix, frame)
             continue
-        positions, triangles = _object_triangles(obj, read)
-        if not len(triangles):
-            continue
-        framed, kept, box = _kept_triangles(positions, triangles, matrix, frame)
-        if len(kept) < len(triangles):
-            dropped[name] = dropped.get(name, 0) + len(triangles) - len(kept)
-        if not len(kept):
-            continue
-        if group and size + len(framed) > GROUP:
-            yield _gathered(group, new_mesh)
-            group, size = [], 0
-        group.append((framed, kept, box))
-        size += len(framed)
+        for positions, triangles in _object_triangles(obj, read):
+            if not len(triangles):
+                continue
+            framed, kept, box = _kept_triangles(positions, triangles, matrix, frame)
+            if len(kept) < len(triangles):
+                dropped[name] = dropped.get(name, 0) + len(triangles) - len(kept)
+            if not len(kept):
+                continue
+            if group and size + len(framed) > GROUP:
+                yield _gathered(group, new_mesh)
+                group, size = [], 0
+            group.append((framed, kept, box))
+            size += len(framed)
     if group:
         yield _gathered(group, new_mesh)
     for name, count in dropped.items():
@@ -93,38 +98,26 @@ def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None):
 
 
 def _object_triangles(obj, read):
-    """(positions (V, 3) float32, triangles (T, 3) int32) of an object in its own space, read
-    once per geometry (``read``: by its data's address, for the instances of one mesh)."""
-    key = obj.data.as_pointer() if obj.data is not None else id(obj)
+    """Pieces (positions (V, 3) float32, triangles (T, 3) int32) of an object in its own
+    space, each of at most ``GROUP`` vertices, read once per geometry (``read``: by its data's
+    address, for the instances of one mesh)."""
+    key = obj.data.as_pointer()
     if key not in read:
-        read[key] = _point_spheres(obj) if obj.type == 'POINTCLOUD' else _mesh_triangles(obj)
+        read[key] = _point_spheres(obj) if obj.type == 'POINTCLOUD' else [_mesh_triangles(obj.data)]
     return read[key]
 
 
-def _mesh_triangles(obj):
-    mesh, temporary = (obj.data, False) if obj.type == 'MESH' else (_meshed(obj), True)
-    try:
-        if mesh is None or not len(mesh.polygons):
-            return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32)
-        positions = read_array(mesh.attributes['position'].data, 'vector', len(mesh.vertices), 3, np.float32)
-        mesh.calc_loop_triangles()
-        triangles = read_array(mesh.loop_triangles, 'vertices', len(mesh.loop_triangles), 3, np.int32)
-        return positions, triangles
-    finally:
-        if temporary:
-            obj.to_mesh_clear()
-
-
-def _meshed(obj):
-    try:
-        return obj.to_mesh()
-    except RuntimeError:
-        return None
+def _mesh_triangles(mesh):
+    if not len(mesh.polygons):
+        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32)
+    positions = read_array(mesh.attributes['position'].data, 'vector', len(mesh.vertices), 3, np.float32)
+    mesh.calc_loop_triangles()
+    return positions, read_array(mesh.loop_triangles, 'vertices', len(mesh.loop_triangles), 3, np.int32)
 
 
 def _point_spheres(obj):
     """A point cloud as Cycles renders it, each point a sphere of its radius: here an
-    icosphere (80 triangles) with the sphere's area."""
+    icosphere (80 triangles) with the sphere's area; in pieces of at most ``GROUP`` vertices."""
     cloud = obj.data
     count = len(cloud.points)
     centres = read_array(cloud.attributes['position'].data, 'vector', count, 3, np.float32) if count else \
@@ -133,9 +126,14 @@ def _point_spheres(obj):
     radii = read_array(radius.data, 'value', count, 1, np.float32) if radius is not None else \
         np.full(count, POINT_RADIUS, np.float32)
     corners, faces = _unit_icosphere()
-    positions = (centres[:, None, :] + radii[:, None, None] * corners[None]).reshape(-1, 3)
-    triangles = (faces[None] + (np.arange(count, dtype=np.int32) * len(corners))[:, None, None]).reshape(-1, 3)
-    return positions.astype(np.float32), triangles.astype(np.int32)
+    step = GROUP // len(corners)
+    pieces = []
+    for first in range(0, count, step):
+        part = slice(first, first + step)
+        positions = (centres[part, None, :] + radii[part, None, None] * corners[None]).reshape(-1, 3)
+        spheres = np.arange(len(centres[part]), dtype=np.int32) * len(corners)
+        pieces.append((positions.astype(np.float32), (faces[None] + spheres[:, None, None]).reshape(-1, 3)))
+    return pieces
 
 
 _ICOSPHERE = []
