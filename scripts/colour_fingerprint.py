@@ -21,7 +21,7 @@ from addon_loader import load_lambert_bake  # noqa: E402
 import bpy  # noqa: E402
 import numpy as np  # noqa: E402
 
-SPECS = ['REFERENCE', 'SQRT_TABLE:21', 'SQRT_TABLE:2001:FLOOR', 'INTEGRATED:201', 'FAST_RSQRT']
+SPECS = ['REFERENCE', 'SQRT_TABLE:21', 'SQRT_TABLE:2001:NEAREST', 'INTEGRATED:201', 'FAST_RSQRT']
 
 
 def digests(objects):
