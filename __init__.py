@@ -8,8 +8,8 @@ entries, the panels and the ``lambert_bake`` command line.  Both functions can r
 import bpy
 from bpy.props import PointerProperty
 
-from . import cli, panels
-from .operators import bake, baking, compare, method_list, settings, view
+from . import cli, engine, panels
+from .operators import bake, compare, method_list, settings, view
 
 classes = settings.classes + bake.classes + compare.classes + method_list.classes + view.classes + panels.classes
 
@@ -22,7 +22,7 @@ def register():
         if not cls.is_registered:
             bpy.utils.register_class(cls)
     bpy.types.Scene.lambert_bake = PointerProperty(type=settings.LAMBERT_BAKE_PG_settings)
-    baking.register()
+    engine.register()
     bake.register_menus()
     if _cli_command is None:
         _cli_command = bpy.utils.register_cli_command("lambert_bake", cli.main)
@@ -34,7 +34,7 @@ def unregister():
         bpy.utils.unregister_cli_command(_cli_command)
         _cli_command = None
     bake.unregister_menus()
-    baking.unregister()
+    engine.unregister()
     if hasattr(bpy.types.Scene, 'lambert_bake'):
         del bpy.types.Scene.lambert_bake
     for cls in reversed(classes):

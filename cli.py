@@ -18,11 +18,9 @@ import sys
 import bpy
 
 from .kernels.benchmark import kernel_throughput
-from .kernels.methods import METHODS, ROUNDING, TABLE_SIZE, benchmark_comparison, parse_method_specs
-from .operators.baking import BakeError, BakeSettings, bake, kind_with_article
-from .operators.baking.scene import view_layer_meshes
-from .operators.baking.settings import BAKE_TYPES, BLEND_MODES, CHANNELS, COLOR_TYPES, DOMAINS, TOPOLOGY_MODIFIERS
-from .operators.comparison import compare, listed_specs, record_results, strict_json
+from .kernels.methods import METHODS, benchmark_comparison, parse_method_specs
+from .engine import DOMAINS, OPTIONS, BakeError, BakeSettings, bake, kind_with_article, view_layer_meshes
+from .engine import compare, listed_specs, record_results, strict_json
 
 OK, BAD_INPUT, FAILURE = 0, 1, 2
 BENCH_VERTICES_MAX = 100_000_000   # the bench's random vertices: beyond, their arrays outgrow most machines
@@ -45,7 +43,7 @@ def _parser():
                                description="Bake Lambert lighting into a color attribute of each file's meshes.")
     _add_files_and_common(bake)
     _add_scope(bake)
-    _add_bake_options(bake)
+    add_bake_options(bake)
     compare = commands.add_parser('compare', help="compare methods and write the paper's figures",
                                   description="Compare methods on each file's meshes; write renders, masks, "
                                               "a chart and report.json/report.md into a new folder of --out.")
@@ -55,7 +53,7 @@ def _parser():
                          help="comma-separated METHOD[:TABLE_SIZE[:ROUNDING]], e.g. REFERENCE,INTEGRATED:21 "
                               "(default: the file's list, or the paper's)")
     compare.add_argument('--out', required=True, metavar='DIR', help="folder that receives the run's subfolder")
-    compare.add_argument('--domain', choices=list(DOMAINS), default=None,
+    compare.add_argument('--domain', type=str.upper, choices=list(DOMAINS), default=None,
                          help="POINT or CORNER (default: the file's setting)")
     compare.add_argument('--drop-attributes', action='store_true',
                          help="remove the compared attributes afterwards (default: keep them)")
@@ -86,44 +84,27 @@ def _add_scope(parser):
                         help="comma-separated light object names, or all (default)")
 
 
-def _add_bake_options(parser):
-    defaults = BakeSettings()
-    parser.add_argument('--method', type=str.upper, choices=list(METHODS), default=defaults.method)
-    parser.add_argument('--table-size', type=int, default=TABLE_SIZE.default,
-                        help=f"{TABLE_SIZE.minimum} to {TABLE_SIZE.maximum:,} (default {TABLE_SIZE.default})")
-    parser.add_argument('--rounding', type=str.upper, choices=list(ROUNDING.choices), default=defaults.rounding)
-    parser.add_argument('--domain', choices=list(DOMAINS), default=defaults.domain)
-    parser.add_argument('--color-type', choices=list(COLOR_TYPES), default=defaults.color_type)
-    parser.add_argument('--attribute', default=defaults.attribute_name, help="color attribute name")
-    parser.add_argument('--intensity', type=float, default=defaults.intensity)
-    parser.add_argument('--ambient', type=_color, default=defaults.ambient, metavar='R,G,B')
-    parser.add_argument('--threads', type=int, default=defaults.threads, help="0 for every core (default)")
-    parser.add_argument('--shadows', action=argparse.BooleanOptionalAction, default=defaults.shadows,
-                        help="cast shadows (default: on)")
-    parser.add_argument('--shadow-samples', type=int, default=defaults.shadow_samples,
-                        help=f"rays per element for each soft light, four times as many in penumbrae "
-                             f"(default {defaults.shadow_samples})")
-    parser.add_argument('--bake-type', type=str.upper, choices=list(BAKE_TYPES), default=defaults.bake_type,
-                        help="LIGHTING (the lights and the world) or AO (ambient occlusion, as grey)")
-    parser.add_argument('--world', action=argparse.BooleanOptionalAction, default=defaults.world,
-                        help="light with the scene's world (default: on)")
-    parser.add_argument('--world-samples', type=int, default=defaults.world_samples,
-                        help=f"rays per element towards the world and for AO (default {defaults.world_samples})")
-    parser.add_argument('--ao-distance', type=float, default=defaults.ao_distance,
-                        help="how far meshes occlude in an AO bake; 0, the default, takes the world's AO distance")
-    parser.add_argument('--blend-mode', type=str.upper, choices=list(BLEND_MODES), default=defaults.blend_mode,
-                        help="REPLACE the attribute's values (default), MULTIPLY or ADD them with the bake")
-    parser.add_argument('--channel', type=str.upper, choices=list(CHANNELS), default=defaults.channel,
-                        help="RGB (default), or one of R, G, B, A taking the bake's luminance; the other channels "
-                             "keep their values")
-    parser.add_argument('--normalize', action=argparse.BooleanOptionalAction, default=defaults.normalize,
-                        help="scale the bake so that its largest magnitude is 1 (default: off)")
-    parser.add_argument('--topology-modifiers', type=str.upper, choices=list(TOPOLOGY_MODIFIERS),
-                        default=defaults.topology_modifiers,
-                        help="BEFORE (default): a mesh whose modifiers change its topology is baked as it is before "
-                             "them, with a warning; REFUSE: an error")
-    parser.add_argument('--replace', action='store_true',
-                        help="replace an attribute of that name that is not a color attribute of this kind")
+def add_bake_options(parser, options=OPTIONS):
+    """An argument per bake option of the engine's table: ``--name`` (or its flag), its
+    tooltip as help, its choices, its default; on/off options take ``--no-name`` too."""
+    for option in options:
+        keywords = {'dest': option.name, 'default': option.default, 'help': _help(option)}
+        if option.kind == 'BOOL':
+            keywords['action'] = argparse.BooleanOptionalAction
+        elif option.kind == 'ENUM':
+            keywords.update(type=str.upper, choices=list(option.choices))
+        elif option.kind == 'COLOR':
+            keywords.update(type=_color, metavar='R,G,B')
+        else:
+            keywords['type'] = {'INT': int, 'FLOAT': float, 'STRING': str}[option.kind]
+        flags = [option.command_line_flag] + (['--replace'] if option.name == 'overwrite' else [])   # its old name
+        parser.add_argument(*flags, **keywords)
+
+
+def _help(option):
+    default = ("on" if option.default else "off") if option.kind == 'BOOL' else option.default
+    text = f"{option.tooltip} (default {default})"
+    return text.replace('%', '%%')   # argparse formats help with %
 
 
 def _color(text):
@@ -345,13 +326,7 @@ def _work(args, output):
         if total and done % max(1, total // 10) == 0:
             output.progress(f"  {done}/{total}")
     if args.command == 'bake':
-        settings = BakeSettings(method=args.method, table_size=args.table_size, rounding=args.rounding,
-                                domain=args.domain, color_type=args.color_type, attribute_name=args.attribute,
-                                intensity=args.intensity, ambient=args.ambient, threads=args.threads,
-                                replace=args.replace, shadows=args.shadows, shadow_samples=args.shadow_samples,
-                                bake_type=args.bake_type, world=args.world, world_samples=args.world_samples,
-                                ao_distance=args.ao_distance, blend_mode=args.blend_mode, channel=args.channel,
-                                normalize=args.normalize, topology_modifiers=args.topology_modifiers)
+        settings = BakeSettings(**{option.name: getattr(args, option.name) for option in OPTIONS})
         result = bake(bpy.context, settings, objects, progress, light_names)
         for warning in result.warnings:
             output.info(f"  warning: {warning}")

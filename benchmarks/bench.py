@@ -102,7 +102,7 @@ def _kernel(report, method, kind, lights, threads):
 
 def _default(case):
     """A world case's row at the default samples."""
-    from lambert_bake.operators.baking import BakeSettings
+    from lambert_bake.engine import BakeSettings
     return next(row for row in case['ours'] if row['samples'] == BakeSettings.world_samples)
 
 
@@ -112,7 +112,7 @@ def _scene(report, name):
 
 def machine():
     import numpy as np
-    from lambert_bake.operators.comparison.reports import cpu_name
+    from lambert_bake.engine.compare.reports import cpu_name
     from lambert_bake.kernels.shading import available_threads
     import bpy
     return {'cpu': cpu_name(), 'threads': available_threads(), 'python': platform.python_version(),

@@ -3,8 +3,8 @@
 
 import json
 
-from lambert_bake.operators.baking import BakeSettings
-from lambert_bake.operators.comparison.images import write_image
+from lambert_bake.engine import BakeSettings
+from lambert_bake.engine.compare.images import write_image
 from plot import log_log_plot
 
 

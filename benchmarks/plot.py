@@ -5,8 +5,8 @@ import math
 
 import numpy as np
 
-from lambert_bake.operators.comparison.figures import BACKGROUND, LABEL_SIZE, NOTE_SIZE, TEXT
-from lambert_bake.operators.comparison.text import draw_text, text_width
+from lambert_bake.engine.compare.figures import BACKGROUND, LABEL_SIZE, NOTE_SIZE, TEXT
+from lambert_bake.engine.compare.text import draw_text, text_width
 
 SERIES_COLORS = [(170, 170, 170), (235, 150, 60), (80, 150, 235), (120, 200, 120), (220, 90, 90),
                  (200, 120, 220), (240, 220, 90)]

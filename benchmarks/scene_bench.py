@@ -14,8 +14,8 @@ import numpy as np
 from mathutils import Vector
 
 from lambert_bake.kernels.methods import MethodSpec
-from lambert_bake.operators.baking import BakeSettings, bake
-from lambert_bake.operators.baking.geometry_cache import CACHE
+from lambert_bake.engine import BakeSettings, bake
+from lambert_bake.engine.scene.geometry_cache import CACHE
 from shared_data import DRAGON, SPONZA, data_directory, import_mesh_file
 
 REBAKE_SPECS = [MethodSpec('REFERENCE'), MethodSpec('SQRT_TABLE', 2001), MethodSpec('INTEGRATED', 2001),
@@ -171,7 +171,7 @@ def workflow_modes(rounds):
 def live_rate(objects, cycles):
     """Live relighting's rate: a light moves, the depsgraph evaluates (as a redraw would), the
     handler asks for a re-bake and the timer runs it; cycles per second."""
-    from lambert_bake.operators.baking import live
+    from lambert_bake.engine.bake import live
     select(objects)
     bpy.ops.lambert_bake.live_toggle()
     light = next(obj for obj in bpy.context.scene.objects if obj.type == 'LIGHT' and obj.data.type == 'POINT')

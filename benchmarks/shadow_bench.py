@@ -28,9 +28,9 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
-from lambert_bake.operators.baking import BakeSettings, bake
-from lambert_bake.operators.baking.geometry_cache import CACHE
-from lambert_bake.operators.rays import engine as ray_engine
+from lambert_bake.engine import BakeSettings, bake
+from lambert_bake.engine.scene.geometry_cache import CACHE
+from lambert_bake.engine.rays import raycast as ray_engine
 from scene_bench import add_three_lights, live_rate, scenes, select, timed
 from shared_data import BUNNY, data_directory, import_mesh_file
 

@@ -41,7 +41,7 @@ import time
 import bpy
 import numpy as np
 
-from lambert_bake.operators.baking import BakeSettings, bake
+from lambert_bake.engine import BakeSettings, bake
 from procedural_sky import image_world, uniform_world
 from scene_bench import first_bake_memory, grid_mesh, select, timed
 from shadow_bench import at_equal_error, first_bake, fresh_cycles_attribute, read_red, relative_error

@@ -4,14 +4,13 @@ layer, into a color attribute; and their entries in the Object and Vertex Paint 
 
 import bpy
 
-from .baking import BakeError, BakeSettings, bake
-from .baking.progress import window_progress
-from .baking.scene import view_layer_meshes
-from .options import BakeOptions, BakeTargetOptions, draw_bake_options, take_unset_options
+from ..engine import BakeError, BakeSettings, bake, view_layer_meshes, window_progress
+from .options import BakeOptions, TargetOptions, take_unset_options
 from .poll import BakeModeOperator
 
 
-class _Bake(BakeModeOperator, BakeOptions, BakeTargetOptions):
+class _Bake(BakeModeOperator, BakeOptions, TargetOptions):
+    # No draw(): the redo panel draws every option in the table's order.
     bl_options = {'REGISTER', 'UNDO'}
 
     def objects(self, context):
@@ -31,10 +30,6 @@ class _Bake(BakeModeOperator, BakeOptions, BakeTargetOptions):
             self.report({'WARNING'}, warning)
         self.report({'INFO'}, result.summary(settings))
         return {'FINISHED'}
-
-    def draw(self, context):
-        draw_bake_options(self.layout, self)
-        self.layout.prop(self, "replace")
 
 
 class LAMBERT_BAKE_OT_bake(_Bake, bpy.types.Operator):

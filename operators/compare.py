@@ -4,9 +4,7 @@
 import bpy
 from bpy.props import BoolProperty, StringProperty
 
-from .baking import BakeError, BakeSettings
-from .baking.progress import window_progress
-from .comparison import compare, listed_specs, record_results
+from ..engine import BakeError, BakeSettings, compare, listed_specs, record_results, window_progress
 from .poll import ObjectModeOperator
 
 

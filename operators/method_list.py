@@ -6,7 +6,7 @@ A list never edited is the paper's; the first edit fills it with those entries.
 
 import bpy
 
-from .comparison import fill_method_list, listed_specs
+from ..engine import fill_method_list, listed_specs
 from .poll import refuse
 
 

@@ -8,7 +8,7 @@ output folder and last results, and the side-by-side layout.
 import bpy
 from bpy.props import BoolProperty, CollectionProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
 
-from .comparison.files import REPORT_JSON
+from ..engine import REPORT_JSON
 from .options import BakeOptions, MethodOptions
 
 DEFAULT_COMPARE_DIRECTORY = "//lambert_bake_compare"

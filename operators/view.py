@@ -4,9 +4,7 @@
 import bpy
 from bpy.props import StringProperty
 
-from .baking import BakeError, BakeSettings
-from .baking.live import LIVE
-from .comparison import side_by_side
+from ..engine import LIVE, BakeError, BakeSettings, side_by_side
 from .poll import ObjectModeOperator, active_mesh, in_object_mode, refuse
 
 

@@ -6,10 +6,8 @@ import os
 import bpy
 
 from ..kernels.methods import get_method
-from ..operators.baking.live import LIVE
-from ..operators.comparison import listed_specs
-from ..operators.comparison.side_by_side import compared_attributes, method_label
-from ..operators.options import draw_bake_options
+from ..engine import LIVE, compared_attributes, listed_specs, method_label
+from .options import draw_bake_options
 
 
 class _LambertBakePanel:

@@ -34,10 +34,10 @@ METHODS = ('INTEGRATED', 'SQRT_TABLE')
 def sweep(folder, progress=print):
     """One row per power factor: the reference's mean 8-bit value and each method's eq. 6 (%)."""
     from lambert_bake.kernels.methods import MethodSpec
-    from lambert_bake.operators.baking import BakeSettings
-    from lambert_bake.operators.comparison import compare
-    from lambert_bake.operators.comparison import images
-    from lambert_bake.operators.comparison.files import render_file
+    from lambert_bake.engine import BakeSettings
+    from lambert_bake.engine import compare
+    from lambert_bake.engine.compare import images
+    from lambert_bake.engine.compare.files import render_file
     build_scene(tempfile.mkdtemp())
     light = bpy.data.objects["Atrium Light"]
     specs = [MethodSpec('REFERENCE')] + [MethodSpec(method, size) for method in METHODS for size in SIZES]
@@ -138,7 +138,7 @@ def chart(rows, found, path):
     """The sweep on log-log axes, with the paper's two figures marked at the brightness where
     INTEGRATED's 21-entry error meets the paper's (if the 2001 line passes its marker, one
     brightness explains both), or else where that error peaks, the sweep's best chance."""
-    from lambert_bake.operators.comparison.images import write_image
+    from lambert_bake.engine.compare.images import write_image
     from plot import log_log_plot
     series = {f"{method} {size}": [(row['mean_8bit'], row['eq6_percent'][f"{method} {size}"]) for row in rows]
               for method in METHODS for size in SIZES}

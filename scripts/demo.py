@@ -37,10 +37,10 @@ def main(argv=None):
     args.out.mkdir(parents=True, exist_ok=True)
     blend = args.out / 'demo.blend'
     load_lambert_bake(register=True)
-    from lambert_bake.operators.baking import BakeError
-    from lambert_bake.operators.comparison.images import openimageio
-    from lambert_bake.operators.comparison import side_by_side
-    from lambert_bake.operators.comparison.renders import framed_camera, render_to, setup_attribute_render
+    from lambert_bake.engine import BakeError
+    from lambert_bake.engine.compare.images import openimageio
+    from lambert_bake.engine.compare import side_by_side
+    from lambert_bake.engine.compare.renders import framed_camera, render_to, setup_attribute_render
     build_demo_scene()
     bpy.context.scene.lambert_bake.domain = 'CORNER'
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))

@@ -53,7 +53,7 @@ def cut_long_edges(objects, longest):
 
 def bake_and_render(scene, path, **options):
     """Bake the selected meshes into face corners with ``options`` and render to ``path``."""
-    from lambert_bake.operators.comparison.renders import render_to
+    from lambert_bake.engine.compare.renders import render_to
     if bpy.ops.lambert_bake.bake(domain='CORNER', **options) != {'FINISHED'}:
         sys.exit("the bake failed")
     render_to(scene, path)
@@ -67,7 +67,7 @@ def main(argv=None):
     if not (data_directory() / SPONZA).exists():
         sys.exit(f"{data_directory() / SPONZA} is absent: the Crytek Sponza lives in ../shared/data")
     load_lambert_bake(register=True)
-    from lambert_bake.operators.comparison.renders import setup_attribute_render
+    from lambert_bake.engine.compare.renders import setup_attribute_render
     meshes = build_scene(tempfile.mkdtemp())
     add_sun()
     scene = bpy.context.scene

@@ -36,7 +36,7 @@ def main(argv=None):
     if not (data_directory() / SPONZA).exists():
         sys.exit(f"{data_directory() / SPONZA} is absent: the Crytek Sponza lives in ../shared/data")
     load_lambert_bake(register=True)
-    from lambert_bake.operators.comparison.renders import setup_attribute_render
+    from lambert_bake.engine.compare.renders import setup_attribute_render
     meshes = build_scene(tempfile.mkdtemp())
     scene = bpy.context.scene
     bpy.data.objects["Atrium Light"].hide_render = True   # the sky alone, then with the sun

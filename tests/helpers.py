@@ -171,7 +171,7 @@ def _cycles_colors(obj, samples, domain, **bake_options):
 @contextlib.contextmanager
 def live_session(obj):
     """Live relighting on `obj` for the block's length."""
-    from lambert_bake.operators.baking.live import LIVE
+    from lambert_bake.engine import LIVE
     select_only(obj)
     assert bpy.ops.lambert_bake.live_toggle() == {'FINISHED'}
     try:
@@ -183,7 +183,7 @@ def live_session(obj):
 
 def relight():
     """A redraw's evaluation, then the timer's re-bake."""
-    from lambert_bake.operators.baking import live
+    from lambert_bake.engine.bake import live
     bpy.context.evaluated_depsgraph_get()
     assert live.LIVE.pending
     live.run_pending()

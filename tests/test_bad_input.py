@@ -137,9 +137,9 @@ def test_existing_attribute_of_another_kind(lit_sphere, existing, domain, kind):
     lit_sphere.data.attributes.new("LambertBake", existing, domain)
     before = snapshot(lit_sphere.data)
     assert_error(f"Mesh 'Sphere' already has {kind} 'LambertBake' \\({existing} on {domain}\\), "
-                 f"not FLOAT_COLOR on POINT: choose another name, or enable Replace")
+                 f"not FLOAT_COLOR on POINT: choose another name, or enable Overwrite")
     assert snapshot(lit_sphere.data) == before
-    assert bpy.ops.lambert_bake.bake(replace=True) == {'FINISHED'}
+    assert bpy.ops.lambert_bake.bake(overwrite=True) == {'FINISHED'}
     attribute = lit_sphere.data.attributes["LambertBake"]
     assert (attribute.data_type, attribute.domain) == ('FLOAT_COLOR', 'POINT')
     after, _ = snapshot(lit_sphere.data)
@@ -154,7 +154,7 @@ def test_existing_attribute_of_another_kind(lit_sphere, existing, domain, kind):
 ])
 def test_required_and_internal_names_are_never_replaced(lit_sphere, name, match):
     before = snapshot(lit_sphere.data)
-    assert_error(match, attribute_name=name, replace=True)
+    assert_error(match, attribute_name=name, overwrite=True)
     assert snapshot(lit_sphere.data) == before
 
 
@@ -246,16 +246,16 @@ def test_names_blender_uses_are_never_replaced(lit_sphere, name, use):
     mesh.attributes.new("material_index", 'INT', 'FACE')
     mesh.attributes.new("sharp_face", 'BOOLEAN', 'FACE')
     before = snapshot(mesh)
-    assert_error(f"Attribute name '{name}' is Blender's own \\({use}\\)", attribute_name=name, replace=True)
+    assert_error(f"Attribute name '{name}' is Blender's own \\({use}\\)", attribute_name=name, overwrite=True)
     assert snapshot(mesh) == before and name not in mesh.color_attributes
 
 
-@pytest.mark.parametrize('replace', [False, True])
-def test_a_vertex_groups_name_is_refused_and_never_becomes_a_numbered_attribute(lit_sphere, replace):
+@pytest.mark.parametrize('overwrite', [False, True])
+def test_a_vertex_groups_name_is_refused_and_never_becomes_a_numbered_attribute(lit_sphere, overwrite):
     lit_sphere.vertex_groups.new(name="LambertBake")
     mesh = lit_sphere.data
     for _ in range(2):
-        assert_error("Attribute name 'LambertBake' is a vertex group's on object 'Sphere'", replace=replace)
+        assert_error("Attribute name 'LambertBake' is a vertex group's on object 'Sphere'", overwrite=overwrite)
     assert not [name for name in mesh.attributes.keys() if name.startswith("LambertBake")]
 
 

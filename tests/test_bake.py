@@ -7,7 +7,7 @@ import pytest
 
 from helpers import (add_light, add_sphere, analytic_point, analytic_sun, read_colors, select_only,
                      world_vertices)
-from lambert_bake.operators.baking import BakeSettings, bake
+from lambert_bake.engine import BakeSettings, bake
 
 
 def test_sun_bake_matches_analytic(scene):

@@ -125,7 +125,7 @@ def test_normalize_with_negative_light_keeps_the_sign(grid, negative):
 
 
 def test_normalize_reports_its_factor(grid):
-    from lambert_bake.operators.baking import BakeSettings, bake
+    from lambert_bake.engine import BakeSettings, bake
     result = bake(bpy.context, BakeSettings(normalize=True, channel='G', shadows=False))
     brightest = (light_of(grid) @ REC709).max()
     assert result.normalization == pytest.approx(1.0 / brightest, rel=3e-5)
@@ -133,7 +133,7 @@ def test_normalize_reports_its_factor(grid):
 
 
 def test_a_byte_bake_that_clamps_warns_with_the_share_of_clamped_elements(grid):
-    from lambert_bake.operators.baking import BakeSettings, bake
+    from lambert_bake.engine import BakeSettings, bake
     result = bake(bpy.context, BakeSettings(color_type='BYTE_COLOR', attribute_name="Bytes", shadows=False))
     share = np.mean(np.any(light_of(grid) > 1.0, axis=1))
     assert 0.05 < share < 0.95
@@ -172,7 +172,7 @@ def test_a_multiplied_bake_is_undone_to_the_painted_values(grid):
 
 
 def test_blend_mode_and_channel_are_checked(grid):
-    from lambert_bake.operators.baking import BakeError, BakeSettings
+    from lambert_bake.engine import BakeError, BakeSettings
     for settings in (BakeSettings(blend_mode='SCREEN'), BakeSettings(channel='RG')):
         with pytest.raises(BakeError, match="must be one of"):
             settings.check()
@@ -207,7 +207,7 @@ def test_normalize_with_nothing_to_bake_bakes_nothing(scene):
 
 
 def test_normalize_over_several_batches_is_the_one_batch_bake(grid, monkeypatch):
-    from lambert_bake.operators.baking import pipeline
+    from lambert_bake.engine.bake import pipeline
     bpy.ops.mesh.primitive_grid_add(x_subdivisions=10, y_subdivisions=10, size=1.0, location=(0.3, -0.2, 1.0))
     near = bpy.context.active_object
     select_only(grid, near)

@@ -9,7 +9,7 @@ import pytest
 
 from helpers import add_light, add_sphere, select_only
 from lambert_bake.kernels.methods import MethodSpec
-from lambert_bake.operators.comparison import images, run
+from lambert_bake.engine.compare import images, run
 
 if not hasattr(bpy.utils, 'expose_bundled_modules'):
     pytest.skip("this bpy module (before 4.4) has no OpenImageIO to expose", allow_module_level=True)
@@ -118,7 +118,7 @@ def strict(text):
 
 
 def test_a_report_with_nan_is_written_as_strict_json():
-    from lambert_bake.operators.comparison.reports import strict_json
+    from lambert_bake.engine.compare.reports import strict_json
     text = strict_json({'psnr_db': float('inf'), 'methods': [{'error': float('nan'), 'ms': 1.5}]})
     assert strict(text) == {'psnr_db': None, 'methods': [{'error': None, 'ms': 1.5}]}
 
@@ -365,7 +365,7 @@ def test_a_run_in_progress_is_hidden_and_says_it_is_incomplete(small_scene, tmp_
 
 def test_a_disk_full_midway_leaves_the_meshes_as_they_were_and_says_so(small_scene, tmp_path, monkeypatch):
     """Blender's render writer only prints that it failed: the third render writes nothing."""
-    from lambert_bake.operators.comparison import files
+    from lambert_bake.engine.compare import files
     before = {sphere.name: sorted(a.name for a in sphere.data.attributes) for sphere in small_scene}
     renders = []
 

@@ -84,16 +84,16 @@ def test_register_and_unregister_run_twice(addon):
 
 def test_the_depsgraph_handler_does_nothing_while_nothing_is_kept(scene, monkeypatch):
     """Enabling the add-on costs a scene's updates nothing until a bake keeps a mesh; live
-    relighting installs its own handler only while it runs."""
-    from lambert_bake.operators.baking import live
-    from lambert_bake.operators.baking.geometry_cache import CACHE
+    relighting looks at updates only while it runs."""
+    from lambert_bake.engine.bake import live
+    from lambert_bake.engine.scene.geometry_cache import CACHE
     calls = []
     monkeypatch.setattr(CACHE, 'note_updates', lambda updates: calls.append(len(updates)))
     CACHE.clear()
     sphere = add_sphere()
     sphere.location.x += 1.0
     bpy.context.evaluated_depsgraph_get()
-    assert calls == [] and live._on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post
+    assert calls == [] and not live.LIVE.interested
     monkeypatch.undo()
     add_light('SUN')
     select_only(sphere)
@@ -105,7 +105,7 @@ def test_the_depsgraph_handler_does_nothing_while_nothing_is_kept(scene, monkeyp
     monkeypatch.undo()
     bpy.ops.lambert_bake.live_toggle()
     try:
-        assert live._on_depsgraph_update in bpy.app.handlers.depsgraph_update_post
+        assert live.LIVE.interested
     finally:
         bpy.ops.lambert_bake.live_toggle()
-    assert live._on_depsgraph_update not in bpy.app.handlers.depsgraph_update_post
+    assert not live.LIVE.interested

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from helpers import add_light, cycles_bake, cycles_stage, read_colors, select_only
-from lambert_bake.operators.baking import BakeError, BakeSettings, bake
+from lambert_bake.engine import BakeError, BakeSettings, bake
 
 
 @pytest.fixture

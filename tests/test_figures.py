@@ -6,8 +6,8 @@ import blf
 import numpy as np
 import pytest
 
-from lambert_bake.operators.comparison import text
-from lambert_bake.operators.comparison.figures import bar_chart, contact_sheet
+from lambert_bake.engine.compare import text
+from lambert_bake.engine.compare.figures import bar_chart, contact_sheet
 
 blender_draws_text = pytest.mark.skipif(not hasattr(blf, 'bind_imbuf'),
                                         reason="this Blender cannot draw text into an image (blf.bind_imbuf)")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from helpers import add_light, add_sphere, analytic_point, read_colors, select_only, world_vertices
-from lambert_bake.operators.baking.geometry_cache import CACHE
+from lambert_bake.engine.scene.geometry_cache import CACHE
 
 
 @pytest.fixture
@@ -124,7 +124,7 @@ def test_compare_then_edit_then_bake(baked, tmp_path):
 
 def test_two_bakes_and_an_edit_between_two_evaluations(baked):
     """Scripted bakes: the second bake's write and the edit reach Blender's next evaluation together."""
-    from lambert_bake.operators.baking import BakeSettings, bake
+    from lambert_bake.engine import BakeSettings, bake
     sphere, light = baked
     bake(bpy.context, BakeSettings(shadows=False))
     bake(bpy.context, BakeSettings(shadows=False))
@@ -135,7 +135,7 @@ def test_two_bakes_and_an_edit_between_two_evaluations(baked):
 
 
 def test_live_relighting_then_edit(baked):
-    from lambert_bake.operators.baking import live
+    from lambert_bake.engine.bake import live
     sphere, light = baked
     assert bpy.ops.lambert_bake.live_toggle() == {'FINISHED'}
     try:
@@ -211,13 +211,13 @@ def test_an_animated_shape_key_is_seen_at_a_frame_change(baked):
 
 
 def test_without_its_handler_the_cache_checks_every_mesh(baked, monkeypatch):
-    from lambert_bake.operators.baking import geometry_cache
+    from lambert_bake.engine.scene import changes
     sphere, light = baked
-    bpy.app.handlers.depsgraph_update_post.remove(geometry_cache._on_depsgraph_update)
+    bpy.app.handlers.depsgraph_update_post.remove(changes._on_depsgraph_update)
     try:
         move_top_vertex(sphere)
         bpy.context.evaluated_depsgraph_get()      # the update nobody told the cache of
         bpy.ops.lambert_bake.bake()
         assert_matches_analytic(sphere, light)
     finally:
-        bpy.app.handlers.depsgraph_update_post.append(geometry_cache._on_depsgraph_update)
+        bpy.app.handlers.depsgraph_update_post.append(changes._on_depsgraph_update)

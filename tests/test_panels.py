@@ -7,8 +7,8 @@ import bpy
 import pytest
 
 from helpers import add_light, add_sphere, select_only, set_method_list
-from lambert_bake.operators.baking.live import LIVE
-from lambert_bake.operators.options import draw_bake_options
+from lambert_bake.engine import LIVE
+from lambert_bake.panels.options import draw_bake_options
 from lambert_bake.panels import sidebar
 
 

@@ -15,7 +15,7 @@ import bpy
 import numpy as np
 import pytest
 
-from lambert_bake.operators.baking import BakeError, BakeSettings, bake
+from lambert_bake.engine import BakeError, BakeSettings, bake
 from oracle import EPS32, FLOAT32_MAX, FLOAT32_TINY, bake_oracle, light_power, method_bound, world_elements
 from helpers import read_colors
 

@@ -12,7 +12,7 @@ from helpers import add_sphere
 def test_a_framed_camera_fits_the_objects_with_its_margin(scene, direction):
     from bpy_extras.object_utils import world_to_camera_view
     from mathutils import Vector
-    from lambert_bake.operators.comparison.renders import FRAME_MARGIN, RESOLUTION, framed_camera
+    from lambert_bake.engine.compare.renders import FRAME_MARGIN, RESOLUTION, framed_camera
     small_scene = [add_sphere("Left", location=(-1.5, 0.0, 0.0)), add_sphere("Right", location=(1.5, 0.5, 0.3))]
     camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
     scene.collection.objects.link(camera)

@@ -12,8 +12,8 @@ from mathutils import Vector
 from helpers import (add_light, analytic_point, cycles_bake, cycles_stage, live_session, read_colors, relight,
                      select_only, world_vertices)
 from oracle import spread_value
-from lambert_bake.operators.baking.live import LIVE
-from lambert_bake.operators.rays import casters as ray_casters, engine as ray_engine
+from lambert_bake.engine import LIVE
+from lambert_bake.engine.rays import casters as ray_casters, raycast as ray_engine
 
 
 @pytest.fixture

@@ -8,8 +8,8 @@ import pytest
 
 from helpers import (add_light, add_sphere, analytic_point, analytic_spot, read_colors, select_only, set_method_list,
                      world_vertices)
-from lambert_bake.operators.baking import live as live_module
-from lambert_bake.operators.baking.live import LIVE
+from lambert_bake.engine.bake import live as live_module
+from lambert_bake.engine import LIVE
 
 needs_oiio = pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'),
                                 reason="comparing needs OpenImageIO, which this bpy module does not expose")
@@ -151,8 +151,8 @@ def test_side_by_side_copies_do_not_move_and_bake_all_skips_them(compared):
 
 def lambert_bake_all():
     """The objects Bake All bakes, from its report."""
-    from lambert_bake.operators.baking import BakeSettings, bake
-    from lambert_bake.operators.baking.scene import view_layer_meshes
+    from lambert_bake.engine import BakeSettings, bake
+    from lambert_bake.engine import view_layer_meshes
     return bake(bpy.context, BakeSettings(shadows=False), view_layer_meshes(bpy.context.view_layer)).objects
 
 
@@ -210,8 +210,8 @@ def test_side_by_side_from_a_camera_view_lies_along_the_camera_and_is_undone(com
 def test_side_by_side_render_shows_the_methods_differ(compared, tmp_path):
     """A front orthographic view with one copy every 160 pixels: the copies' slots can be compared
     pixel for pixel, and the original, soloed to REFERENCE, matches the REFERENCE copy exactly."""
-    from lambert_bake.operators.comparison import images
-    from lambert_bake.operators.comparison.renders import render_to, setup_attribute_render
+    from lambert_bake.engine.compare import images
+    from lambert_bake.engine.compare.renders import render_to, setup_attribute_render
     bpy.ops.lambert_bake.solo(attribute="LambertBake_REFERENCE")
     front_view()
     bpy.ops.lambert_bake.side_by_side()

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from helpers import add_light, cycles_bake_world, cycles_stage, live_session, read_colors, relight, select_only, world_vertices
-from lambert_bake.operators.baking.live import LIVE
-from lambert_bake.operators.baking.world import image_pixels, srgb_to_linear
+from lambert_bake.engine import LIVE
+from lambert_bake.engine.scene.world import image_pixels, srgb_to_linear
 from procedural_sky import image_world, uniform_world
 
 CONVERGED = 1024   # Cycles' samples for a reference whose noise is well under 1 %

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import bpy
 import numpy as np
 
-from .errors import BakeError
+from ..errors import BakeError
 
 PREFIX = ".LambertBake Render"
 TAG = "lambert_bake_temporary"

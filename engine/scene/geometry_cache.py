@@ -12,37 +12,31 @@ here as Blender gave them.  How the cache knows that a kept mesh is still Blende
   sharp faces, sharp edges and custom normals) with what it kept.  Equal, the kept normals
   are what a fresh read would give; different, the mesh is read again.
 - It checks only what may have changed.  A kept mesh is trusted until a depsgraph update
-  touches its object or mesh; every bake evaluates its own writes before it returns, while
-  the cache looks away (``own_updates``), so only other changes reach it.  Undo, redo, a
-  frame change, or the handler found missing, leave every kept mesh to be checked.
+  touches its object or mesh (``changes.CHANGES`` tells it of every update but the
+  engine's own).  Undo, redo, a frame change, or the handler found missing, leave every
+  kept mesh to be checked.
 
 No count of updates decides whether a mesh is stale: whatever happens between two bakes,
-a kept mesh is either untouched since it was checked or checked again.  (``changes`` counts
-the foreign updates that may have changed a shadow, of any caster (its Shadow switch too), a
-collection or the scene (a collection excluded): kept shadows are dropped with any.)  (Blender 4.2 keeps custom normals where Python
-cannot read them: such a mesh's corner normals are read afresh every time.)  An object that
+a kept mesh is either untouched since it was checked or checked again.  (Blender 4.2 keeps
+custom normals where Python cannot read them: such a mesh's corner normals are read afresh
+every time.)  An object that
 only moved keeps its arrays and gets a new matrix.  Loading a file empties the cache, and an
 undo step drops the objects that are gone.
 """
 
-from contextlib import contextmanager
 from dataclasses import dataclass
 import hashlib
 
 import bpy
-from bpy.app.handlers import persistent
 import numpy as np
 
 from ...kernels.geometry import MeshPiece
-from .rendered import is_temporary
-from .scene import read_array, read_piece
+from .changes import CHANGES, watching
+from .objects import read_array, read_piece
 
 # Per-face and per-edge attributes that, with the positions and topology, make a mesh's
 # corner normals.
 _CORNER_NORMAL_INPUTS = ('sharp_face', 'sharp_edge', 'custom_normal')
-# Object types whose changes cannot change a shadow; any other may (a mesh, an instancer
-# Empty, a point cloud, an armature that deforms a mesh).
-SHADOWLESS = {'LIGHT', 'CAMERA', 'SPEAKER', 'LIGHT_PROBE'}
 _FIELDS = {'BOOLEAN': ('value', 1, bool), 'INT16_2D': ('value', 2, np.int32),
            'FLOAT_VECTOR': ('vector', 3, np.float32)}
 
@@ -79,10 +73,8 @@ class _Entry:
 class GeometryCache:
     def __init__(self):
         self._entries = {}
-        self._looking_away = False
         self.reads = 0
         self.checks = 0
-        self.changes = 0
 
     def piece(self, obj, evaluated_object, evaluated_mesh, domain):
         """The object's MeshPiece for ``domain``: the kept one while trusted or, checked, while
@@ -112,27 +104,29 @@ class GeometryCache:
         entry.mesh, entry.trusted = obj.data.session_uid, digest is not None
         return entry
 
-    @contextmanager
-    def own_updates(self):
-        """While the caller evaluates the depsgraph after its own writes, updates are not changes."""
-        before, self._looking_away = self._looking_away, True
-        try:
-            yield
-        finally:
-            self._looking_away = before
+    # What ``changes.CHANGES`` tells it.
+    @property
+    def interested(self):
+        return bool(self._entries)   # nothing kept, nothing to look at
+
+    def updated(self, scene, updates):
+        self.note_updates(updates)
+
+    def undone(self):
+        self.keep_only({obj.session_uid for obj in bpy.data.objects})
+        self.distrust_all()
+
+    def frame_changed(self):
+        self.distrust_all()   # animated meshes change without an edit
+
+    def loaded(self):
+        self.clear()
 
     def note_updates(self, updates):
-        """Stop trusting the kept geometry of every object or mesh an update touched; count
-        the updates that may have changed a caster (``changes``: kept shadows go with it)."""
-        if self._looking_away:
-            return
+        """Stop trusting the kept geometry of every object or mesh an update touched."""
         touched = set()
         for update in updates:
             original = update.id.original
-            # Any update of a caster (its Shadow switch too) or of a collection may change a shadow.
-            if isinstance(original, (bpy.types.Collection, bpy.types.Scene)) or (
-                    isinstance(original, bpy.types.Object) and original.type not in SHADOWLESS):
-                self.changes += 1
             if update.is_updated_geometry:
                 touched.add(original.session_uid)
                 if isinstance(original, bpy.types.Object) and original.type == 'MESH':
@@ -167,56 +161,10 @@ class GeometryCache:
 CACHE = GeometryCache()
 
 
-@persistent
-def _on_depsgraph_update(scene, depsgraph):
-    if is_temporary(scene):
-        return
-    if len(CACHE):   # nothing kept, nothing to look at: an unused add-on costs a scene nothing
-        CACHE.note_updates(depsgraph.updates)
-    else:
-        CACHE.changes += 1   # unwatched: whatever was kept from it is of no use
-
-
-def watching():
-    """Whether the handler that tells the cache of changes is in place."""
-    return _on_depsgraph_update in bpy.app.handlers.depsgraph_update_post
-
-
-@persistent
-def _on_undo(*_):
-    CACHE.keep_only({obj.session_uid for obj in bpy.data.objects})
-    CACHE.distrust_all()
-    CACHE.changes += 1
-
-
-@persistent
-def _on_frame_change(scene, *_):
-    if is_temporary(scene):   # the bake's own reading renders at the user's frame
-        return
-    CACHE.distrust_all()   # animated meshes change without an edit
-    CACHE.changes += 1
-
-
-@persistent
-def _on_load(*_):
-    CACHE.clear()
-
-
-_HANDLERS = ((bpy.app.handlers.depsgraph_update_post, _on_depsgraph_update),
-             (bpy.app.handlers.undo_post, _on_undo),
-             (bpy.app.handlers.redo_post, _on_undo),
-             (bpy.app.handlers.frame_change_post, _on_frame_change),
-             (bpy.app.handlers.load_post, _on_load))
-
-
 def register():
-    for handlers, handler in _HANDLERS:
-        if handler not in handlers:
-            handlers.append(handler)
+    CHANGES.subscribe(CACHE)
 
 
 def unregister():
-    for handlers, handler in _HANDLERS:
-        if handler in handlers:
-            handlers.remove(handler)
+    CHANGES.unsubscribe(CACHE)
     CACHE.clear()

@@ -20,10 +20,10 @@ import numpy as np
 from ...kernels.benchmark import round_robin
 from ...kernels.methods import MethodSpec, ground_truth_kernel
 from ...kernels.shading import Shader, world_arrays
-from ..baking import BakeError
-from ..baking.pipeline import (bake_candidates, build_checked_kernel, evaluate_own_writes, read_scene, received,
+from ..errors import BakeError
+from ..bake.pipeline import (bake_candidates, build_checked_kernel, evaluate_own_writes, read_scene, received,
                                shade_checked, write_color_batch)
-from ..baking.progress import Progress
+from ..bake.progress import Progress
 from ..rays.visibility import Engines, visibility
 from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render

@@ -13,16 +13,15 @@ Everything lives in a temporary scene of its own, evaluated through ``temp_overr
 user's scene gains nothing.  Its datablocks are runtime data (never saved), named with a
 leading dot, tagged, and removed by ``close()``, also when an error interrupts the work; an
 undo step taken while an engine lives (live relighting keeps one) can bring them back, so
-``purge_leftovers`` removes any tagged one after an undo, a redo or a file load.
+``purge_leftovers`` removes any tagged one after an undo, a redo or a file load (``rays.LEFTOVERS``).
 """
 
 import bpy
-from bpy.app.handlers import persistent
 import numpy as np
 
 from ...kernels.shadows import RAY_BATCH
-from ..baking.geometry_cache import CACHE
-from ..baking.rendered import TAG, alive, keep_temporary
+from ..scene.changes import CHANGES
+from ..scene.rendered import TAG, alive, keep_temporary
 from .casters import caster_meshes
 
 PREFIX = ".LambertBake Rays"
@@ -110,7 +109,7 @@ class RayEngine:
         """The temporary scene's depsgraph, evaluated: it has none until the first request
         under ``temp_override``; then ``update()`` needs no context.  The cache looks away: the
         ray mesh's updates are no caster's change."""
-        with CACHE.own_updates():
+        with CHANGES.own_updates():
             if self._depsgraph is None:
                 with bpy.context.temp_override(scene=self.scene, view_layer=self.scene.view_layers[0]):
                     self._depsgraph = bpy.context.evaluated_depsgraph_get()
@@ -199,8 +198,7 @@ def leftovers():
             for datablock in collection if datablock.get(TAG)]
 
 
-@persistent
-def purge_leftovers(*_):
+def purge_leftovers():
     found = leftovers()
     if found:
         bpy.data.batch_remove(found)

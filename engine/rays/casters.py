@@ -21,8 +21,8 @@ from mathutils import Matrix
 import numpy as np
 
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
-from ..baking.rendered import adaptive_subdivision
-from ..baking.scene import read_array
+from ..scene.rendered import adaptive_subdivision
+from ..scene.objects import read_array
 
 GROUP = 1 << 20   # caster vertices gathered through numpy into one temporary mesh
 POINT_RADIUS = 0.01   # a point cloud's radius where it has none, as Cycles takes it

@@ -3,7 +3,7 @@
 
 import numpy as np
 
-from .errors import BakeError
+from ..errors import BakeError
 
 COLOR_TYPES = ('FLOAT_COLOR', 'BYTE_COLOR')
 # Names Blender itself reads, and what for: never baked into, even with Replace (besides the
@@ -14,14 +14,14 @@ BLENDER_ATTRIBUTES = {'material_index': "material indices", 'sharp_face': "flat 
                       'custom_normal': "custom normals"}
 
 
-def check_target(obj, name, domain, color_type, replace):
+def check_target(obj, name, domain, color_type, overwrite):
     """Raise BakeError unless ``name`` can take this bake on ``obj``'s mesh; True when an
-    attribute must be replaced.
+    attribute of another kind is overwritten.
 
     An attribute of that name that is a color attribute of the same domain and type is
-    reused.  Any other is an error unless ``replace`` is set; required and internal
+    reused.  Any other is an error unless ``overwrite`` is set; required and internal
     attributes (positions, topology) and those Blender itself uses (UV maps, material
-    indices, sharpness, creases) are never replaced.
+    indices, sharpness, creases) are never overwritten.
     """
     mesh = obj.data
     if not name:
@@ -39,32 +39,32 @@ def check_target(obj, name, domain, color_type, replace):
         return False
     if existing.data_type == color_type and existing.domain == domain:
         return False
-    if not replace or existing.is_required or existing.is_internal:
+    if not overwrite or existing.is_required or existing.is_internal:
         kind = "a color attribute" if existing.data_type in COLOR_TYPES else "an attribute"
         raise BakeError(
             f"Mesh '{mesh.name}' already has {kind} '{name}' ({existing.data_type} on {existing.domain}), "
             f"not {color_type} on {domain}: choose another name"
-            + ("" if existing.is_required or existing.is_internal else ", or enable Replace"))
+            + ("" if existing.is_required or existing.is_internal else ", or enable Overwrite"))
     return True
 
 
-def existing_colors(mesh, name, replace):
+def existing_colors(mesh, name, overwrites):
     """The RGBA rows (N, 4) float32, linear, that attribute ``name`` holds before the bake
-    writes it, or None when it has none (missing, or of another kind that it replaces)."""
+    writes it, or None when it has none (missing, or of another kind that it overwrites)."""
     attribute = mesh.color_attributes.get(name)
-    if attribute is None or replace:
+    if attribute is None or overwrites:
         return None
     rgba = np.empty(len(attribute.data) * 4, np.float32)
     attribute.data.foreach_get('color', rgba)
     return rgba.reshape(-1, 4)
 
 
-def write_colors(mesh, name, domain, color_type, rgba, replace):
+def write_colors(mesh, name, domain, color_type, rgba, overwrites):
     """Store RGBA rows (float32, linear) and make the attribute the active and render color.
 
     BYTE_COLOR takes the same linear values: Blender clamps them and encodes them as sRGB.
     """
-    if replace:
+    if overwrites:   # an attribute of another kind, which the bake's takes the place of
         mesh.attributes.remove(mesh.attributes[name])
     attribute = mesh.color_attributes.get(name)
     if attribute is None:

@@ -11,7 +11,7 @@ import math
 import bpy
 import numpy as np
 
-from ..baking import BakeError
+from ..errors import BakeError
 from .files import written_atomically
 
 

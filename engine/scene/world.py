@@ -28,9 +28,9 @@ import numpy as np
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from ...kernels.sky import LUMINANCE
 from ...kernels.world import World
-from .errors import BakeError
+from ..errors import BakeError
 from .rendered import render_temporary, temporaries
-from .scene import uses_nodes
+from .objects import uses_nodes
 
 MISSING_IMAGE = (1.0, 0.0, 1.0)   # what Cycles shows for an image it cannot read
 

@@ -11,7 +11,7 @@ import shutil
 
 import bpy
 
-from ..baking import BakeError
+from ..errors import BakeError
 
 CONTACT_SHEET = "contact_sheet.png"
 CHART = "chart.png"

@@ -19,7 +19,7 @@ import math
 import bpy
 from mathutils import Matrix, Vector
 
-from ..baking.scene import LAYOUT_TAG, is_layout
+from ..scene.objects import LAYOUT_TAG, is_layout
 from .run import ATTRIBUTE_PREFIX
 
 COLLECTION_NAME = "LambertBake Side by Side"

@@ -22,13 +22,14 @@ from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
 from ...kernels.shadows import FACTOR_DTYPE
 from ...kernels.shading import Shader
-from .attributes import check_target, existing_colors, write_colors
-from .errors import BakeError
-from .geometry_cache import CACHE
+from ..scene.attributes import check_target, existing_colors, write_colors
+from ..errors import BakeError
+from ..scene.changes import CHANGES
+from ..scene.geometry_cache import CACHE
 from .progress import Progress
-from .rendered import read_as_rendered
-from .scene import evaluated_mesh, read_topology, scene_lights
-from .world import scene_world
+from ..scene.rendered import read_as_rendered
+from ..scene.objects import evaluated_mesh, read_topology, scene_lights
+from ..scene.world import scene_world
 from ..rays.visibility import Engines, needed_blockers, occlusion_values, visibility
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
@@ -70,7 +71,7 @@ class Target:
     evaluated_object: object
     evaluated_mesh: object
     size: int
-    replace: dict  # attribute name -> whether it replaces an attribute of another kind
+    overwrites: dict  # attribute name -> whether it overwrites an attribute of another kind
 
 
 @dataclass
@@ -256,7 +257,7 @@ def grey(values, out=None):
 def evaluate_own_writes(context):
     """Let Blender take in this operation's writes now, telling the cache they are its own
     (Blender would evaluate them at the next redraw or bake anyway)."""
-    with CACHE.own_updates():
+    with CHANGES.own_updates():
         context.evaluated_depsgraph_get()
 
 
@@ -323,25 +324,25 @@ def write_color_batch(geometry, rgba, settings, name, advance=None, divisor=1.0,
     many elements a Byte attribute clamped.  ``bases``: see ``bake``."""
     clamped = 0
     for target, start, stop in geometry.slices():
-        mesh, replace = target.obj.data, target.replace[name]
-        existing = _base(bases, mesh, name, replace, settings.domain, stop - start)
+        mesh, overwrites = target.obj.data, target.overwrites[name]
+        existing = _base(bases, mesh, name, overwrites, settings.domain, stop - start)
         out = combined(rgba[start:stop], existing, settings.blend_mode, settings.channel, divisor)
         if settings.color_type == 'BYTE_COLOR':
             clamped += clamped_rows(out, settings.channel)
-        write_colors(mesh, name, settings.domain, settings.color_type, out, replace)
+        write_colors(mesh, name, settings.domain, settings.color_type, out, overwrites)
         if advance:
             advance()
     return clamped
 
 
-def _base(bases, mesh, name, replace, domain, count):
+def _base(bases, mesh, name, overwrites, domain, count):
     """The values the bake blends with: the attribute's now, or those kept in ``bases``
     (read again when the mesh no longer has ``count`` elements: it was edited meanwhile)."""
     if bases is None:
-        return existing_colors(mesh, name, replace)
+        return existing_colors(mesh, name, overwrites)
     key = (mesh.session_uid, name, domain)   # by identity: a renamed mesh keeps what it started from
     if key not in bases or (bases[key] is not None and len(bases[key]) != count):
-        bases[key] = existing_colors(mesh, name, replace)
+        bases[key] = existing_colors(mesh, name, overwrites)
     return bases[key]
 
 
@@ -399,7 +400,7 @@ def _check(obj, view, settings, attribute_names, warnings):
     if not evaluated_object.is_evaluated:
         warnings.append(f"Object '{obj.name}' is disabled for renders: it is baked without its modifiers, and "
                         f"casts no shadow")
-    replace = {name: check_target(obj, name, settings.domain, settings.color_type, settings.replace)
+    overwrites = {name: check_target(obj, name, settings.domain, settings.color_type, settings.overwrite)
                for name in attribute_names}
     size = shape[0] if settings.domain == 'POINT' else shape[3]
-    return Target(obj, view.placed_object(obj, evaluated_object), evaluated_data, size, replace)
+    return Target(obj, view.placed_object(obj, evaluated_object), evaluated_data, size, overwrites)

@@ -1,45 +1,41 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Live relighting: the live objects are re-baked whenever the light on them may have changed.
 
-A depsgraph handler only notes that a re-bake is wanted, and a timer runs it: a burst of
-updates (a light dragged across the viewport) before the timer fires makes one re-bake.
-The handler asks for one on any update of a light, the world or its image, a collection or
-the scene (a light added, deleted or hidden, another world chosen), of a live object (moved,
-edited, its modifiers changed) and of any other object that may cast (a mesh, an instancer,
-a point cloud), and on a frame
-change (what is animated moves); it
-ignores what the re-bake itself causes: a bake evaluates its own writes before it returns,
-while the handler is told to look away.  Geometry comes from the cache, which checks it
-against Blender, so a re-bake reads only what changed.  Shadows are kept per light, and the
-world's light (``rays.visibility.KeptVisibility``) with the ray engine: cast again only for a
-light that moved or changed its shape, a world whose image or mapping changed, or for
-everything once a caster may have changed; a change of power, colour or strength casts
-nothing.  The engine's temporary datablocks live while relighting does.
+Told of every change by the engine's one owner of them (``scene.changes``), it only notes
+that a re-bake is wanted, and a timer runs it: a burst of updates (a light dragged across
+the viewport) before the timer fires makes one re-bake.  It asks for one on any update of a
+light, the world or its image, a collection or the scene (a light added, deleted or hidden,
+another world chosen), of a live object (moved, edited, its modifiers changed), of any other
+object that may cast (a mesh, an instancer, a point cloud), and on a frame change; what the
+re-bake itself causes asks for nothing (``CHANGES.own_updates``).  Geometry comes from the
+cache, which checks it against Blender, so a re-bake reads only what changed.  Shadows are
+kept per light, and the world's light (``rays.visibility.KeptVisibility``) with the ray
+engine: cast again only for a light that moved or changed its shape, a world whose image or
+mapping changed, or for everything once a caster may have changed; a change of power,
+colour or strength casts nothing.  The engine's temporary datablocks live while relighting
+does.
 
 Live objects are followed by identity (``session_uid``), not by name: a renamed object keeps
 relighting, and another that takes its old name is never written; the values a blend mode
 starts from are kept by mesh identity too, across a rename.  Relighting writes only to the
 scene it started in: it stops with a message when a live object is deleted or leaves that
-scene, or when the window shows another scene; while one is in Edit Mode, relighting pauses
-(a slow timer watches for the mode to end) and resumes after.  The toggle is an undo step, recorded in
+scene, or when the window shows another scene; while one is in Edit Mode, relighting
+pauses (a slow timer watches for the mode to end) and resumes after.  The toggle is an undo step, recorded in
 ``scene.lambert_bake.live``: undoing past it stops relighting.  Re-bakes made by the timer
-are not undo steps.  The handler is removed when relighting stops, when the add-on is
-unregistered and when a file loads.
+are not undo steps.  Relighting stops when the add-on is unregistered and when a file loads.
 """
 
 import collections
 import time
 
 import bpy
-from bpy.app.handlers import persistent
 
 from ...kernels.methods import MethodSpec
 from ..rays.visibility import KeptVisibility
-from .errors import BakeError
-from .geometry_cache import SHADOWLESS
+from ..errors import BakeError
+from ..scene.changes import CHANGES, SHADOWLESS
 from .pipeline import bake
-from .rendered import is_temporary
-from .settings import BakeSettings
+from ..options import BakeSettings
 
 # Datablocks whose every update may change the light (a world's nodes update it, and its image).
 _RELIGHTING_TYPES = (bpy.types.Light, bpy.types.World, bpy.types.Image, bpy.types.Collection, bpy.types.Scene)
@@ -51,18 +47,14 @@ class LiveRelight:
     def __init__(self):
         self.objects = {}          # session_uid -> the name it had, for messages
         self.scene = None          # the session_uid of the scene it relights, and its name
+        self.running = False
         self.pending = False
         self.paused = False
-        self._baking = False
         self.rebakes = 0
         self.message = ""
         self.visibility = KeptVisibility()   # each light's shadows and the world's light, cast again on a change
         self.bases = {}   # each attribute's values before the session's first bake: what the blend modes start from
         self.rates = collections.defaultdict(lambda: collections.deque(maxlen=HISTORY))
-
-    @property
-    def running(self):
-        return _on_depsgraph_update in bpy.app.handlers.depsgraph_update_post
 
     def start(self, context, settings, objects):
         """Bake ``objects`` once (which checks everything: a BakeError stops nothing), then
@@ -73,21 +65,16 @@ class LiveRelight:
         self.scene = (context.scene.session_uid, context.scene.name)
         self.message = ""
         self.paused = False
-        if not self.running:
-            bpy.app.handlers.depsgraph_update_post.append(_on_depsgraph_update)
+        self.running = True
         return result
 
     def _bake(self, context, settings, objects):
-        """A bake, during which (it evaluates its own writes before it returns) the handler looks away."""
-        self._baking = True
-        try:
+        """A bake, whose own updates (it evaluates its writes before it returns) ask for nothing."""
+        with CHANGES.own_updates():
             return bake(context, settings, objects, kept=self.visibility, bases=self.bases)
-        finally:
-            self._baking = False
 
     def stop(self, message=""):
-        if self.running:
-            bpy.app.handlers.depsgraph_update_post.remove(_on_depsgraph_update)
+        self.running = False
         for timer in (run_pending, _watch_edit_mode):
             if bpy.app.timers.is_registered(timer):
                 bpy.app.timers.unregister(timer)
@@ -96,11 +83,38 @@ class LiveRelight:
         self.visibility.close()
         self.bases = {}
 
-    def note_updates(self, depsgraph):
-        """Ask for a re-bake when a light, the world, a collection, the scene or a live object changed."""
-        if self._baking:
+    # What ``scene.changes.CHANGES`` tells it.
+    @property
+    def interested(self):
+        return self.running
+
+    def updated(self, scene, updates):
+        if self.scene is not None and scene.session_uid != self.scene[0]:
+            self.request()   # another scene is shown: the re-bake stops relighting, saying so
+        else:
+            self.note_updates(updates)
+
+    def frame_changed(self):
+        """A frame change moves what is animated, and Blender reports it to no depsgraph update handler."""
+        if self.running:
+            self.request()
+
+    def loaded(self):
+        self.stop()
+
+    def undone(self):
+        """Undoing past the toggle stops relighting; otherwise the restored state is re-baked."""
+        if not self.running:
             return
-        for update in depsgraph.updates:
+        self.visibility.close()   # the undo took the ray engine's datablocks with it
+        if not bpy.context.scene.lambert_bake.live:
+            self.stop()
+        else:
+            self.request()
+
+    def note_updates(self, updates):
+        """Ask for a re-bake when a light, the world, a collection, the scene or a live object changed."""
+        for update in updates:
             original = update.id.original
             lights_or_casts = isinstance(original, bpy.types.Object) and (
                 original.type not in SHADOWLESS - {'LIGHT'} or original.session_uid in self.objects)
@@ -180,52 +194,10 @@ def _watch_edit_mode():
     return EDIT_MODE_POLL if LIVE.resume_if_editing_ended() else None
 
 
-@persistent
-def _on_depsgraph_update(scene, depsgraph):
-    if is_temporary(scene):
-        return
-    if LIVE.scene is not None and scene.session_uid != LIVE.scene[0]:
-        LIVE.request()   # another scene is shown: the re-bake stops relighting, saying so
-    else:
-        LIVE.note_updates(depsgraph)
-
-
-@persistent
-def _on_frame_change(scene, *_):
-    """A frame change moves what is animated, and Blender reports it to no depsgraph update handler."""
-    if LIVE.running and not is_temporary(scene):
-        LIVE.request()
-
-
-@persistent
-def _on_load(*_):
-    LIVE.stop()
-
-
-@persistent
-def _on_undo(*_):
-    """Undoing past the toggle stops relighting; otherwise the restored state is re-baked."""
-    if not LIVE.running:
-        return
-    LIVE.visibility.close()   # the undo took the ray engine's datablocks with it
-    if not bpy.context.scene.lambert_bake.live:
-        LIVE.stop()
-    else:
-        LIVE.request()
-
-
-_HANDLERS = ((bpy.app.handlers.load_post, _on_load), (bpy.app.handlers.undo_post, _on_undo),
-             (bpy.app.handlers.redo_post, _on_undo), (bpy.app.handlers.frame_change_post, _on_frame_change))
-
-
 def register():
-    for handlers, handler in _HANDLERS:
-        if handler not in handlers:
-            handlers.append(handler)
+    CHANGES.subscribe(LIVE)
 
 
 def unregister():
     LIVE.stop()
-    for handlers, handler in _HANDLERS:
-        if handler in handlers:
-            handlers.remove(handler)
+    CHANGES.unsubscribe(LIVE)

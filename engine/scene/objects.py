@@ -8,7 +8,7 @@ import numpy as np
 
 from ...kernels.geometry import MeshPiece
 from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
-from .errors import BakeError
+from ..errors import BakeError
 
 LAYOUT_TAG = "lambert_bake_layout"   # a side-by-side layout's copies and labels: not the user's meshes
 

@@ -20,8 +20,8 @@ import numpy as np
 from ...kernels.geometry import pieces_bounds
 from ...kernels.shadows import Occlusion, light_factors
 from ...kernels.world import WorldTerm, ambient_occlusion, world_term
-from ..baking.geometry_cache import CACHE, watching
-from .engine import RayEngine
+from ..scene.changes import CHANGES, watching
+from .raycast import RayEngine
 
 REACH_LIMIT = 1e30   # frame units: a ray's length stays a float32 with room to spare
 
@@ -123,8 +123,8 @@ def occlusion_values(settings, sources, distance, engines):
 class KeptVisibility:
     """Visibility kept between bakes of the same objects (live relighting): ``prepare`` and
     ``terms`` do what ``Engines.prepare`` and ``visibility`` do, with its own engines.  What is kept is
-    dropped when the frame, the elements or, by the geometry cache's count of foreign
-    changes, any caster may have changed; a light is cast again when it moves or changes its
+    dropped when the frame, the elements or, by the count of foreign changes
+    (``CHANGES.shadow_changes``), any caster may have changed; a light is cast again when it moves or changes its
     shape or samples, the world when its image, mapping or samples change (its colour and
     strength cast nothing); ``close`` removes the engines."""
 
@@ -137,7 +137,7 @@ class KeptVisibility:
     def prepare(self, view, sources, blocker_sets, warnings=None):
         """Drop what was kept when the sources or a caster may have changed, then make the
         engines not made yet."""
-        state = (sources[0].frame, tuple(source.size for source in sources), CACHE.changes)
+        state = (sources[0].frame, tuple(source.size for source in sources), CHANGES.shadow_changes)
         if state != self._state or not watching():
             self.close()
             self._state = state

@@ -1,0 +1,41 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The Blender-side engine: what the operators, the panels and the command line call.
+
+Its layers import only downwards: ``options`` and ``errors`` (the bake's settings and its
+one error) <- ``scene`` (the scene as a render sees it, the geometry cache, the one owner of
+invalidation) <- ``rays`` (the ray engine, casters, visibility) <- ``bake`` (the pipeline's
+stages, live relighting) <- ``compare`` (the bake's stages per method, measured and
+reported).  The science is in ``kernels``, which imports no Blender.
+"""
+
+from . import rays, scene
+from .bake import live
+from .bake.live import LIVE
+from .bake.pipeline import bake, kind_with_article
+from .bake.progress import window_progress
+from .compare import side_by_side
+from .compare.files import REPORT_JSON
+from .compare.records import fill_method_list, listed_specs, record_results
+from .compare.reports import strict_json
+from .compare.run import compare
+from .compare.side_by_side import compared_attributes, method_label
+from .errors import BakeError
+from .options import DOMAINS, METHOD_OPTIONS, OPTIONS, SCENE_OPTIONS, BakeSettings, Option, layout_rows, settings_class
+from .scene.objects import view_layer_meshes
+
+__all__ = ['BakeError', 'BakeSettings', 'DOMAINS', 'LIVE', 'METHOD_OPTIONS', 'OPTIONS', 'Option', 'REPORT_JSON', 'SCENE_OPTIONS', 'bake', 'compare', 'compared_attributes',
+           'fill_method_list', 'kind_with_article', 'layout_rows', 'listed_specs', 'method_label', 'record_results',
+           'register', 'settings_class',
+           'side_by_side', 'strict_json', 'unregister', 'view_layer_meshes', 'window_progress']
+
+
+def register():
+    scene.register()
+    rays.register()
+    live.register()
+
+
+def unregister():
+    live.unregister()
+    rays.unregister()
+    scene.unregister()

@@ -1,0 +1,229 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The bake's options, declared once (``OPTIONS``), and ``BakeSettings``, the plain record of
+their values that every entry point hands to the engine.
+
+From the table come the settings' fields, the operator's and the scene's properties
+(``operators/options.py``), the panel's order and greying (``layout_rows``) and the command
+line's arguments (``cli.py``).  Adding an option is one entry here, and its use.
+"""
+
+from dataclasses import dataclass, field, make_dataclass
+import math
+from typing import NamedTuple
+
+from ..kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
+from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE, get_method
+from .errors import BakeError
+
+# identifier -> (label, description), for the properties and the command line's choices.
+DOMAINS = {
+    'POINT': ("Vertex", "One color per vertex, from the smooth vertex normals"),
+    'CORNER': ("Face Corner", "One color per face corner, from the corner normals: sharp edges and custom "
+                              "normals show"),
+}
+COLOR_TYPES = {
+    'FLOAT_COLOR': ("Float", "Linear 32-bit float color, unclamped: values above 1 are kept"),
+    'BYTE_COLOR': ("Byte", "8-bit sRGB color: values are clamped to 0..1 and stored gamma encoded"),
+}
+
+BLEND_MODES = {
+    'REPLACE': ("Replace", "The bake replaces the attribute's values"),
+    'MULTIPLY': ("Multiply", "The attribute's values times the bake: light on painted colours"),
+    'ADD': ("Add", "The attribute's values plus the bake"),
+}
+CHANNELS = {
+    'RGB': ("RGB", "Red, green and blue take the bake's colour; an existing attribute keeps its alpha"),
+    'R': ("R", "Red takes the bake's luminance (linear, Rec. 709 weights); the other channels keep their values"),
+    'G': ("G", "Green takes the bake's luminance (linear, Rec. 709 weights); the other channels keep their "
+               "values"),
+    'B': ("B", "Blue takes the bake's luminance (linear, Rec. 709 weights); the other channels keep their values"),
+    'A': ("A", "Alpha takes the bake's luminance (linear, Rec. 709 weights); the other channels keep their "
+               "values"),
+}
+
+TOPOLOGY_MODIFIERS = {
+    'BEFORE': ("Bake Before Them", "A mesh whose modifiers change its topology (Subdivision, Mirror, Array) is "
+                                   "baked as it is before its modifiers, with a warning; its evaluated mesh "
+                                   "still casts shadows"),
+    'REFUSE': ("Refuse", "A mesh whose modifiers change its topology is an error"),
+}
+
+BAKE_TYPES = {
+    'LIGHTING': ("Lighting", "The lights' and the world's direct light, as Cycles' Diffuse bake with Direct "
+                             "only"),
+    'AO': ("Ambient Occlusion", "The share of each element's sky that no mesh hides within the AO distance, "
+                                "as grey, as Cycles' Ambient Occlusion bake"),
+}
+
+
+
+@dataclass(frozen=True)
+class Option:
+    """One bake option: its name (the settings' field, the property, the command line's
+    ``--name`` unless ``flag`` says otherwise), kind (BOOL, INT, FLOAT, ENUM, STRING, COLOR),
+    default, label and tooltip, ENUM choices (identifier -> (label, tooltip)), hard and soft
+    limits, the property's subtype and unit, and the bake types it applies to (drawn greyed
+    out for the others).  ``scene``: kept in the scene's settings, the operator's defaults;
+    ``method``: part of each entry of the comparison's method list too; ``table``: applies only
+    to a method with a table."""
+    name: str
+    kind: str
+    default: object
+    label: str
+    tooltip: str
+    choices: dict = None
+    minimum: float = None
+    maximum: float = None
+    soft_minimum: float = None
+    soft_maximum: float = None
+    subtype: str = None
+    unit: str = None
+    bake_types: tuple = tuple(BAKE_TYPES)
+    scene: bool = True
+    method: bool = False
+    table: bool = False
+    flag: str = None
+
+    @property
+    def command_line_flag(self):
+        return self.flag or "--" + self.name.replace('_', '-')
+
+    def applies(self, values):
+        """Whether the option means something with ``values`` (an owner of the options)."""
+        if values.bake_type not in self.bake_types:
+            return False
+        return not self.table or get_method(values.method).uses_table
+
+
+SHADOW_SAMPLES_MAX = 4096
+LIGHTING_ONLY = ('LIGHTING',)
+
+OPTIONS = (
+    Option('bake_type', 'ENUM', 'LIGHTING', "Bake Type", "What is baked", choices=BAKE_TYPES),
+    Option('method', 'ENUM', 'REFERENCE', "Method", "How the Lambert cosine is computed",
+           choices={method.identifier: (method.label, method.description) for method in METHODS.values()},
+           bake_types=LIGHTING_ONLY, method=True),
+    # Soft limits only: an out-of-range size must reach the kernel's check and be reported,
+    # not be clamped silently.
+    Option('table_size', 'INT', TABLE_SIZE.default, TABLE_SIZE.label, TABLE_SIZE.description,
+           soft_minimum=TABLE_SIZE.minimum, soft_maximum=TABLE_SIZE.maximum, bake_types=LIGHTING_ONLY, method=True,
+           table=True),
+    Option('rounding', 'ENUM', ROUNDING.default, ROUNDING.label, ROUNDING.description,
+           choices={mode: (mode.title(), description) for mode, description in ROUNDING.choices.items()},
+           bake_types=LIGHTING_ONLY, method=True, table=True),
+    Option('domain', 'ENUM', 'POINT', "Domain", "Where the colors are stored", choices=DOMAINS),
+    Option('color_type', 'ENUM', 'FLOAT_COLOR', "Color Type", "How the colors are stored", choices=COLOR_TYPES),
+    Option('attribute_name', 'STRING', "LambertBake", "Attribute", "Color attribute to bake into; created when "
+           "missing", flag='--attribute'),
+    Option('blend_mode', 'ENUM', 'REPLACE', "Blend", "How the bake combines with the values the attribute "
+           "already has (a new attribute takes the bake)", choices=BLEND_MODES),
+    Option('channel', 'ENUM', 'RGB', "Channel", "Which channels take the bake; the others keep their values",
+           choices=CHANNELS),
+    Option('normalize', 'BOOL', False, "Normalize", "Scale the bake so that its largest magnitude is 1 (one factor "
+           "for every object, reported), so that 8-bit colors keep the whole range"),
+    Option('topology_modifiers', 'ENUM', 'BEFORE', "Topology Modifiers", "What a mesh gets whose modifiers change "
+           "its topology, so that colors cannot be stored as it is evaluated", choices=TOPOLOGY_MODIFIERS),
+    Option('intensity', 'FLOAT', 1.0, "Intensity", "Scale applied to the lights' contribution", minimum=0.0,
+           soft_maximum=10.0, bake_types=LIGHTING_ONLY),
+    Option('ambient', 'COLOR', (0.0, 0.0, 0.0), "Ambient", "Constant linear color added everywhere", minimum=0.0,
+           soft_maximum=1.0, subtype='COLOR', bake_types=LIGHTING_ONLY),
+    Option('shadows', 'BOOL', True, "Shadows", "Cast shadows: every mesh a render shows stops light, as in Cycles "
+           "(objects with Shadow ray visibility off do not)", bake_types=LIGHTING_ONLY),
+    # Soft spots' cones and spreads are sampled without shadows too: not greyed out with them.
+    Option('shadow_samples', 'INT', 16, "Shadow Samples", "Rays per element for each soft light (a radius, an angle "
+           "or an area), four times as many in penumbrae, where they disagree: more give smoother penumbrae and "
+           "cost about proportionally more", minimum=1, maximum=SHADOW_SAMPLES_MAX, soft_maximum=256,
+           bake_types=LIGHTING_ONLY),
+    Option('world', 'BOOL', True, "World", "Light with the scene's world, as Cycles does (any world shader Cycles "
+           "renders), stopped by every mesh that casts shadows", bake_types=LIGHTING_ONLY),
+    Option('world_samples', 'INT', 64, "World Samples", "Rays per element towards the world, and for ambient "
+           "occlusion: cosine-weighted and stratified, the same every bake", minimum=1, maximum=SHADOW_SAMPLES_MAX,
+           soft_maximum=1024),
+    Option('ao_distance', 'FLOAT', 0.0, "AO Distance", "How far a mesh occludes in an Ambient Occlusion bake; 0 "
+           "takes the world's AO distance, as Cycles' AO bake does", minimum=0.0, soft_maximum=100.0,
+           subtype='DISTANCE', unit='LENGTH', bake_types=('AO',)),
+    Option('threads', 'INT', 0, "Threads", "Threads that share the work; 0 uses every core", minimum=0,
+           soft_maximum=64),
+    Option('overwrite', 'BOOL', False, "Overwrite", "Overwrite an existing attribute of that name that is not a "
+           "color attribute of this domain and type", scene=False),
+)
+METHOD_OPTIONS = tuple(option for option in OPTIONS if option.method)
+SCENE_OPTIONS = tuple(option for option in OPTIONS if option.scene)
+BYTE_NOTE = "Byte colors are sRGB and clamped to 0..1"
+
+
+class LayoutRow(NamedTuple):
+    """A row a panel draws: an option (enabled or greyed out), or a note."""
+    name: str = None
+    enabled: bool = True
+    note: str = None
+
+
+def layout_rows(values, options=SCENE_OPTIONS):
+    """What a panel draws for the owner of option ``values``, in the table's order, with a
+    note after the color type when byte colors need a word."""
+    rows = []
+    for option in options:
+        rows.append(LayoutRow(option.name, option.applies(values)))
+        if option.name == 'color_type' and values.color_type == 'BYTE_COLOR':
+            rows.append(LayoutRow(note=BYTE_NOTE))
+    return rows
+
+
+class _Settings:
+    """What ``BakeSettings`` does besides holding its fields."""
+
+    SHADOW_SAMPLES_MAX = SHADOW_SAMPLES_MAX
+    AO_DISTANCE_DEFAULT = 10.0   # without a world: Blender's default AO distance
+
+    @property
+    def casts_rays(self):
+        """Whether the bake casts rays: shadows (of lights and of the world) or occlusion."""
+        return self.shadows or self.bake_type == 'AO'
+
+    def check(self):
+        """Raise BakeError for a setting no bake can use, as a light's NaN is refused."""
+        for label, values in (("intensity", [self.intensity]), ("ambient colour", self.ambient)):
+            if not all(math.isfinite(value) for value in values):
+                raise BakeError(f"The bake's {label} is not finite")
+            if any(abs(value) > MAGNITUDE_LIMIT for value in values):
+                raise BakeError(f"The bake's {label} is beyond {MAX_MAGNITUDE:g}")
+        if self.threads < 0:
+            raise BakeError(f"Threads must be 0 (every core) or more, not {self.threads}")
+        for label, samples in (("Shadow", self.shadow_samples), ("World", self.world_samples)):
+            if not 1 <= samples <= self.SHADOW_SAMPLES_MAX:
+                raise BakeError(f"{label} samples must be from 1 to {self.SHADOW_SAMPLES_MAX:,}, not {samples}")
+        for option in self.OPTIONS:
+            value = getattr(self, option.name)
+            # The kernel checks the method and its rounding, naming them its own way.
+            if option.kind == 'ENUM' and not option.method and value not in option.choices:
+                raise BakeError(f"{option.name.replace('_', ' ').capitalize()} must be one of {', '.join(option.choices)}, "
+                                f"not {value!r}")
+        if not (math.isfinite(self.ao_distance) and 0.0 <= self.ao_distance <= MAGNITUDE_LIMIT):
+            raise BakeError(f"The AO distance must be 0 (the world's) or a positive distance up to "
+                            f"{MAX_MAGNITUDE:g}, not {self.ao_distance}")
+
+    def occlusion_distance(self, scene):
+        """The AO bake's distance in world units: the option, or else the world's AO distance."""
+        if self.ao_distance > 0.0:
+            return self.ao_distance
+        return scene.world.light_settings.distance if scene.world else self.AO_DISTANCE_DEFAULT
+
+    @classmethod
+    def from_properties(cls, owner):
+        """Settings from any property owner that has (some of) these names as properties."""
+        values = {option.name: getattr(owner, option.name) for option in cls.OPTIONS if hasattr(owner, option.name)}
+        for option in cls.OPTIONS:   # a vector property reads as a bpy array
+            if option.kind == 'COLOR' and option.name in values:
+                values[option.name] = tuple(values[option.name])
+        return cls(**values)
+
+
+def settings_class(options):
+    """The frozen record of ``options``' values, defaults from the table, with ``_Settings``' methods."""
+    fields = [(option.name, object, field(default=option.default)) for option in options]
+    return make_dataclass('BakeSettings', fields, bases=(_Settings,), frozen=True,
+                          namespace={'OPTIONS': options, '__module__': __name__})
+
+
+BakeSettings = settings_class(OPTIONS)
