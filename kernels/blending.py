@@ -9,7 +9,9 @@ Rec. 709's weights (those of Blender's linear scene colours).
 
 import numpy as np
 
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722], np.float32)   # Rec. 709, linear
+from .vectors import LUMINANCE
+
+_LUMINANCE = LUMINANCE.astype(np.float32)   # the bake's rows are float32
 # What a new attribute holds before the bake: Blender's own start for a new color attribute.
 NEW_ATTRIBUTE = (1.0, 1.0, 1.0, 1.0)
 
@@ -18,7 +20,7 @@ def baked_values(rgba, channel):
     """What the bake puts in: its RGB (N, 3), or its luminance (N, 1) for one channel."""
     if channel == 'RGB':
         return rgba[:, :3]
-    return (rgba[:, :3] @ LUMINANCE)[:, None]
+    return (rgba[:, :3] @ _LUMINANCE)[:, None]
 
 
 def largest_magnitude(rgba, channel):

@@ -132,16 +132,16 @@ class MeshPiece:
     one per element (vertex or face corner), and its object matrix.
 
     ``element_vertices`` maps each element to its vertex (face corners); None when the
-    elements are the vertices.  ``ways`` (E, 3) and ``spacing`` (V,) or None: the ways its
-    rays leave its elements by (``ray_ways``) and its vertices' spacing (``vertex_spacing``),
-    set once rays are to be cast from it.
+    elements are the vertices.  ``start_directions`` (E, 3) and ``spacing`` (V,) or None: the
+    unit directions its elements' rays start off along (``ray_start_directions``) and its
+    vertices' spacing (``vertex_spacing``), set once rays are to be cast from it.
     """
 
     def __init__(self, positions, normals, matrix, element_vertices=None):
         self.positions = np.ascontiguousarray(positions, np.float32)
         self.normals = np.ascontiguousarray(normals, np.float32)
         self.element_vertices = element_vertices
-        self.ways = None
+        self.start_directions = None
         self.spacing = None
         self.size = len(self.normals)
         # The bounding box's corners, float64: the frame is made from them.
@@ -187,14 +187,14 @@ class MeshPiece:
         np.add(positions_out, translation, out=positions_out)
         _transform_rows(normal_linear, self.normals[start:stop], normals_out)
 
-    def fill_ways(self, start, stop, ways_out, scratch, frame):
-        """The unit ways (3, k) rays leave elements [start, stop) by, in ``frame``
-        (``ray_ways``; the normals until those are found).  Moved as normals are: under a
-        non-uniform scale the step along the surface turns a little, but a quarter of a
-        lift cannot bring the way back onto the surface."""
-        ways = self.normals if self.ways is None else self.ways
-        _transform_rows(self.transform(frame)[2], ways[start:stop], ways_out)
-        normalize_columns(ways_out, scratch)
+    def fill_start_directions(self, start, stop, directions_out, scratch, frame):
+        """The unit directions (3, k) rays start off elements [start, stop) along, in ``frame``
+        (``ray_start_directions``; the normals until those are found).  Moved as normals are:
+        under a non-uniform scale the step along the surface turns a little, but a quarter
+        of a lift cannot bring the start back onto the surface."""
+        directions = self.normals if self.start_directions is None else self.start_directions
+        _transform_rows(self.transform(frame)[2], directions[start:stop], directions_out)
+        normalize_columns(directions_out, scratch)
 
     def fill_spacing(self, start, stop, out, frame):
         """Elements [start, stop)'s vertices' spacing (``vertex_spacing``) in ``frame``, (k,),
@@ -228,25 +228,25 @@ LEANING = 0.25       # the least cosine between a vertex's normal and a face cor
 INWARD_STEP = 0.25
 
 
-def ray_ways(positions, normals, topology, corners, chunk=1 << 20):
-    """Which way rays leave a mesh's elements, (E, 3) float32 in object space, for unit
+def ray_start_directions(positions, normals, topology, corners, chunk=1 << 20):
+    """The directions rays start off a mesh's elements along, (E, 3) float32 in object space, for unit
     ``normals`` (E, 3) of its vertices (``topology``: its edges' vertices (L, 2)) or of its
     face corners (``corners``; ``topology``: the corners' vertices and the faces' sizes): a
     unit lift off the surface, and ``INWARD_STEP`` of that along it into the faces around
     (``vertex_inwards``, ``corner_inwards``; none inside a surface).  A face corner's lift
-    is its vertex's normal where that leans to the corner's (at a crease, the way off both
+    is its vertex's normal where that leans to the corner's (at a crease, the lift off both
     faces: out of a narrow groove, and off the wall a floor's corner lies on when they share
     the vertex), else its own normal; a vertex's is its normal."""
     if corners:
         corner_vertices, face_sizes = topology
-        ways = corner_inwards(positions, corner_vertices, face_sizes, normals, chunk)
+        directions = corner_inwards(positions, corner_vertices, face_sizes, normals, chunk)
     else:
-        ways = vertex_inwards(positions, topology, chunk)
+        directions = vertex_inwards(positions, topology, chunk)
     vertex_normals = None if not corners else _unit_rows(np.stack(
         [np.bincount(corner_vertices, weights=normals[:, axis], minlength=len(positions)) for axis in range(3)],
         axis=1).astype(np.float32))
-    for rows in range(0, len(ways), chunk):   # bounded temporaries
-        part, normal = ways[rows:rows + chunk], normals[rows:rows + chunk]
+    for rows in range(0, len(directions), chunk):   # bounded temporaries
+        part, normal = directions[rows:rows + chunk], normals[rows:rows + chunk]
         part -= normal * np.einsum('ij,ij->i', normal, part)[:, None]     # along the surface
         length = np.sqrt(np.einsum('ij,ij->i', part, part))
         part *= np.where(length < 0.25, 0.0, INWARD_STEP / np.maximum(length, 0.25))[:, None]   # mostly off it: none
@@ -255,11 +255,11 @@ def ray_ways(positions, normals, topology, corners, chunk=1 << 20):
             vertex = vertex_normals[corner_vertices[rows:rows + chunk]]
             lift = np.where((np.einsum('ij,ij->i', vertex, normal) > LEANING)[:, None], vertex, normal)
         part += lift
-    return ways
+    return directions
 
 
-def set_ray_ways(pieces, topologies, batch=1 << 20):
-    """Find the ways of ``pieces`` (MeshPieces of one domain, ``ray_ways``) from their
+def set_start_directions(pieces, topologies, batch=1 << 20):
+    """Find the start directions of ``pieces`` (MeshPieces of one domain, ``ray_start_directions``) from their
     ``topologies`` (each piece's edges, or its faces' sizes for face corners), several small
     pieces at once (per call, numpy's fixed cost is most of a small mesh's), about ``batch``
     elements at a time."""
@@ -269,11 +269,11 @@ def set_ray_ways(pieces, topologies, batch=1 << 20):
         while stop < len(pieces) and (stop == start or size + pieces[stop].size <= batch):
             size += pieces[stop].size
             stop += 1
-        _set_ways_together(pieces[start:stop], topologies[start:stop])
+        _set_start_directions_together(pieces[start:stop], topologies[start:stop])
         start = stop
 
 
-def _set_ways_together(pieces, topologies):
+def _set_start_directions_together(pieces, topologies):
     corners = pieces[0].element_vertices is not None
     vertex_starts = np.cumsum([0] + [len(piece.positions) for piece in pieces])
     positions = np.concatenate([piece.positions for piece in pieces])
@@ -283,18 +283,18 @@ def _set_ways_together(pieces, topologies):
                     np.concatenate(topologies))
     else:
         topology = np.concatenate([edges + first for edges, first in zip(topologies, vertex_starts)])
-    ways = ray_ways(positions, normals, topology, corners)
+    directions = ray_start_directions(positions, normals, topology, corners)
     spacing = vertex_spacing(positions, topology, corners)
     element_starts = np.cumsum([0] + [piece.size for piece in pieces])
     for piece, first, last in zip(pieces, element_starts, element_starts[1:]):
-        piece.ways = ways[first:last]
+        piece.start_directions = directions[first:last]
     for piece, first, last in zip(pieces, vertex_starts, vertex_starts[1:]):
         piece.spacing = spacing[first:last]
 
 
 def vertex_spacing(positions, topology, corners, chunk=1 << 20):
     """Per vertex (V,) float32, the mean length of its edges (``topology`` as for
-    ``ray_ways``: the edges, or the face corners' vertices and the faces' sizes, whose
+    ``ray_start_directions``: the edges, or the face corners' vertices and the faces' sizes, whose
     consecutive corners make the edges), 0 for a loose vertex: the size of the triangles
     around it, to which a ray started there is precise."""
     lengths = np.zeros(len(positions), np.float64)
@@ -424,15 +424,15 @@ class MeshPieces:
         return positions, normals
 
     def start_offsets(self, start, stop, buffers, positions):
-        """Where rays leave elements [start, stop) from, relative to them (``ray_offsets``
-        along their ways, ``MeshPiece.fill_ways``), (3, k) in ``buffers``."""
+        """The ray start offsets of elements [start, stop): where their rays start, relative to
+        them (``ray_offsets`` along ``MeshPiece.fill_start_directions``), (3, k) in ``buffers``."""
         count = stop - start
-        ways, spacing = buffers.ways[:, :count], buffers.spacing[:count]
+        directions, spacing = buffers.directions[:, :count], buffers.spacing[:count]
         for piece, low, high, columns in self._spans(start, stop):
-            piece.fill_ways(low, high, ways[:, columns], buffers.scratch[columns], self.frame)
+            piece.fill_start_directions(low, high, directions[:, columns], buffers.scratch[columns], self.frame)
             piece.fill_spacing(low, high, spacing[columns], self.frame)
-        ways *= ray_offsets(positions, spacing)
-        return ways
+        directions *= ray_offsets(positions, spacing)
+        return directions
 
     def _spans(self, start, stop):
         """(piece, its first and last element, their columns in the chunk) of the pieces

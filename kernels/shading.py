@@ -299,10 +299,3 @@ def _soft_value(light, positions, normals, out):
 def _cast(source, buffer):
     np.copyto(buffer, source, casting='unsafe')
     return buffer
-
-
-def shade(positions, normals, lights, kernel, intensity=1.0, ambient=(0.0, 0.0, 0.0),
-          out=None, chunk_size=DEFAULT_CHUNK_SIZE, threads=1):
-    """Shade world-space (3, N) positions and normals; see ``Shader.shade``."""
-    shader = Shader(kernel, lights, intensity, ambient, chunk_size, threads)
-    return shader.shade(WorldArrays(positions, normals), out)

@@ -25,9 +25,10 @@ import math
 
 import numpy as np
 
+from .vectors import LUMINANCE
+
 IRRADIANCE_GRID = (64, 32)   # normals of the unoccluded light, across and from pole to pole
 IMAGE_BLOCKS = (128, 64)     # what an image is summed over
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])   # Rec. 709: how bright a block is to sample it
 
 
 def equirectangular(directions):

@@ -3,6 +3,8 @@
 
 import numpy as np
 
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])   # Rec. 709 weights of linear RGB: how bright a colour is
+
 
 def dot(a, b, out):
     """Column-wise dot products of (3, n) arrays, either of which may be a (3, 1) column.

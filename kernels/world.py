@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from .light_shapes import concentric_disk, perpendicular_frame, rotated_points
-from .shadows import FACTOR_DTYPE, escaping_rays, ray_chunks
+from .rays import FACTOR_DTYPE, escaping_rays, ray_chunks
 from .sky import Sky, equirectangular, look_up
 
 SKY_SHARE = 0.5   # of an image world's rays, those drawn from its light, for a light all in a sun

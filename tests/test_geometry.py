@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from lambert_bake.kernels.geometry import (MeshPiece, MeshPieces, corner_inwards, normal_matrix, ray_ways, set_ray_ways,
+from lambert_bake.kernels.geometry import (MeshPiece, MeshPieces, corner_inwards, normal_matrix, ray_start_directions, set_start_directions,
                                          vertex_inwards)
 from lambert_bake.kernels.shading import Workspace, world_arrays
 
@@ -190,26 +190,26 @@ def test_where_a_wall_stands_on_a_floor_the_way_points_into_the_room():
     way = vertex_inwards(all_positions, face_edges(all_corners, all_sizes))[1]   # (0, 1, 0): the seam's middle
     np.testing.assert_allclose(way / np.linalg.norm(way), (np.sqrt(0.5), 0.0, np.sqrt(0.5)), atol=1e-6)
     normals = np.repeat(np.array([(0.0, 0.0, 1.0), (1.0, 0.0, 0.0)], np.float32), len(corners), axis=0)
-    ways = corner_inwards(all_positions, all_corners, all_sizes, normals)
+    directions = corner_inwards(all_positions, all_corners, all_sizes, normals)
     middle = all_corners == 1
-    np.testing.assert_allclose(ways[middle & (normals[:, 2] == 1.0)], [(2 * np.sqrt(0.5), 0.0, 0.0)] * 2, atol=1e-6)
-    np.testing.assert_allclose(ways[middle & (normals[:, 0] == 1.0)], [(0.0, 0.0, 2 * np.sqrt(0.5))] * 2, atol=1e-6)
+    np.testing.assert_allclose(directions[middle & (normals[:, 2] == 1.0)], [(2 * np.sqrt(0.5), 0.0, 0.0)] * 2, atol=1e-6)
+    np.testing.assert_allclose(directions[middle & (normals[:, 0] == 1.0)], [(0.0, 0.0, 2 * np.sqrt(0.5))] * 2, atol=1e-6)
 
 
 @pytest.mark.parametrize('corners', [False, True])
-def test_the_ways_of_pieces_found_together_are_each_pieces_own(corners):
-    """Small pieces' ways are found in one pass (``set_ray_ways``): the same as each alone."""
+def test_the_start_directions_of_pieces_found_together_are_each_pieces_own(corners):
+    """Small pieces' start directions are found in one pass (``set_start_directions``): the same as each alone."""
     pieces, topologies, alone = [], [], []
     for count, lift in ((2, 0.0), (3, 1.0), (1, 2.0)):
         positions, faces, sizes = quad_grid(count)
-        positions[:, 2] = lift * positions[:, 0] ** 2   # curved: ways that differ per piece
+        positions[:, 2] = lift * positions[:, 0] ** 2   # curved: directions that differ per piece
         normals = np.tile(np.float32([0.0, 0.0, 1.0]), (len(faces) if corners else len(positions), 1))
         piece = MeshPiece(positions, normals, np.eye(4), faces if corners else None)
         topology = sizes if corners else face_edges(faces, sizes)
         pieces.append(piece)
         topologies.append(topology)
-        alone.append(ray_ways(positions, piece.normals, (faces, sizes) if corners else topology, corners))
-    set_ray_ways(pieces, topologies, batch=41 if corners else 26)   # two pieces together, one alone
+        alone.append(ray_start_directions(positions, piece.normals, (faces, sizes) if corners else topology, corners))
+    set_start_directions(pieces, topologies, batch=41 if corners else 26)   # two pieces together, one alone
     for piece, expected in zip(pieces, alone):
-        np.testing.assert_allclose(piece.ways, expected, atol=1e-6)
+        np.testing.assert_allclose(piece.start_directions, expected, atol=1e-6)
     assert not np.allclose(alone[1][:len(alone[0])], alone[0][:len(alone[1])])

@@ -12,10 +12,16 @@ import pytest
 from conftest import REPO
 from oracle import table_bound
 from lambert_bake.kernels import shading
+from lambert_bake.kernels.geometry import WorldArrays
 from lambert_bake.kernels.lights import Light
 from lambert_bake.kernels.methods import METHODS, build_kernel, ground_truth_kernel
 from lambert_bake.kernels.tables import SqrtTable
 from lambert_bake.kernels.vectors import dot
+
+
+def shade(positions, normals, lights, kernel, intensity=1.0, ambient=(0.0, 0.0, 0.0), out=None, **options):
+    """World-space (3, N) positions and normals shaded by one ``Shader``."""
+    return shading.Shader(kernel, lights, intensity, ambient, **options).shade(WorldArrays(positions, normals), out)
 
 F32_SLACK = 2e-6  # absolute: a few float32 roundings of a cosine, which is at most 1
 
@@ -137,7 +143,7 @@ def test_registry_describes_every_method():
 
 def shade_points(lights, positions, normals, method='REFERENCE', **options):
     kernel = build_kernel(method) if method != 'TRUTH' else ground_truth_kernel()
-    return shading.shade(np.ascontiguousarray(positions.T, np.float32),
+    return shade(np.ascontiguousarray(positions.T, np.float32),
                          np.ascontiguousarray(normals.T, np.float32), lights, kernel, **options)
 
 
@@ -271,7 +277,7 @@ def test_temporary_memory_is_bounded_by_the_chunk():
         lights = [Light('P', 'POINT', (1.0,) * 3, (0.0, 0.0, 1.0)), Light('S', 'SUN', (1.0,) * 3)]
         kernel = build_kernel('SQRT_TABLE', 2001)
         tracemalloc.start()
-        shading.shade(positions, normals, lights, kernel, out=out)
+        shade(positions, normals, lights, kernel, out=out)
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
     buffers = shading.Workspace(shading.DEFAULT_CHUNK_SIZE, np.float32).nbytes()

@@ -12,7 +12,8 @@ from lambert_bake.kernels.geometry import WorldArrays
 from lambert_bake.kernels.lights import Light
 from lambert_bake.kernels.methods import build_kernel
 from lambert_bake.kernels.shading import Shader
-from lambert_bake.kernels.shadows import REFINE, Occlusion, light_factors
+from lambert_bake.kernels.rays import Occlusion
+from lambert_bake.kernels.shadows import REFINE, light_factors
 
 HALF_ANGLE = 0.2
 WALL_HEIGHT = 1.0

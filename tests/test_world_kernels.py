@@ -11,7 +11,8 @@ import pytest
 from lambert_bake.kernels.geometry import IDENTITY, MeshPiece, MeshPieces, WorldArrays
 from lambert_bake.kernels.lights import Light
 from lambert_bake.kernels.light_shapes import unit_square_points
-from lambert_bake.kernels.shadows import Occlusion, light_factors
+from lambert_bake.kernels.rays import Occlusion
+from lambert_bake.kernels.shadows import light_factors
 from lambert_bake.kernels.sky import Sky
 from lambert_bake.kernels.world import World, ambient_occlusion, cosine_directions, world_term
 from procedural_sky import sky_image

@@ -1,13 +1,19 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The bake, from scene to attributes: check everything, then read, shade and write.
+"""The bake, from scene to attributes, as named stages; ``bake`` runs them in turn.
 
-Every check runs before the first write, so bad input leaves the file untouched: the
-settings, the objects and lights, the geometry read, and every shaded value (a bake of
-several batches shades them all once before it writes the first).  Everything is read from
-the scene as a render sees it (``rendered``), in one step (``read_scene``): the targets,
-lights and world, their geometry, and the ray engines' casters.
-This is the one bake procedure: the bake operator, live relighting and the command line
-call ``bake``; the comparison uses its reading and writing steps.
+- **plan** (``plan_bake``): every check, before anything is read or written.
+- **read** (``read_scene``): the scene as a render sees it, in one step: the plan, the
+  targets' geometry in batches, and the ray engines' casters.
+- **light** (``cast_light``): what rays give each batch (shadows, the world's light) with
+  light linking; for ambient occlusion, ``occlusion``.
+- **shade** (``shade``): a method's kernel over a batch, a value float32 cannot hold refused.
+- **blend** (``blend``): the bake with the attribute's values, in the blend mode and channel.
+- **write** (``write``): into each mesh's attribute.
+
+Bad input leaves the file untouched: every shaded value is checked before the first write
+(a bake of several batches shades them all once before it writes the first).  The bake
+operator, live relighting and the command line call ``bake``; the comparison runs the
+same stages for each method, and measures them.
 """
 
 from contextlib import ExitStack
@@ -17,10 +23,10 @@ import time
 import numpy as np
 
 from ...kernels.blending import clamped_rows, combined, largest_magnitude
-from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame, set_ray_ways
+from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame, set_start_directions
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
-from ...kernels.shadows import FACTOR_DTYPE
+from ...kernels.rays import FACTOR_DTYPE
 from ...kernels.shading import Shader
 from ..scene.attributes import check_target, existing_colors, write_colors
 from ..errors import BakeError
@@ -93,7 +99,7 @@ class Geometry:
         return zip(self.targets, offsets, offsets[1:])
 
 
-def build_checked_kernel(method, table_size, rounding, dtype=np.float32):
+def checked_kernel(method, table_size, rounding, dtype=np.float32):
     try:
         return build_kernel(method, table_size, rounding, dtype)
     except ValueError as error:
@@ -156,7 +162,7 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
     """
     start = time.perf_counter()
     settings.check()
-    kernel = build_checked_kernel(settings.method, settings.table_size, settings.rounding)
+    kernel = checked_kernel(settings.method, settings.table_size, settings.rounding)
     warnings = []
     meshes = bake_candidates(context, objects, warnings)
     steps = Progress(progress, 2 * len(meshes))
@@ -170,14 +176,12 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
         if settings.bake_type == 'AO':
             colors = _occlusion_colors(context, settings, batches, engines)
         else:
-            shader = Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
-            colors = _lighting_colors(settings, shader, plan, batches, kept, engines)
+            colors = _lighting_colors(settings, plan_shader(settings, plan, kernel), plan, batches, kept, engines)
         colors, divisor = _first_pass(colors, settings, batches)
     if settings.normalize:
         result.normalization = 1.0 / divisor
     for geometry, rgba in zip(batches, colors):
-        result.clamped += write_color_batch(geometry, rgba(), settings, settings.attribute_name, steps.advance,
-                                            divisor, bases)
+        result.clamped += write(geometry, rgba(), settings, settings.attribute_name, steps.advance, divisor, bases)
         result.objects += [target.obj.name for target in geometry.targets]
         result.elements += geometry.source.size
         result.largest_batch = max(result.largest_batch, geometry.source.size)
@@ -213,17 +217,30 @@ def _divisor(peaks):
     return max(peaks) or 1.0
 
 
+def plan_shader(settings, plan, kernel):
+    """The Shader of ``kernel`` for the plan's lights, with the settings' intensity, ambient and threads."""
+    return Shader(kernel, plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
+
+
 def _lighting_colors(settings, shader, plan, batches, kept, engines):
     """Per batch, a function that shades it (into ``out`` when given); its rays are cast now."""
-    sources = [geometry.source for geometry in batches]
-    lights = shader.prepared(sources[0].frame) if sources else []
-    terms = received(kept.terms(settings, lights, plan.world, sources) if kept
-                     else visibility(settings, lights, plan.world, sources, engines), batches, lights)
-    return [lambda out=None, geometry=geometry, visible=visible: shade_checked(
+    terms = cast_light(settings, plan, batches, shader, engines, kept)
+    return [lambda out=None, geometry=geometry, visible=visible: shade(
         shader, geometry, out, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
 
 
-def received(visibilities, batches, lights):
+def cast_light(settings, plan, batches, shader, engines, kept=None):
+    """The light stage: a ``Visibility`` per batch (each light's fractions, the world's light),
+    cast by ``engines`` or taken from ``kept`` (live relighting's ``KeptVisibility``), for
+    the lights as ``shader`` prepares them."""
+    sources = [geometry.source for geometry in batches]
+    lights = shader.prepared(sources[0].frame) if sources else []
+    terms = (kept.terms(settings, lights, plan.world, sources) if kept
+             else visibility(settings, lights, plan.world, sources, engines))
+    return _received(terms, batches, lights)
+
+
+def _received(visibilities, batches, lights):
     """The visibilities with light linking: each light's fractions are 0 on the elements of
     the objects its receivers leave out."""
     for geometry, visible in zip(batches, visibilities):
@@ -261,7 +278,7 @@ def evaluate_own_writes(context):
         context.evaluated_depsgraph_get()
 
 
-def shade_checked(shader, geometry, out=None, source=None, factors=None, soft_values=None, world=None):
+def shade(shader, geometry, out=None, source=None, factors=None, soft_values=None, world=None):
     """``shader.shade`` of the geometry (or of ``source``, the same elements in another
     form), with a value float32 cannot hold reported as a BakeError naming object and light."""
     try:
@@ -286,17 +303,17 @@ def _batches(targets):
         yield batch
 
 
-def read_geometry_batches(batches, domain, advance=None, ways=False):
-    """A Geometry per batch of targets, all in one frame (shadows are cast in it); with
-    ``ways`` when rays are cast from them (``read_pieces``)."""
-    pieces = [read_pieces(targets, domain, advance, ways) for targets in batches]
+def read_geometry_batches(batches, domain, advance=None, for_rays=False):
+    """A Geometry per batch of targets, all in one frame (shadows are cast in it); ready for
+    rays to be cast from them when ``for_rays`` (``read_pieces``)."""
+    pieces = [read_pieces(targets, domain, advance, for_rays) for targets in batches]
     frame = pieces_frame([piece for batch in pieces for piece in batch])
     return [Geometry(targets, MeshPieces(batch, frame)) for targets, batch in zip(batches, pieces)]
 
 
-def read_pieces(targets, domain, advance=None, ways=False):
+def read_pieces(targets, domain, advance=None, for_rays=False):
     """The targets' MeshPieces, read from Blender once and then kept (see geometry_cache),
-    with the ways rays leave their elements by when rays are cast from them (``ways``);
+    with the directions their rays start off along when rays are cast from them (``for_rays``);
     a BakeError for a mesh whose world-space vertices float32 cannot hold."""
     pieces = []
     for target in targets:
@@ -311,28 +328,35 @@ def read_pieces(targets, domain, advance=None, ways=False):
         pieces.append(piece)
         if advance:
             advance()
-    if ways:
-        missing = [(target, piece) for target, piece in zip(targets, pieces) if piece.ways is None and piece.size]
-        set_ray_ways([piece for _, piece in missing],
-                     [read_topology(target.evaluated_mesh, piece) for target, piece in missing])
+    if for_rays:
+        missing = [(target, piece) for target, piece in zip(targets, pieces)
+                   if piece.start_directions is None and piece.size]
+        set_start_directions([piece for _, piece in missing],
+                             [read_topology(target.evaluated_mesh, piece) for target, piece in missing])
     return pieces
 
 
-def write_color_batch(geometry, rgba, settings, name, advance=None, divisor=1.0, bases=None):
+def write(geometry, rgba, settings, name, advance=None, divisor=1.0, bases=None):
     """Write the bake's RGBA rows (one per element of ``geometry``), over ``divisor``, into
-    attribute ``name`` of each mesh, in the settings' channel and blend mode; returns how
-    many elements a Byte attribute clamped.  ``bases``: see ``bake``."""
+    attribute ``name`` of each mesh, blended; returns how many elements a Byte attribute
+    clamped.  ``bases``: see ``bake``."""
     clamped = 0
     for target, start, stop in geometry.slices():
         mesh, overwrites = target.obj.data, target.overwrites[name]
-        existing = _base(bases, mesh, name, overwrites, settings.domain, stop - start)
-        out = combined(rgba[start:stop], existing, settings.blend_mode, settings.channel, divisor)
-        if settings.color_type == 'BYTE_COLOR':
-            clamped += clamped_rows(out, settings.channel)
+        out, clipped = blend(rgba[start:stop], _base(bases, mesh, name, overwrites, settings.domain, stop - start),
+                             settings, divisor)
+        clamped += clipped
         write_colors(mesh, name, settings.domain, settings.color_type, out, overwrites)
         if advance:
             advance()
     return clamped
+
+
+def blend(rgba, existing, settings, divisor=1.0):
+    """The blend stage: the bake's rows over ``divisor`` with the ``existing`` values (or None),
+    in the settings' blend mode and channel; (rows, how many a Byte attribute clamps)."""
+    out = combined(rgba, existing, settings.blend_mode, settings.channel, divisor)
+    return out, clamped_rows(out, settings.channel) if settings.color_type == 'BYTE_COLOR' else 0
 
 
 def _base(bases, mesh, name, overwrites, domain, count):

@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The comparison: every chosen method on the same geometry and lights, measured.
+"""The comparison: every chosen method through the bake's own stages, measured.
 
-Geometry is read once and every method shades the same arrays.  Per method: the kernel
+The scene is read and its light cast once (``pipeline.read_scene``, ``pipeline.cast_light``),
+and every method shades the same arrays (``pipeline.shade``) and writes its own attribute
+(``pipeline.write``).  Per method: the kernel
 and end-to-end times (median of the runs), million vertex-lights per second, the error
 against ``REFERENCE`` in float64 at the vertices, and the paper's image error between
 Workbench renders of its attribute and of the reference's.  Everything is written into
@@ -19,12 +21,11 @@ import numpy as np
 
 from ...kernels.benchmark import round_robin
 from ...kernels.methods import MethodSpec, ground_truth_kernel
-from ...kernels.shading import Shader, world_arrays
+from ...kernels.shading import world_arrays
 from ..errors import BakeError
-from ..bake.pipeline import (bake_candidates, build_checked_kernel, evaluate_own_writes, read_scene, received,
-                               shade_checked, write_color_batch)
+from ..bake import pipeline
 from ..bake.progress import Progress
-from ..rays.visibility import Engines, visibility
+from ..rays.visibility import Engines
 from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
 
@@ -56,7 +57,7 @@ def checked_specs(specs):
         raise BakeError("The method list is empty: add at least one method to compare")
     for number, spec in enumerate(specs, 1):
         try:
-            build_checked_kernel(spec.method, spec.table_size, spec.rounding)
+            pipeline.checked_kernel(spec.method, spec.table_size, spec.rounding)
         except BakeError as error:
             raise BakeError(f"Method {number} of the list ({spec.label}): {error}") from None
     # Keyed by name: REFERENCE has no table, whatever size an entry carries.
@@ -76,9 +77,9 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
     with Engines() as engines:
         start = time.perf_counter()
         warnings = []
-        meshes = bake_candidates(context, objects, warnings)
-        plan, (geometry,) = read_scene(context, settings, meshes, warnings, attribute_names=names,
-                                       light_names=light_names, rays=engines, batched=False)
+        meshes = pipeline.bake_candidates(context, objects, warnings)
+        plan, (geometry,) = pipeline.read_scene(context, settings, meshes, warnings, attribute_names=names,
+                                                light_names=light_names, rays=engines, batched=False)
         read_ms = (time.perf_counter() - start) * 1000.0
         if not plan.targets:
             raise BakeError("The selected meshes have no vertices to compare")
@@ -92,7 +93,7 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
             shutil.rmtree(folder, ignore_errors=True)
             raise
         finally:
-            evaluate_own_writes(context)
+            pipeline.evaluate_own_writes(context)
     return files.finish_run_folder(folder), report
 
 
@@ -100,20 +101,17 @@ def _run(context, settings, plan, geometry, engines, specs, folder, timing, step
     runs, read_ms = timing
     # Moved to world space once: every method, and the truth, shade the same arrays.
     source = world_arrays(geometry.source)
-    truth_shader = Shader(ground_truth_kernel(), plan.lights, settings.intensity, settings.ambient,
-                          threads=settings.threads)
-    shaders = [Shader(spec.build(), plan.lights, settings.intensity, settings.ambient, threads=settings.threads)
-               for spec in specs]
+    truth_shader = pipeline.plan_shader(settings, plan, ground_truth_kernel())
+    shaders = [pipeline.plan_shader(settings, plan, spec.build()) for spec in specs]
     # Shadows, the world's light and soft lights' closed forms are the same for every method:
     # computed once, timed apart, out of the kernels' times.
     start = time.perf_counter()
-    lights = truth_shader.prepared(source.frame)
-    (visible,) = received(visibility(settings, lights, plan.world, [geometry.source], engines), [geometry], lights)
+    (visible,) = pipeline.cast_light(settings, plan, [geometry], truth_shader, engines)
     terms = {'factors': visible.factors, 'world': visible.world, 'soft_values': shaders[0].soft_values(source)}
     visibility_ms = (time.perf_counter() - start) * 1000.0
-    truth = shade_checked(truth_shader, geometry, source=source, factors=visible.factors, world=visible.world)
+    truth = pipeline.shade(truth_shader, geometry, source=source, factors=visible.factors, world=visible.world)
     for shader in shaders:   # every value checked before the first is timed or written
-        shade_checked(shader, geometry, source=source, **terms)
+        pipeline.shade(shader, geometry, source=source, **terms)
     kernel_ms = _kernel_times(shaders, source, terms, runs * KERNEL_ROUNDS_PER_RUN)
     measured = []
     for spec, shader, times in zip(specs, shaders, kernel_ms):
@@ -152,7 +150,7 @@ def _measure(spec, shader, kernel_ms, source, terms, geometry, truth, settings, 
     for _ in range(runs):
         start = time.perf_counter()
         shader.shade(source, rgba, **terms)
-        write_color_batch(geometry, rgba, settings, attribute_name(spec))
+        pipeline.write(geometry, rgba, settings, attribute_name(spec))
         end_to_end_ms.append(read_ms + (time.perf_counter() - start) * 1000.0)
     error = np.abs(rgba[:, :3].astype(np.float64) - truth[:, :3])
     return MethodRun(spec, attribute_name(spec), kernel_ms, end_to_end_ms, float(error.mean()),

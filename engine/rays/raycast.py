@@ -19,7 +19,7 @@ undo step taken while an engine lives (live relighting keeps one) can bring them
 import bpy
 import numpy as np
 
-from ...kernels.shadows import RAY_BATCH
+from ...kernels.rays import RAY_BATCH
 from ..scene.changes import CHANGES
 from ..scene.rendered import TAG, alive, keep_temporary
 from .casters import caster_meshes

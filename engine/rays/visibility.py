@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...kernels.geometry import pieces_bounds
-from ...kernels.shadows import Occlusion, light_factors
+from ...kernels.rays import Occlusion
+from ...kernels.shadows import light_factors
 from ...kernels.world import WorldTerm, ambient_occlusion, world_term
 from ..scene.changes import CHANGES, watching
 from .raycast import RayEngine

@@ -79,7 +79,7 @@ class GeometryCache:
     def piece(self, obj, evaluated_object, evaluated_mesh, domain):
         """The object's MeshPiece for ``domain``: the kept one while trusted or, checked, while
         Blender's mesh still has the same positions and topology; else read again.  The
-        ways its rays leave by, once found (``pipeline.read_pieces``), are kept with it."""
+        directions its rays start off along, once found (``pipeline.read_pieces``), are kept with it."""
         key = (obj.session_uid, domain)
         entry = self._entries.get(key)
         if entry is None or entry.mesh != obj.data.session_uid or not entry.trusted or not watching():
@@ -148,7 +148,7 @@ class GeometryCache:
         """Memory the kept geometry holds."""
         return sum(array.nbytes for entry in self._entries.values()
                    for array in (entry.piece.positions, entry.piece.normals, entry.piece.element_vertices,
-                                 entry.piece.ways, entry.piece.spacing)
+                                 entry.piece.start_directions, entry.piece.spacing)
                    if array is not None)
 
     def clear(self):

@@ -26,7 +26,7 @@ from mathutils import Euler
 import numpy as np
 
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
-from ...kernels.sky import LUMINANCE
+from ...kernels.vectors import LUMINANCE
 from ...kernels.world import World
 from ..errors import BakeError
 from .rendered import render_temporary, temporaries
