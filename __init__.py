@@ -9,9 +9,9 @@ import bpy
 from bpy.props import PointerProperty
 
 from . import cli, engine, panels
-from .operators import bake, compare, method_list, settings, view
+from .operators import bake, compare, method_list, properties, view
 
-classes = settings.classes + bake.classes + compare.classes + method_list.classes + view.classes + panels.classes
+classes = properties.classes + bake.classes + compare.classes + method_list.classes + view.classes + panels.classes
 
 _cli_command = None
 
@@ -21,7 +21,7 @@ def register():
     for cls in classes:
         if not cls.is_registered:
             bpy.utils.register_class(cls)
-    bpy.types.Scene.lambert_bake = PointerProperty(type=settings.LAMBERT_BAKE_PG_settings)
+    bpy.types.Scene.lambert_bake = PointerProperty(type=properties.LAMBERT_BAKE_PG_settings)
     engine.register()
     bake.register_menus()
     if _cli_command is None:

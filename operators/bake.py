@@ -5,7 +5,7 @@ layer, into a color attribute; and their entries in the Object and Vertex Paint 
 import bpy
 
 from ..engine import BakeError, BakeSettings, bake, view_layer_meshes, window_progress
-from .options import BakeOptions, TargetOptions, take_unset_options
+from .properties import BakeOptions, TargetOptions, take_unset_options
 from .poll import BakeModeOperator
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from lambert_bake import cli
 from lambert_bake.engine import OPTIONS, SCENE_OPTIONS, BakeSettings, Option, layout_rows, settings_class
-from lambert_bake.operators.options import annotations
+from lambert_bake.operators.properties import annotations
 
 GLOW = Option('glow', 'FLOAT', 0.25, "Glow", "A test option that no bake reads", minimum=0.0, soft_maximum=2.0,
               bake_types=('LIGHTING',))

@@ -1,15 +1,60 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The scene's Lambert Bake settings, saved with the .blend: ``scene.lambert_bake``.
-
-They hold the bake options (the bake operator's defaults), the comparison's method list,
-output folder and last results, and the side-by-side layout.
-"""
+"""The operators' and the scene's Blender properties: the bake options made from the engine's
+one table of them (``BakeOptions``, ``TargetOptions``, ``MethodOptions``), and the property
+groups saved with the .blend (``scene.lambert_bake``: the options, the comparison's method
+list, folder and last results, the side-by-side layout)."""
 
 import bpy
-from bpy.props import BoolProperty, CollectionProperty, FloatProperty, IntProperty, PointerProperty, StringProperty
+from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
+                       IntProperty, PointerProperty, StringProperty)
 
-from ..engine import REPORT_JSON
-from .options import BakeOptions, MethodOptions
+from ..engine import METHOD_OPTIONS, OPTIONS, REPORT_JSON, SCENE_OPTIONS
+
+_PROPERTIES = {'BOOL': BoolProperty, 'INT': IntProperty, 'FLOAT': FloatProperty, 'ENUM': EnumProperty,
+               'STRING': StringProperty, 'COLOR': FloatVectorProperty}
+
+
+def blender_property(option):
+    """The option as a Blender property: its label, tooltip, default, limits and choices."""
+    keywords = {'name': option.label, 'description': option.tooltip, 'default': option.default}
+    if option.kind == 'ENUM':
+        keywords['items'] = [(identifier, label, tooltip) for identifier, (label, tooltip) in option.choices.items()]
+    if option.kind == 'COLOR':
+        keywords['size'] = len(option.default)
+    for keyword, value in (('min', option.minimum), ('max', option.maximum), ('soft_min', option.soft_minimum),
+                           ('soft_max', option.soft_maximum), ('subtype', option.subtype), ('unit', option.unit)):
+        if value is not None:
+            keywords[keyword] = value
+    return _PROPERTIES[option.kind](**keywords)
+
+
+def annotations(options):
+    """The class annotations that declare ``options`` as properties."""
+    return {option.name: blender_property(option) for option in options}
+
+
+class MethodOptions:
+    """Mixin: how the Lambert cosine is computed, with the table's size and rounding."""
+    __annotations__ = annotations(METHOD_OPTIONS)
+
+
+class BakeOptions:
+    """Mixin: every option the scene's settings keep; the bake operator's properties too."""
+    __annotations__ = annotations(SCENE_OPTIONS)
+
+
+class TargetOptions:
+    """Mixin: the bake operator's options that the scene's settings do not keep."""
+    __annotations__ = annotations([option for option in OPTIONS if not option.scene])
+
+
+def take_unset_options(operator, scene_settings):
+    """The scene's settings are the operator's defaults: copy them into every option the
+    caller did not set."""
+    for option in SCENE_OPTIONS:
+        if not operator.properties.is_property_set(option.name):
+            setattr(operator, option.name, getattr(scene_settings, option.name))
+
 
 DEFAULT_COMPARE_DIRECTORY = "//lambert_bake_compare"
 
