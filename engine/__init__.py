@@ -1,12 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The Blender-side engine: what the operators, the panels and the command line call.
-
-Its layers import only downwards: ``options`` and ``errors`` (the bake's settings and its
-one error) <- ``scene`` (the scene as a render sees it, the geometry cache, the one owner of
-invalidation) <- ``rays`` (the ray engine, casters, visibility) <- ``bake`` (the pipeline's
-stages, live relighting) <- ``compare`` (the bake's stages per method, measured and
-reported).  The science is in ``kernels``, which imports no Blender.
-"""
+"""The Blender-side engine: what the operators, the panels and the command line call, in layers
+that import only downwards (``options`` and ``errors`` <- ``scene`` <- ``rays`` <- ``bake`` <-
+``compare``).  See docs/design.md."""
 
 from . import rays, scene
 from .bake import live

@@ -1,11 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The bake's options, declared once (``OPTIONS``), and ``BakeSettings``, the plain record of
-their values that every entry point hands to the engine.
-
-From the table come the settings' fields, the operator's and the scene's properties
-(``operators/options.py``), the panel's order and greying (``layout_rows``) and the command
-line's arguments (``cli.py``).  Adding an option is one entry here, and its use.
-"""
+their values that every entry point hands to the engine.  See docs/design.md."""
 
 from dataclasses import dataclass, field, make_dataclass
 import math

@@ -1,9 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Kernel timing, shared by the performance run (``benchmarks/``) and ``lambert_bake bench``.
-
-Synthetic vertices and lights, and a round-robin timer: every configuration runs once per
-round, in turn, so that a slow spell of a shared machine falls on all of them alike.
-"""
+"""Kernel timing, shared by the performance run (``benchmarks/``) and ``lambert_bake bench``:
+synthetic vertices and lights, and a round-robin timer.  See docs/design.md."""
 
 import statistics
 import time

@@ -1,11 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """How a bake enters a color attribute: scaled, put into one channel or all three, and
-blended with the values the attribute had.
-
-Not in the paper: this is the artist's side of the bake, after eqs. 1-5 have given each
-element its light.  Values are linear; a one-channel bake takes the light's luminance with
-Rec. 709's weights (those of Blender's linear scene colours).
-"""
+blended with the values the attribute had.  See docs/design.md."""
 
 import numpy as np
 

@@ -1,15 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Geometry sources for the shading driver: arrays of points and normals, chunk by chunk.
-
-Blender hands out (N, 3) rows in object space; the kernels want (3, N) rows in the bake's
-``Frame``.  A ``MeshPieces`` source keeps the rows as they were read and moves each chunk
-into the frame only when it is shaded, so no array of the mesh's size is ever made beyond
-the ones Blender filled; an object that moves needs a new matrix, not a new read.
-
-Normals go through the inverse transpose of the object matrix, so that non-uniform
-scale keeps them perpendicular to the surface, and come out unit length: the paper's
-``INTEGRATED`` method takes the normal as unit, the way a model stores it.
-"""
+"""Geometry sources for the shading driver: arrays of points and normals, chunk by chunk, in
+the bake's ``Frame``; and where their rays start.  See docs/design.md."""
 
 from dataclasses import dataclass
 import math

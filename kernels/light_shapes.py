@@ -1,40 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The soft lights' shapes, as Cycles defines them: what an element receives from each when
-nothing stands in the way (in closed form), and stratified samples over each for shadows.
-
-- ``Sphere``: a point or spot light of radius r > 0.  With Cycles' *Soft Falloff* (the
-  default) it is a disk facing the element, of angular radius ``sin^2 s = r^2 / (r^2 + d^2)``;
-  without it a sphere, ``sin^2 s = r^2 / d^2`` (an element inside it gets the full radiance).
-- ``Cone``: a sun of angle > 0, a uniform cone of half the angle around its direction.
-- ``Polygon``: an area light, square or rectangle (four corners) or disk or ellipse (a
-  polygon of ``ELLIPSE_CORNERS`` corners of the same area), emitting on its -Z side only.
-
-Closed forms are computed in float64: both subtract terms much larger than their result
-(Lambert's, for a light small for its distance, whose edges' terms all but cancel; Snyder's,
-across the horizon), and a light ``FAR_POLYGON`` of its sizes away is taken in the far-field
-limit ``A cos_e cos / d^2``, exact to 1e-8 there, where even float64 would cancel.
-Unshadowed, a uniform cone gives ``E = L * cone_integral(cos t, sin^2 s)`` (the exact
-integral of the cosine over the part of the cone above the horizon: Snyder's formula) and a
-polygon ``E = L * polygon_integral`` (Lambert's formula, the polygon clipped to the element's
-horizon).  With the radiance ``L`` of a light of power P (Normalize on) and the diffuse
-``1 / pi``, the bake is ``P F / (4 pi^3 r^2)`` for a sphere, ``S F / (pi^2 sin^2 h)`` for a
-sun of strength S and half angle h, ``P Phi / (pi^2 A)`` for an area light of area A.
-
-Samples are the points of a 2D low-discrepancy set (the R2 sequence) rotated per element by
-a hash of its position (a Cranley-Patterson rotation): deterministic, so an unchanged scene
-bakes to the same colours, and decorrelated between neighbours, so that a penumbra shows no
-bands.  Each sample carries its share of the closed-form value: the shares of the samples
-whose rays escape add up to the fraction that reaches the element (``shadows``).  Without a
-cone or spread the shares are the samples' weights normalized to 1, so an element that sees
-all of a light gets exactly its closed form.  A spot's cone multiplies them per direction.
-An area light's spread (Cycles' attenuation ``N max(0, tan h - tan a)``, which keeps the
-power) narrows its light to a disk of the light's plane around the element's foot point, of
-radius ``height tan h``: its value is that disk's part of the light integrated by a fixed
-quadrature (``SPREAD_ANGLES`` directions around the foot point, Gauss-Legendre in each, and
-``SPREAD_RADII`` Gauss-Legendre points out along each to the light's edge or the disk's),
-so it has no noise; the samples, spread over that disk where it is smaller than the light,
-give only the shadow's fraction.
-"""
+"""The soft lights' shapes, as Cycles defines them (``Sphere``, ``Cone``, ``Polygon``): what an
+element receives from each when nothing stands in the way (in closed form), and stratified
+samples over each for shadows.  See docs/design.md."""
 
 import math
 

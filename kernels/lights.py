@@ -1,36 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The light model shared by every method: which vector each light gives, and its falloff.
-
-The paper needs only the cosine between the normal and the light vector; a baker for
-artists needs power, colour, falloff and more than one light.  The constants below make
-the ``REFERENCE`` method equal to Cycles' DIFFUSE bake with the DIRECT pass (the
-diffuse BSDF's ``1 / pi`` included), in Blender's units:
-
-- SUN: ``strength * cos / pi``; the light vector is the light's +Z axis (it shines along -Z).
-- POINT: ``power * cos / (4 pi^2 d^2)``, a point of radius 0.
-- SPOT: a point times Cycles' cone mask: ``smoothstep((cos_cone - cos(size / 2)) /
-  ((1 - cos(size / 2)) * blend))``, the cone taken in the light's scaled local frame as
-  Cycles does, so a non-uniformly scaled spot gives an elliptical cone.
-- AREA: a square, rectangle, disk or ellipse emitting on its -Z side, integrated over its
-  shape (``light_shapes.Polygon``); its far-field limit is ``power * cos_emitter * cos /
-  (pi^2 d^2)``, which an area light of size 0, or one beyond ``FAR``, gets.
-- A point or spot light of radius > 0 and a sun of angle > 0 are soft too: a sphere (or the
-  disk of Cycles' Soft Falloff) and a cone of directions (``light_shapes``).  A soft light's
-  unshadowed value has a closed form there, the same for every method: the paper's methods
-  compute the cosine of a point, and are used for the hard lights.
-
-A back-facing normal gets 0 from a light, and contributions add over lights; a light of
-negative power (Blender allows it) subtracts its light, as it does in Cycles.
-
-Everything is computed in the bake's ``Frame`` (geometry.py), where the baked meshes span
-about 1, so that float32 holds any scene.  A light on an element gives 0 there (its
-direction is undefined).  An element closer to a light than float32 can tell from "on it"
-(about 1e-19 of the meshes' size), and a light whose value would exceed the largest float32
-colour, are refused (``NotRepresentable``) rather than turned into a wrong number, NaN or
-infinity.  A light further than ``FAR`` frame units away reaches every element from the same
-direction and distance, to float32 precision: it is shaded like a sun, its falloff and cone
-taken once.
-"""
+See docs/design.md."""
 
 from dataclasses import dataclass
 import math

@@ -1,25 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The method registry: the paper's three ways to compute the Lambert cosine, and one more.
-
-Every feature (bake, compare, live update, command line) takes its methods from
-``METHODS``.  A method's kernel computes ``alpha``, the cosine between the normal ``n``
-and the light vector ``r``, for one chunk of vertices; the light model
-(``lights.py``) supplies ``r`` and the falloff, the same for every method.
-
-A kernel has two steps: ``prepare`` does the per-vertex work that does not depend on
-the light, once per chunk; ``lambert`` does the rest, once per light: it returns
-``max(alpha, 0) / falloff``, the falloff (the light model's inverse-square
-denominator, None for a sun) folded into the method's own normalization so that it
-costs one pass.  Quantities that depend only on the light live in the light's
-buffers, which are one element long for a sun, so a directional light costs a dot
-product per vertex and little more.
-
-Each method is written for speed within its own rules (see the README's
-Performance section): one einsum per dot product, table look-ups with ``np.take``
-into preallocated buffers, and the table methods multiply by reciprocal roots read
-from the table rather than divide by roots (the same entries and hash, one rounding
-apart).
-"""
+"""The method registry (``METHODS``): the paper's three ways to compute the Lambert cosine, and
+one more, each with its kernel.  See docs/design.md."""
 
 from dataclasses import dataclass
 from typing import Callable

@@ -1,12 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The ray core every feature that casts shares (shadows, the world's light, ambient
 occlusion): the elements' rays in bounded chunks, where they start, and which escape.
-
-A ray starts a little off its element's surface and into the faces around it (``_origins``),
-so that neither its own surface nor one it touches (a wall on a floor) is in its way by
-mistake; how little is the element's own (``geometry.ray_offsets``), whatever else the scene
-holds.  Rays are cast by whoever hands in an ``Occlusion`` (in Blender, the ray engine).
-"""
+See docs/design.md."""
 
 from dataclasses import dataclass
 from types import SimpleNamespace

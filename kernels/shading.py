@@ -1,13 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Shade a geometry source with one method and a list of lights, chunk by chunk.
-
-Arrays are laid out as structure of arrays: positions and normals are (3, N), one
-contiguous row per component, because numpy runs fastest on contiguous rows.  Every
-temporary lives in a ``Workspace`` sized to one chunk, one per thread, so temporary
-memory stays bounded whatever the mesh size.  Chunks are independent, and every
-operation is elementwise, so the result does not depend on the chunk size or on how
-many threads share the chunks.
-"""
+"""Shade a geometry source with one method and a list of lights, chunk by chunk: ``Shader``
+and its per-thread ``Workspace``.  See docs/design.md."""
 
 from concurrent.futures import ThreadPoolExecutor
 import os

@@ -1,17 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Shadows: the fraction of each light that reaches each element, for every method alike.
-
-A hard light is one ray per element, towards the light; a soft light one ray per sample of
-its shape (``light_shapes``), and where those rays disagree (some escape, some hit: the
-element is in a penumbra) ``REFINE`` times as many, the first ones among them (the sample
-sequence goes on).  Fully lit and fully shadowed elements, most of them, cost the base
-samples; penumbrae, where the noise is, get the refined count.  The fraction is
-``sum(share v)`` over an element's samples, a sample's share of the light's value (a spot's
-cone and an area light's spread, which Cycles takes per direction, are in it) and ``v`` 1
-where its ray escapes (``rays``).  It multiplies the light's value in the kernels
-(``Shader.shade``'s ``factors``).  Without an ``Occlusion`` nothing is in the way and only the
-cones and spreads are sampled.  Only elements a light reaches get rays.
-"""
+See docs/design.md."""
 
 import numpy as np
 

@@ -1,25 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""An image world read as Cycles reads it, and where its light comes from.
-
-Beyond the paper.  ``equirectangular`` and ``bilinear`` are Cycles' look-up of an
-equirectangular Environment Texture: ``u = 0.5 - atan2(y, x) / 2 pi``, ``v = 1 - acos(z) /
-pi``, bilinear between pixel centres, wrapping around in ``u``.  ``Sky`` sums the image
-over at most ``IMAGE_BLOCKS`` blocks, each with its light, its exact solid angle and the
-centroid of its light (a sun smaller than a block keeps its direction), once per bake.
-From the blocks it gives two things the world's estimator (``world``) uses:
-
-- ``unoccluded(normals)``: ``(1 / pi) * integral of L(d) max(n . d, 0) dd``, the light an
-  element would get with nothing in the way, on a grid of normals from pole to pole
-  (``IRRADIANCE_GRID``), bilinear between them;
-- ``sample`` and ``density``: directions drawn in proportion to each block's light (a
-  block by its share, then uniformly in solid angle within it), and that density at any
-  direction, for importance sampling; ``concentration``, how much the light gathers (0
-  for a uniform image, towards 1 for a small sun): how many rays to draw so.
-
-Only for a mapping that turns directions without shearing or moving them (a rotation, a
-uniform scale): pixels then keep their solid angles.  Otherwise ``Sky.of`` is None and the
-world is sampled by the cosine alone.
-"""
+"""An image world read as Cycles reads it, and where its light comes from (``Sky``: its
+blocks, its unoccluded light, and directions drawn by importance).  See docs/design.md."""
 
 import math
 

@@ -1,12 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Tables of precomputed square roots and their hash function (paper, section II.A).
-
-The paper stores square roots in a table and finds a radicand's root with the hash
-function ``f(h) = int(h * m)`` (eqs. 2-3), ``m`` a power of ten that sets the
-precision.  A table here covers the keys ``[key_min, key_min + 2]`` with entries
-``1 / m`` apart, so ``m = 10, 100, 1000`` gives the paper's 21, 201 and 2001 entries
-and any size from 2 to 1,000,001 is allowed.
-"""
+See docs/design.md."""
 
 import numpy as np
 

@@ -1,28 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The world as a light, and ambient occlusion: what reaches each element from the sky.
-
-Beyond the paper, whose light is a point.  A world is a radiance ``L(d)`` in every
-direction ``d``: uniform (a Background colour times its strength) or an equirectangular
-image (an Environment Texture, looked up as Cycles does: ``sky``).  The bake's value, as
-Cycles' DIFFUSE/DIRECT bake gives it, is
-
-    (1 / pi) * integral over the hemisphere of L(d) V(d) cos(theta) dd
-
-with ``V`` 1 where a ray escapes every caster.  Every estimate is deterministic: its sample
-points are the R2 sequence rotated per element (``light_shapes.rotated_points``), stratified
-(a Hammersley set did better on a straight occluder's edge, worse on a sky's horizon).
-
-- A uniform world, and ambient occlusion (the mean of ``V`` over rays that end at a
-  distance: Cycles' AO bake), draw directions with the density ``cos(theta) / pi`` (the
-  points mapped onto the unit disk and lifted onto the hemisphere, Malley's method): every
-  direction weighs the same, and an unoccluded element gets exactly ``L``.
-- An image draws half its directions so and half from the image's light (``sky.Sky``),
-  combined by the balance heuristic (multiple importance sampling, as Cycles does): a small
-  bright sun is found by the rays drawn towards it.  An element that most of its
-  cosine-drawn rays leave takes the unoccluded light (``Sky.unoccluded``) less the light
-  of its blocked rays: the same expectation, with the noise of the blocked rays only, and
-  none at all where nothing is in the way.
-"""
+See docs/design.md."""
 
 from dataclasses import dataclass, field
 import math

@@ -1,29 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Live relighting: the live objects are re-baked whenever the light on them may have changed.
-
-Told of every change by the engine's one owner of them (``scene.changes``), it only notes
-that a re-bake is wanted, and a timer runs it: a burst of updates (a light dragged across
-the viewport) before the timer fires makes one re-bake.  It asks for one on any update of a
-light, the world or its image, a collection or the scene (a light added, deleted or hidden,
-another world chosen), of a live object (moved, edited, its modifiers changed), of any other
-object that may cast (a mesh, an instancer, a point cloud), and on a frame change; what the
-re-bake itself causes asks for nothing (``CHANGES.own_updates``).  Geometry comes from the
-cache, which checks it against Blender, so a re-bake reads only what changed.  Shadows are
-kept per light, and the world's light (``rays.visibility.KeptVisibility``) with the ray
-engine: cast again only for a light that moved or changed its shape, a world whose image or
-mapping changed, or for everything once a caster may have changed; a change of power,
-colour or strength casts nothing.  The engine's temporary datablocks live while relighting
-does.
-
-Live objects are followed by identity (``session_uid``), not by name: a renamed object keeps
-relighting, and another that takes its old name is never written; the values a blend mode
-starts from are kept by mesh identity too, across a rename.  Relighting writes only to the
-scene it started in: it stops with a message when a live object is deleted or leaves that
-scene, or when the window shows another scene; while one is in Edit Mode, relighting
-pauses (a slow timer watches for the mode to end) and resumes after.  The toggle is an undo step, recorded in
-``scene.lambert_bake.live``: undoing past it stops relighting.  Re-bakes made by the timer
-are not undo steps.  Relighting stops when the add-on is unregistered and when a file loads.
-"""
+See docs/design.md."""
 
 import collections
 import time

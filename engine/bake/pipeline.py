@@ -1,20 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The bake, from scene to attributes, as named stages; ``bake`` runs them in turn.
-
-- **plan** (``plan_bake``): every check, before anything is read or written.
-- **read** (``read_scene``): the scene as a render sees it, in one step: the plan, the
-  targets' geometry in batches, and the ray engines' casters.
-- **light** (``cast_light``): what rays give each batch (shadows, the world's light) with
-  light linking; for ambient occlusion, ``occlusion``.
-- **shade** (``shade``): a method's kernel over a batch, a value float32 cannot hold refused.
-- **blend** (``blend``): the bake with the attribute's values, in the blend mode and channel.
-- **write** (``write``): into each mesh's attribute.
-
-Bad input leaves the file untouched: every shaded value is checked before the first write
-(a bake of several batches shades them all once before it writes the first).  The bake
-operator, live relighting and the command line call ``bake``; the comparison runs the
-same stages for each method, and measures them.
-"""
+"""The bake, from scene to attributes, as named stages (plan, read, light, shade, blend and
+write); ``bake`` runs them in turn.  See docs/design.md."""
 
 from contextlib import ExitStack
 from dataclasses import dataclass, field

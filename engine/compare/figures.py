@@ -1,9 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The comparison's composite images, drawn in numpy: the contact sheet and the chart.
-
-Labels come from ``text`` (Blender's own text drawing, or a bitmap font where Blender
-cannot draw text into an image).
-"""
+See docs/design.md."""
 
 import math
 

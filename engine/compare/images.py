@@ -1,9 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Images through the OpenImageIO that Blender bundles: read, compare, difference, write.
-
-Every file is written under a temporary name beside its destination and moved into
-place (``files.written_atomically``), so a reader never sees half an image.
-"""
+See docs/design.md."""
 
 from dataclasses import dataclass
 import math

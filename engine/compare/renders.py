@@ -1,9 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Workbench renders of color attributes, leaving the scene as it was found.
-
-A render shows each mesh's active color attribute with flat lighting and the Standard
-view transform, so that a pixel is the attribute's color and nothing else.
-"""
+See docs/design.md."""
 
 from contextlib import contextmanager
 import bpy

@@ -1,15 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The comparison: every chosen method through the bake's own stages, measured.
-
-The scene is read and its light cast once (``pipeline.read_scene``, ``pipeline.cast_light``),
-and every method shades the same arrays (``pipeline.shade``) and writes its own attribute
-(``pipeline.write``).  Per method: the kernel
-and end-to-end times (median of the runs), million vertex-lights per second, the error
-against ``REFERENCE`` in float64 at the vertices, and the paper's image error between
-Workbench renders of its attribute and of the reference's.  Everything is written into
-a new folder: the renders, difference images and masks, a contact sheet, a chart, and
-``report.json`` and ``report.md``.  The scene is left as it was found.
-"""
+"""The comparison (``compare``): every chosen method through the bake's own stages, measured.
+See docs/design.md."""
 
 from contextlib import contextmanager
 from dataclasses import dataclass, replace

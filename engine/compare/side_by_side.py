@@ -1,17 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Side by side: one copy of an object per compared method, in a row, with labels; solo.
-
-The row runs along the right of the view it is made from (the 3D viewport, else the scene's
-camera), beyond everything visible, so that no copy stands inside another object; the labels
-face that view, under their copies, and the viewport is framed on the original and the row.
-
-The layout lives in a collection of its own (``scene.lambert_bake.side_by_side``), which
-survives saving the file; its copies and labels are tagged as the layout's (``is_layout``),
-carry no animation, drivers or constraints that would move them, and have Shadow ray
-visibility off, so they cast no shadow in a bake or a Cycles render, and Bake All skips
-them.  Removing it deletes only what it added (an object the user linked into its collection
-stays, in the scene's collection if it had no other) and restores the viewport shading it changed.
-"""
+See docs/design.md."""
 
 import json
 import math

@@ -1,12 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Text for the comparison's images, drawn into numpy arrays.
-
-Blender's OpenImageIO is built without FreeType, so it cannot draw text.  Where Blender can
-draw its own text into an image (``blf.bind_imbuf``, Blender 5.x) labels use its interface
-font, with every character and anti-aliased edges; elsewhere (Blender 4.2) they use the
-5 x 7 bitmap font below, in upper case, with digits and a few signs.  Both give a glyph
-coverage in [0, 1] that is blended onto the image in the label's colour.
-"""
+"""Text for the comparison's images, drawn into numpy arrays: Blender's interface font where
+Blender can draw text into an image, else a 5 x 7 bitmap font.  See docs/design.md."""
 
 import math
 

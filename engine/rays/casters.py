@@ -1,19 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The casters: every surface a Cycles render of the view layer shows, as triangles in a frame.
-
-They are read from the render's depsgraph (``baking.rendered``), so they are what Cycles
-renders: meshes (and curves, text, surfaces and metaballs, as the meshes the depsgraph
-evaluates them to, and point clouds, each point a small sphere) with their render
-modifiers, instanced at any depth
-(collections, Geometry Nodes, vertices and faces, particles), except those whose Shadow ray
-visibility is off, or whose instancer's is (``Object.visible_shadow``, Cycles' own switch;
-the side-by-side layout's copies and labels have it off).  What Cycles shows that casts
-nothing here (hair, volumes) is named in a warning.  Triangles are Blender's own
-triangulation, in world space through float64, then in the bake's frame; a triangle with a
-corner that is not finite there, or beyond 1e30, casts nothing (a warning names its object),
-and the rest cast as they are.  A caster of more than ``GROUP`` vertices is Blender's own
-copy, moved into the frame by one float32 matrix (the float64 product of the frame and its own).
-"""
+See docs/design.md."""
 
 import bmesh
 import bpy

@@ -1,20 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The ray engine: rays cast against the casters by Blender's Geometry Nodes Raycast node.
-
-Rays are the points of a temporary mesh (position: the origin; ``ray_direction`` and
-``ray_length`` attributes); a Geometry Nodes modifier casts them against a temporary mesh
-of the casters (``casters.caster_meshes``, in the bake's frame, so float32 keeps its
-precision; several such meshes are joined once by a second modifier) and stores ``ray_hit``,
-which ``foreach_get`` reads back.  The Raycast node is C++, threaded, and keeps its tree on
-the caster mesh from one evaluation to the next, so rays cost a fraction of a microsecond;
-they go in batches of ``RAY_BATCH``.
-
-Everything lives in a temporary scene of its own, evaluated through ``temp_override``: the
-user's scene gains nothing.  Its datablocks are runtime data (never saved), named with a
-leading dot, tagged, and removed by ``close()``, also when an error interrupts the work; an
-undo step taken while an engine lives (live relighting keeps one) can bring them back, so
-``purge_leftovers`` removes any tagged one after an undo, a redo or a file load (``rays.LEFTOVERS``).
-"""
+"""The ray engine: rays cast against the casters by Blender's Geometry Nodes Raycast node, in
+a temporary scene that leaves nothing behind.  See docs/design.md."""
 
 import bpy
 import numpy as np

@@ -1,17 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """What rays give a bake, computed once and shared by every method: each light's fraction at
-each element (``kernels.shadows``), the world's light (``kernels.world``), and ambient
-occlusion, all cast by one ray engine.
-
-``Engines`` holds the engines of a bake (one for every caster, and one per set of
-shadow-linked blockers), made while the scene is read as a render sees it (``prepare``);
-``KeptVisibility`` (live relighting) keeps the engines, each light's fractions and the
-world's term between re-bakes, and casts again only for a light that moved or changed its
-shape or blockers, for a world whose image or mapping changed, or for everything once a
-caster may have changed.  Where a ray starts is its element's own affair
-(``kernels.geometry.ray_offsets``); how far it goes is the box around the casters and the
-baked meshes.
-"""
+each element, the world's light and ambient occlusion; and what live relighting keeps of them.
+See docs/design.md."""
 
 from dataclasses import dataclass
 

@@ -1,16 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The one owner of invalidation: Blender's depsgraph, undo, redo, frame and file-load
-handlers, told in turn to each keeper of something read from the file.
-
-A keeper subscribes (the geometry cache and the ray engines' leftovers when the add-on
-registers, live relighting while it runs) and has any of ``updated(scene, updates)``,
-``undone()``, ``frame_changed()`` and ``loaded()``; they are called in the order of
-subscription, so the cache forgets before live relighting re-bakes.  ``interested`` says
-whether a keeper needs depsgraph updates now: with none interested, an update costs nothing.
-Updates the engine causes itself (its own writes, its temporary scenes) reach nobody.
-``shadow_changes`` counts the updates that may have changed a shadow (of any object that
-can cast, a collection or the scene): kept shadows are stale once it moves.
-"""
+handlers, told in turn to each keeper of something read from the file.  See docs/design.md."""
 
 from contextlib import contextmanager
 

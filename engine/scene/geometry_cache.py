@@ -1,28 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Geometry read once and kept between bakes, and never served stale.
-
-Reading normals is the dear part of a bake: Blender computes them on demand, and a color
-attribute written by the previous bake has dropped them.  So the meshes a bake reads stay
-here as Blender gave them.  How the cache knows that a kept mesh is still Blender's:
-
-- It compares.  Checking a mesh reads what its normals are made of, which is cheap (a copy
-  of arrays Blender holds), and compares the positions, element for element, and a SHA-1
-  digest of the topology (the counts; the face corners' vertices and edges and the edges'
-  vertices, which together fix every face and its winding; for face-corner normals also the
-  sharp faces, sharp edges and custom normals) with what it kept.  Equal, the kept normals
-  are what a fresh read would give; different, the mesh is read again.
-- It checks only what may have changed.  A kept mesh is trusted until a depsgraph update
-  touches its object or mesh (``changes.CHANGES`` tells it of every update but the
-  engine's own).  Undo, redo, a frame change, or the handler found missing, leave every
-  kept mesh to be checked.
-
-No count of updates decides whether a mesh is stale: whatever happens between two bakes,
-a kept mesh is either untouched since it was checked or checked again.  (Blender 4.2 keeps
-custom normals where Python cannot read them: such a mesh's corner normals are read afresh
-every time.)  An object that
-only moved keeps its arrays and gets a new matrix.  Loading a file empties the cache, and an
-undo step drops the objects that are gone.
-"""
+"""Geometry read once and kept between bakes, and never served stale.  See docs/design.md."""
 
 from dataclasses import dataclass
 import hashlib

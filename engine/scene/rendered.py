@@ -1,22 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The scene as a render sees it: what every bake reads.
-
-A bake is a render: modifiers by their render switches and levels, objects and collections
-disabled in viewports but enabled for renders, instances at any depth (collections,
-Geometry Nodes, vertices and faces, particles) are what Cycles lights and shadows with.
-Blender gives that evaluation (a depsgraph in ``RENDER`` mode) only to a render engine, so
-``read_as_rendered`` renders a temporary copy of the scene (its objects, collections,
-view layers, world and frame shared; the copy's rigid body world has no simulation cache,
-so rigid bodies are placed as the viewport simulated them) with an engine of its own that
-runs the reader on the render's depsgraph and draws nothing.  The user's
-scene, its render engine and its last render stay as they were; the copy, its camera and
-the engine are removed afterwards, also when the reader fails.
-
-That render costs a fresh evaluation of the whole scene (0.1 s on the Sponza's 393
-objects), so where nothing in the file evaluates differently for a render
-(``render_difference``: every switch, level and resolution Blender has for it), the
-viewport's evaluation, already made and kept, is read instead: the same depsgraph contents.
-"""
+"""The scene as a render sees it: what every bake reads (``read_as_rendered``), and the
+engine's temporary datablocks.  See docs/design.md."""
 
 from contextlib import contextmanager
 from dataclasses import dataclass, field

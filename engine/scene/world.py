@@ -1,20 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The scene's world as the kernels' ``World``: what Cycles lights a bake with.
-
-Read directly where that is exact: a world without nodes (Blender 4.x) is its colour; a
-Background whose Color and Strength are constants is uniform; a Background whose Color is
-an equirectangular Environment Texture with Linear interpolation (through an optional
-Mapping that only turns directions, and Texture Coordinate Generated) of a still image that
-Blender holds in scene-linear (a float image, or an 8-bit sRGB or Non-Color one) is that
-image, its pixels that are not finite black, as Cycles makes them.
-
-Any other world Cycles renders (a Sky Texture, a Gradient, mixed shaders, other colour
-spaces, other interpolations, image sequences and movies, a Mapping that moves or
-stretches directions, a scale of 0) is rendered by
-Cycles itself into an equirectangular image (``rendered_world``), and the bake is lit from
-that image; it is kept until the world (its nodes, images or the frame they depend on)
-changes.  A world invisible to diffuse rays gives no light, as in Cycles.
-"""
+"""The scene's world as the kernels' ``World``: what Cycles lights a bake with, read directly
+where that is exact, else rendered by Cycles.  See docs/design.md."""
 
 from dataclasses import dataclass
 import math
