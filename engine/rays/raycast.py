@@ -20,7 +20,7 @@ def _socket(sockets, name):
 
 
 class RayEngine:
-    """Rays against the casters of a render's view (``baking.rendered.SceneView``; those
+    """Rays against the casters of a render's view (``scene.rendered.SceneView``; those
     ``blockers``, a light's shadow linking, lets through; None: all), in ``frame``; a context
     manager that removes everything it made.  ``low`` and ``high``: the casters' bounding box
     in frame units.  Made while the view is read; cast any time after."""
