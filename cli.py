@@ -103,7 +103,7 @@ def add_bake_options(parser, options=OPTIONS):
 
 def _help(option):
     default = ("on" if option.default else "off") if option.kind == 'BOOL' else option.default
-    text = f"{option.tooltip} (default {default})"
+    text = f"{option.description} (default {default})"
     return text.replace('%', '%%')   # argparse formats help with %
 
 

@@ -7,7 +7,7 @@ import math
 from typing import NamedTuple
 
 from ..kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
-from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE, get_method
+from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE, Parameter, get_method
 from .errors import BakeError
 
 # identifier -> (label, description), for the properties and the command line's choices.
@@ -53,22 +53,15 @@ BAKE_TYPES = {
 
 
 @dataclass(frozen=True)
-class Option:
-    """One bake option: its name (the settings' field, the property, the command line's
-    ``--name`` unless ``flag`` says otherwise), kind (BOOL, INT, FLOAT, ENUM, STRING, COLOR),
-    default, label and tooltip, ENUM choices (identifier -> (label, tooltip)), hard and soft
-    limits, the property's subtype and unit, and the bake types it applies to (drawn greyed
-    out for the others).  ``scene``: kept in the scene's settings, the operator's defaults;
-    ``method``: part of each entry of the comparison's method list too; ``table``: applies only
-    to a method with a table."""
-    name: str
-    kind: str
-    default: object
-    label: str
-    tooltip: str
-    choices: dict = None
-    minimum: float = None
-    maximum: float = None
+class Option(Parameter):
+    """One bake option: a method's Parameter (name: the settings' field, the property, the
+    command line's ``--name`` unless ``flag`` says otherwise; label, description (the
+    tooltip), default, hard limits, ENUM choices identifier -> (label, tooltip)) with its kind
+    (BOOL, INT, FLOAT, ENUM, STRING, COLOR), soft limits, the property's subtype and unit, and
+    the bake types it applies to (drawn greyed out for the others).  ``scene``: kept in the
+    scene's settings, the operator's defaults; ``method``: part of each entry of the
+    comparison's method list too; ``table``: applies only to a method with a table."""
+    kind: str = 'BOOL'
     soft_minimum: float = None
     soft_maximum: float = None
     subtype: str = None
@@ -90,56 +83,60 @@ class Option:
         return not self.table or get_method(values.method).uses_table
 
 
+def _option(name, kind, default, label, description, **details):
+    return Option(name, label, description, default, kind=kind, **details)
+
+
 SHADOW_SAMPLES_MAX = 4096
 LIGHTING_ONLY = ('LIGHTING',)
 
 OPTIONS = (
-    Option('bake_type', 'ENUM', 'LIGHTING', "Bake Type", "What is baked", choices=BAKE_TYPES),
-    Option('method', 'ENUM', 'REFERENCE', "Method", "How the Lambert cosine is computed",
+    _option('bake_type', 'ENUM', 'LIGHTING', "Bake Type", "What is baked", choices=BAKE_TYPES),
+    _option('method', 'ENUM', 'REFERENCE', "Method", "How the Lambert cosine is computed",
            choices={method.identifier: (method.label, method.description) for method in METHODS.values()},
            bake_types=LIGHTING_ONLY, method=True),
     # Soft limits only: an out-of-range size must reach the kernel's check and be reported,
     # not be clamped silently.
-    Option('table_size', 'INT', TABLE_SIZE.default, TABLE_SIZE.label, TABLE_SIZE.description,
+    _option('table_size', 'INT', TABLE_SIZE.default, TABLE_SIZE.label, TABLE_SIZE.description,
            soft_minimum=TABLE_SIZE.minimum, soft_maximum=TABLE_SIZE.maximum, bake_types=LIGHTING_ONLY, method=True,
            table=True),
-    Option('rounding', 'ENUM', ROUNDING.default, ROUNDING.label, ROUNDING.description,
+    _option('rounding', 'ENUM', ROUNDING.default, ROUNDING.label, ROUNDING.description,
            choices={mode: (mode.title(), description) for mode, description in ROUNDING.choices.items()},
            bake_types=LIGHTING_ONLY, method=True, table=True),
-    Option('domain', 'ENUM', 'POINT', "Domain", "Where the colors are stored", choices=DOMAINS),
-    Option('color_type', 'ENUM', 'FLOAT_COLOR', "Color Type", "How the colors are stored", choices=COLOR_TYPES),
-    Option('attribute_name', 'STRING', "LambertBake", "Attribute", "Color attribute to bake into; created when "
+    _option('domain', 'ENUM', 'POINT', "Domain", "Where the colors are stored", choices=DOMAINS),
+    _option('color_type', 'ENUM', 'FLOAT_COLOR', "Color Type", "How the colors are stored", choices=COLOR_TYPES),
+    _option('attribute_name', 'STRING', "LambertBake", "Attribute", "Color attribute to bake into; created when "
            "missing", flag='--attribute'),
-    Option('blend_mode', 'ENUM', 'REPLACE', "Blend", "How the bake combines with the values the attribute "
+    _option('blend_mode', 'ENUM', 'REPLACE', "Blend", "How the bake combines with the values the attribute "
            "already has (a new attribute takes the bake)", choices=BLEND_MODES),
-    Option('channel', 'ENUM', 'RGB', "Channel", "Which channels take the bake; the others keep their values",
+    _option('channel', 'ENUM', 'RGB', "Channel", "Which channels take the bake; the others keep their values",
            choices=CHANNELS),
-    Option('normalize', 'BOOL', False, "Normalize", "Scale the bake so that its largest magnitude is 1 (one factor "
+    _option('normalize', 'BOOL', False, "Normalize", "Scale the bake so that its largest magnitude is 1 (one factor "
            "for every object, reported), so that 8-bit colors keep the whole range"),
-    Option('topology_modifiers', 'ENUM', 'BEFORE', "Topology Modifiers", "What a mesh gets whose modifiers change "
+    _option('topology_modifiers', 'ENUM', 'BEFORE', "Topology Modifiers", "What a mesh gets whose modifiers change "
            "its topology, so that colors cannot be stored as it is evaluated", choices=TOPOLOGY_MODIFIERS),
-    Option('intensity', 'FLOAT', 1.0, "Intensity", "Scale applied to the lights' contribution", minimum=0.0,
+    _option('intensity', 'FLOAT', 1.0, "Intensity", "Scale applied to the lights' contribution", minimum=0.0,
            soft_maximum=10.0, bake_types=LIGHTING_ONLY),
-    Option('ambient', 'COLOR', (0.0, 0.0, 0.0), "Ambient", "Constant linear color added everywhere", minimum=0.0,
+    _option('ambient', 'COLOR', (0.0, 0.0, 0.0), "Ambient", "Constant linear color added everywhere", minimum=0.0,
            soft_maximum=1.0, subtype='COLOR', bake_types=LIGHTING_ONLY),
-    Option('shadows', 'BOOL', True, "Shadows", "Cast shadows: every mesh a render shows stops light, as in Cycles "
+    _option('shadows', 'BOOL', True, "Shadows", "Cast shadows: every mesh a render shows stops light, as in Cycles "
            "(objects with Shadow ray visibility off do not)", bake_types=LIGHTING_ONLY),
     # Soft spots' cones and spreads are sampled without shadows too: not greyed out with them.
-    Option('shadow_samples', 'INT', 16, "Shadow Samples", "Rays per element for each soft light (a radius, an angle "
+    _option('shadow_samples', 'INT', 16, "Shadow Samples", "Rays per element for each soft light (a radius, an angle "
            "or an area), four times as many in penumbrae, where they disagree: more give smoother penumbrae and "
            "cost about proportionally more", minimum=1, maximum=SHADOW_SAMPLES_MAX, soft_maximum=256,
            bake_types=LIGHTING_ONLY),
-    Option('world', 'BOOL', True, "World", "Light with the scene's world, as Cycles does (any world shader Cycles "
+    _option('world', 'BOOL', True, "World", "Light with the scene's world, as Cycles does (any world shader Cycles "
            "renders), stopped by every mesh that casts shadows", bake_types=LIGHTING_ONLY),
-    Option('world_samples', 'INT', 64, "World Samples", "Rays per element towards the world, and for ambient "
+    _option('world_samples', 'INT', 64, "World Samples", "Rays per element towards the world, and for ambient "
            "occlusion: cosine-weighted and stratified, the same every bake", minimum=1, maximum=SHADOW_SAMPLES_MAX,
            soft_maximum=1024),
-    Option('ao_distance', 'FLOAT', 0.0, "AO Distance", "How far a mesh occludes in an Ambient Occlusion bake; 0 "
+    _option('ao_distance', 'FLOAT', 0.0, "AO Distance", "How far a mesh occludes in an Ambient Occlusion bake; 0 "
            "takes the world's AO distance, as Cycles' AO bake does", minimum=0.0, soft_maximum=100.0,
            subtype='DISTANCE', unit='LENGTH', bake_types=('AO',)),
-    Option('threads', 'INT', 0, "Threads", "Threads that share the work; 0 uses every core", minimum=0,
+    _option('threads', 'INT', 0, "Threads", "Threads that share the work; 0 uses every core", minimum=0,
            soft_maximum=64),
-    Option('overwrite', 'BOOL', False, "Overwrite", "Overwrite an existing attribute of that name that is not a "
+    _option('overwrite', 'BOOL', False, "Overwrite", "Overwrite an existing attribute of that name that is not a "
            "color attribute of this domain and type", scene=False),
 )
 METHOD_OPTIONS = tuple(option for option in OPTIONS if option.method)

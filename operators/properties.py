@@ -16,7 +16,7 @@ _PROPERTIES = {'BOOL': BoolProperty, 'INT': IntProperty, 'FLOAT': FloatProperty,
 
 def blender_property(option):
     """The option as a Blender property: its label, tooltip, default, limits and choices."""
-    keywords = {'name': option.label, 'description': option.tooltip, 'default': option.default}
+    keywords = {'name': option.label, 'description': option.description, 'default': option.default}
     if option.kind == 'ENUM':
         keywords['items'] = [(identifier, label, tooltip) for identifier, (label, tooltip) in option.choices.items()]
     if option.kind == 'COLOR':

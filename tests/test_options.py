@@ -12,8 +12,8 @@ from lambert_bake import cli
 from lambert_bake.engine import OPTIONS, SCENE_OPTIONS, BakeSettings, Option, layout_rows, settings_class
 from lambert_bake.operators.properties import annotations
 
-GLOW = Option('glow', 'FLOAT', 0.25, "Glow", "A test option that no bake reads", minimum=0.0, soft_maximum=2.0,
-              bake_types=('LIGHTING',))
+GLOW = Option('glow', "Glow", "A test option that no bake reads", 0.25, minimum=0.0, kind='FLOAT',
+              soft_maximum=2.0, bake_types=('LIGHTING',))
 TABLE = OPTIONS[:5] + (GLOW,) + OPTIONS[5:]
 
 
