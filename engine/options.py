@@ -60,7 +60,8 @@ class Option(Parameter):
     (BOOL, INT, FLOAT, ENUM, STRING, COLOR), soft limits, the property's subtype and unit, and
     the bake types it applies to (drawn greyed out for the others).  ``scene``: kept in the
     scene's settings, the operator's defaults; ``method``: part of each entry of the
-    comparison's method list too; ``table``: applies only to a method with a table."""
+    comparison's method list too; ``table``: applies only to a method with a table; ``section``
+    and ``header``: the panel that draws it, and whether as that panel's header toggle."""
     kind: str = 'BOOL'
     soft_minimum: float = None
     soft_maximum: float = None
@@ -71,6 +72,8 @@ class Option(Parameter):
     method: bool = False
     table: bool = False
     flag: str = None
+    section: str = 'OUTPUT'   # the panel that draws it (SECTIONS)
+    header: bool = False      # drawn as its panel's header toggle
 
     @property
     def command_line_flag(self):
@@ -89,24 +92,34 @@ def _option(name, kind, default, label, description, **details):
 
 SHADOW_SAMPLES_MAX = 4096
 LIGHTING_ONLY = ('LIGHTING',)
+SECTIONS = ('BAKE', 'LIGHTS', 'WORLD', 'OUTPUT', 'METHOD')   # the Bake panel and its sub-panels
 
-OPTIONS = (
-    _option('bake_type', 'ENUM', 'LIGHTING', "Bake Type", "What is baked", choices=BAKE_TYPES),
-    _option('method', 'ENUM', 'REFERENCE', "Method", "How the Lambert cosine is computed",
-           choices={method.identifier: (method.label, method.description) for method in METHODS.values()},
-           bake_types=LIGHTING_ONLY, method=True),
-    # Soft limits only: an out-of-range size must reach the kernel's check and be reported,
-    # not be clamped silently.
-    _option('table_size', 'INT', TABLE_SIZE.default, TABLE_SIZE.label, TABLE_SIZE.description,
-           soft_minimum=TABLE_SIZE.minimum, soft_maximum=TABLE_SIZE.maximum, bake_types=LIGHTING_ONLY, method=True,
-           table=True),
-    _option('rounding', 'ENUM', ROUNDING.default, ROUNDING.label, ROUNDING.description,
-           choices={mode: (mode.title(), description) for mode, description in ROUNDING.choices.items()},
-           bake_types=LIGHTING_ONLY, method=True, table=True),
-    _option('domain', 'ENUM', 'POINT', "Domain", "Where the colors are stored", choices=DOMAINS),
-    _option('color_type', 'ENUM', 'FLOAT_COLOR', "Color Type", "How the colors are stored", choices=COLOR_TYPES),
+OPTIONS = (   # in the order the panels draw them
+    _option('bake_type', 'ENUM', 'LIGHTING', "Bake Type", "What is baked", choices=BAKE_TYPES, section='BAKE'),
+    _option('shadows', 'BOOL', True, "Shadows", "Cast shadows: every mesh a render shows stops light, as in Cycles "
+           "(objects with Shadow ray visibility off do not)", bake_types=LIGHTING_ONLY, section='LIGHTS', header=True),
+    # Soft spots' cones and spreads are sampled without shadows too: not greyed out with them.
+    _option('shadow_samples', 'INT', 16, "Shadow Samples", "Rays per element for each soft light (a radius, an angle "
+           "or an area), four times as many in penumbrae, where they disagree: more give smoother penumbrae and "
+           "cost about proportionally more", minimum=1, maximum=SHADOW_SAMPLES_MAX, soft_maximum=256,
+           bake_types=LIGHTING_ONLY, section='LIGHTS'),
+    _option('intensity', 'FLOAT', 1.0, "Intensity", "Scale applied to the lights' contribution", minimum=0.0,
+           soft_maximum=10.0, bake_types=LIGHTING_ONLY, section='LIGHTS'),
+    _option('ambient', 'COLOR', (0.0, 0.0, 0.0), "Ambient", "Constant linear color added everywhere", minimum=0.0,
+           soft_maximum=1.0, subtype='COLOR', bake_types=LIGHTING_ONLY, section='LIGHTS'),
+    _option('world', 'BOOL', True, "World", "Light with the scene's world, as Cycles does (any world shader Cycles "
+           "renders), stopped by every mesh that casts shadows", bake_types=LIGHTING_ONLY, section='WORLD',
+           header=True),
+    _option('world_samples', 'INT', 64, "World Samples", "Rays per element towards the world, and for ambient "
+           "occlusion: cosine-weighted and stratified, the same every bake", minimum=1, maximum=SHADOW_SAMPLES_MAX,
+           soft_maximum=1024, section='WORLD'),
+    _option('ao_distance', 'FLOAT', 0.0, "AO Distance", "How far a mesh occludes in an Ambient Occlusion bake; 0 "
+           "takes the world's AO distance, as Cycles' AO bake does", minimum=0.0, soft_maximum=100.0,
+           subtype='DISTANCE', unit='LENGTH', bake_types=('AO',), section='WORLD'),
     _option('attribute_name', 'STRING', "LambertBake", "Attribute", "Color attribute to bake into; created when "
            "missing", flag='--attribute'),
+    _option('domain', 'ENUM', 'POINT', "Domain", "Where the colors are stored", choices=DOMAINS),
+    _option('color_type', 'ENUM', 'FLOAT_COLOR', "Color Type", "How the colors are stored", choices=COLOR_TYPES),
     _option('blend_mode', 'ENUM', 'REPLACE', "Blend", "How the bake combines with the values the attribute "
            "already has (a new attribute takes the bake)", choices=BLEND_MODES),
     _option('channel', 'ENUM', 'RGB', "Channel", "Which channels take the bake; the others keep their values",
@@ -115,29 +128,21 @@ OPTIONS = (
            "for every object, reported), so that 8-bit colors keep the whole range"),
     _option('topology_modifiers', 'ENUM', 'BEFORE', "Topology Modifiers", "What a mesh gets whose modifiers change "
            "its topology, so that colors cannot be stored as it is evaluated", choices=TOPOLOGY_MODIFIERS),
-    _option('intensity', 'FLOAT', 1.0, "Intensity", "Scale applied to the lights' contribution", minimum=0.0,
-           soft_maximum=10.0, bake_types=LIGHTING_ONLY),
-    _option('ambient', 'COLOR', (0.0, 0.0, 0.0), "Ambient", "Constant linear color added everywhere", minimum=0.0,
-           soft_maximum=1.0, subtype='COLOR', bake_types=LIGHTING_ONLY),
-    _option('shadows', 'BOOL', True, "Shadows", "Cast shadows: every mesh a render shows stops light, as in Cycles "
-           "(objects with Shadow ray visibility off do not)", bake_types=LIGHTING_ONLY),
-    # Soft spots' cones and spreads are sampled without shadows too: not greyed out with them.
-    _option('shadow_samples', 'INT', 16, "Shadow Samples", "Rays per element for each soft light (a radius, an angle "
-           "or an area), four times as many in penumbrae, where they disagree: more give smoother penumbrae and "
-           "cost about proportionally more", minimum=1, maximum=SHADOW_SAMPLES_MAX, soft_maximum=256,
-           bake_types=LIGHTING_ONLY),
-    _option('world', 'BOOL', True, "World", "Light with the scene's world, as Cycles does (any world shader Cycles "
-           "renders), stopped by every mesh that casts shadows", bake_types=LIGHTING_ONLY),
-    _option('world_samples', 'INT', 64, "World Samples", "Rays per element towards the world, and for ambient "
-           "occlusion: cosine-weighted and stratified, the same every bake", minimum=1, maximum=SHADOW_SAMPLES_MAX,
-           soft_maximum=1024),
-    _option('ao_distance', 'FLOAT', 0.0, "AO Distance", "How far a mesh occludes in an Ambient Occlusion bake; 0 "
-           "takes the world's AO distance, as Cycles' AO bake does", minimum=0.0, soft_maximum=100.0,
-           subtype='DISTANCE', unit='LENGTH', bake_types=('AO',)),
-    _option('threads', 'INT', 0, "Threads", "Threads that share the work; 0 uses every core", minimum=0,
-           soft_maximum=64),
     _option('overwrite', 'BOOL', False, "Overwrite", "Overwrite an existing attribute of that name that is not a "
            "color attribute of this domain and type", scene=False),
+    _option('method', 'ENUM', 'REFERENCE', "Method", "How the Lambert cosine is computed",
+           choices={method.identifier: (method.label, method.description) for method in METHODS.values()},
+           bake_types=LIGHTING_ONLY, method=True, section='METHOD'),
+    # Soft limits only: an out-of-range size must reach the kernel's check and be reported,
+    # not be clamped silently.
+    _option('table_size', 'INT', TABLE_SIZE.default, TABLE_SIZE.label, TABLE_SIZE.description,
+           soft_minimum=TABLE_SIZE.minimum, soft_maximum=TABLE_SIZE.maximum, bake_types=LIGHTING_ONLY, method=True,
+           table=True, section='METHOD'),
+    _option('rounding', 'ENUM', ROUNDING.default, ROUNDING.label, ROUNDING.description,
+           choices={mode: (mode.title(), description) for mode, description in ROUNDING.choices.items()},
+           bake_types=LIGHTING_ONLY, method=True, table=True, section='METHOD'),
+    _option('threads', 'INT', 0, "Threads", "Threads that share the work; 0 uses every core", minimum=0,
+           soft_maximum=64, section='METHOD'),
 )
 METHOD_OPTIONS = tuple(option for option in OPTIONS if option.method)
 SCENE_OPTIONS = tuple(option for option in OPTIONS if option.scene)
@@ -145,18 +150,21 @@ BYTE_NOTE = "Byte colors are sRGB and clamped to 0..1"
 
 
 class LayoutRow(NamedTuple):
-    """A row a panel draws: an option (enabled or greyed out), or a note."""
+    """A row a panel draws: an option (enabled or greyed out; in the header or the body), or a note."""
     name: str = None
     enabled: bool = True
     note: str = None
+    header: bool = False
 
 
-def layout_rows(values, options=SCENE_OPTIONS):
-    """What a panel draws for the owner of option ``values``, in the table's order, with a
-    note after the color type when byte colors need a word."""
+def layout_rows(values, options=SCENE_OPTIONS, section=None):
+    """What a panel draws for the owner of option ``values`` (the options of ``section``, or
+    all), in the table's order, with a note after the color type when byte colors need a word."""
     rows = []
     for option in options:
-        rows.append(LayoutRow(option.name, option.applies(values)))
+        if section is not None and option.section != section:
+            continue
+        rows.append(LayoutRow(option.name, option.applies(values), header=option.header))
         if option.name == 'color_type' and values.color_type == 'BYTE_COLOR':
             rows.append(LayoutRow(note=BYTE_NOTE))
     return rows
@@ -189,8 +197,8 @@ class _Settings:
             value = getattr(self, option.name)
             # The kernel checks the method and its rounding, naming them its own way.
             if option.kind == 'ENUM' and not option.method and value not in option.choices:
-                raise BakeError(f"{option.name.replace('_', ' ').capitalize()} must be one of {', '.join(option.choices)}, "
-                                f"not {value!r}")
+                label = option.name.replace('_', ' ').capitalize()
+                raise BakeError(f"{label} must be one of {', '.join(option.choices)}, not {value!r}")
         if not (math.isfinite(self.ao_distance) and 0.0 <= self.ao_distance <= MAGNITUDE_LIMIT):
             raise BakeError(f"The AO distance must be 0 (the world's) or a positive distance up to "
                             f"{MAX_MAGNITUDE:g}, not {self.ao_distance}")

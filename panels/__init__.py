@@ -4,8 +4,12 @@
 from . import sidebar
 
 classes = (
-    sidebar.VIEW3D_PT_lambert_bake,
     sidebar.VIEW3D_PT_lambert_bake_bake,
+    sidebar.VIEW3D_PT_lambert_bake_lights,
+    sidebar.VIEW3D_PT_lambert_bake_world,
+    sidebar.VIEW3D_PT_lambert_bake_output,
+    sidebar.VIEW3D_PT_lambert_bake_method,
+    sidebar.RENDER_PT_lambert_bake,
     sidebar.LAMBERT_BAKE_UL_methods,
     sidebar.VIEW3D_PT_lambert_bake_compare,
     sidebar.VIEW3D_PT_lambert_bake_view,

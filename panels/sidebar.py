@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""The Lambert Bake tab of the 3D Viewport's sidebar: Bake, Compare and View."""
+"""The Lambert Bake tab of the 3D Viewport's sidebar (Bake with its sub-panels, Compare, View), and
+Lambert Bake in Properties > Render."""
 
 import os
 
@@ -7,7 +8,7 @@ import bpy
 
 from ..kernels.methods import get_method
 from ..engine import LIVE, compared_attributes, listed_specs, method_label
-from .options import draw_bake_options
+from .options import draw_bake_options, draw_header_option
 
 
 class _LambertBakePanel:
@@ -16,24 +17,69 @@ class _LambertBakePanel:
     bl_category = "Lambert Bake"
 
 
-class VIEW3D_PT_lambert_bake(_LambertBakePanel, bpy.types.Panel):
-    bl_label = "Lambert Bake"
-
-    def draw(self, context):
-        meshes = sum(1 for obj in context.selected_objects if obj.type == 'MESH')
-        self.layout.label(text=f"{meshes} mesh(es) selected", icon='MESH_DATA')
-
-
 class VIEW3D_PT_lambert_bake_bake(_LambertBakePanel, bpy.types.Panel):
+    """Bake: what is baked, and the buttons; the options in the sub-panels below."""
     bl_label = "Bake"
-    bl_parent_id = "VIEW3D_PT_lambert_bake"
 
     def draw(self, context):
         layout = self.layout
-        draw_bake_options(layout.column(), context.scene.lambert_bake)
-        row = layout.row(align=True)
-        row.operator("lambert_bake.bake", text="Bake", icon='LIGHT')
-        row.operator("lambert_bake.bake_all", text="Bake All", icon='LIGHT')
+        meshes = sum(1 for obj in context.selected_objects if obj.type == 'MESH')
+        layout.label(text=f"{meshes} mesh(es) selected", icon='MESH_DATA')
+        draw_bake(layout, context.scene.lambert_bake)
+
+
+def draw_bake(layout, settings):
+    """What is baked, and the Bake and Bake All buttons."""
+    draw_bake_options(layout.column(), settings, 'BAKE')
+    row = layout.row(align=True)
+    row.operator("lambert_bake.bake", text="Bake", icon='LIGHT')
+    row.operator("lambert_bake.bake_all", text="Bake All", icon='LIGHT')
+
+
+class _BakeOptionsPanel(_LambertBakePanel):
+    """A sub-panel of Bake drawing one section of the engine's option table."""
+    bl_parent_id = "VIEW3D_PT_lambert_bake_bake"
+    section = None
+
+    def draw_header(self, context):
+        draw_header_option(self.layout, context.scene.lambert_bake, self.section)
+
+    def draw(self, context):
+        draw_bake_options(self.layout, context.scene.lambert_bake, self.section)
+
+
+class VIEW3D_PT_lambert_bake_lights(_BakeOptionsPanel, bpy.types.Panel):
+    bl_label = "Lights and Shadows"
+    section = 'LIGHTS'
+
+
+class VIEW3D_PT_lambert_bake_world(_BakeOptionsPanel, bpy.types.Panel):
+    bl_label = "World"
+    section = 'WORLD'
+
+
+class VIEW3D_PT_lambert_bake_output(_BakeOptionsPanel, bpy.types.Panel):
+    bl_label = "Output"
+    section = 'OUTPUT'
+
+
+class VIEW3D_PT_lambert_bake_method(_BakeOptionsPanel, bpy.types.Panel):
+    bl_label = "Method"
+    bl_options = {'DEFAULT_CLOSED'}   # the paper's methods: for those who compare them
+    section = 'METHOD'
+
+
+class RENDER_PT_lambert_bake(bpy.types.Panel):
+    """Properties > Render: where Blender's own Bake panel is, the bake and where its options are."""
+    bl_space_type = 'PROPERTIES'
+    bl_region_type = 'WINDOW'
+    bl_context = "render"
+    bl_label = "Lambert Bake"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw(self, context):
+        draw_bake(self.layout, context.scene.lambert_bake)
+        self.layout.label(text="Options: 3D Viewport > Sidebar > Lambert Bake", icon='INFO')
 
 
 class LAMBERT_BAKE_UL_methods(bpy.types.UIList):
@@ -49,7 +95,6 @@ class LAMBERT_BAKE_UL_methods(bpy.types.UIList):
 
 class VIEW3D_PT_lambert_bake_compare(_LambertBakePanel, bpy.types.Panel):
     bl_label = "Compare"
-    bl_parent_id = "VIEW3D_PT_lambert_bake"
 
     def draw(self, context):
         layout = self.layout
@@ -97,7 +142,6 @@ def draw_results(layout, settings):
 
 class VIEW3D_PT_lambert_bake_view(_LambertBakePanel, bpy.types.Panel):
     bl_label = "View"
-    bl_parent_id = "VIEW3D_PT_lambert_bake"
 
     def draw(self, context):
         layout = self.layout

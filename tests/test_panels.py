@@ -120,10 +120,15 @@ def test_the_double_fails_where_blender_would(addon):
         layout.operator("lambert_bake.solo").atribute = "x"
 
 
-def draw(panel_class, context):
+def draw(panel_class, context, part='draw'):
     layout = LayoutDouble()
-    panel_class.draw(types.SimpleNamespace(layout=layout), context)
+    getattr(panel_class, part)(types.SimpleNamespace(layout=layout, section=getattr(panel_class, 'section', None)),
+                               context)
     return layout
+
+
+OPTION_PANELS = (sidebar.VIEW3D_PT_lambert_bake_lights, sidebar.VIEW3D_PT_lambert_bake_world,
+                 sidebar.VIEW3D_PT_lambert_bake_output, sidebar.VIEW3D_PT_lambert_bake_method)
 
 
 def context_for(scene):
@@ -137,9 +142,13 @@ def context_for(scene):
 def test_bake_options_grey_out_what_does_not_apply(scene, method, color_type, bake_type):
     settings = scene.lambert_bake
     settings.method, settings.color_type, settings.bake_type = method, color_type, bake_type
+    context = context_for(scene)
+    layouts = [draw(sidebar.VIEW3D_PT_lambert_bake_bake, context)] + [
+        draw(panel, context, part) for panel in OPTION_PANELS for part in ('draw_header', 'draw')]
+    drawn = {name: enabled for layout in layouts for kind, name, enabled, *_ in layout.log if kind == 'prop'}
     layout = LayoutDouble()
-    draw_bake_options(layout, settings)
-    drawn = {name: enabled for kind, name, enabled, *_ in layout.log if kind == 'prop'}
+    draw_bake_options(layout, settings)   # all at once, as in one column
+    assert {name: enabled for kind, name, enabled, *_ in layout.log if kind == 'prop'} == drawn
     assert set(drawn) == {'bake_type', 'method', 'table_size', 'rounding', 'domain', 'color_type', 'attribute_name',
                           'intensity', 'ambient', 'threads', 'shadows', 'shadow_samples', 'world', 'world_samples',
                           'ao_distance', 'blend_mode', 'channel', 'normalize', 'topology_modifiers'}
@@ -153,9 +162,15 @@ def test_bake_options_grey_out_what_does_not_apply(scene, method, color_type, ba
 
 def test_every_panel_on_a_new_scene(scene):
     context = context_for(scene)
-    assert draw(sidebar.VIEW3D_PT_lambert_bake, context).names('label') == ["0 mesh(es) selected"]
-    assert {"lambert_bake.bake", "lambert_bake.bake_all"} <= set(draw(sidebar.VIEW3D_PT_lambert_bake_bake,
-                                                                      context).names('operator'))
+    bake = draw(sidebar.VIEW3D_PT_lambert_bake_bake, context)
+    assert bake.names('label') == ["0 mesh(es) selected"]
+    assert bake.names('operator') == ["lambert_bake.bake", "lambert_bake.bake_all"]
+    assert draw(sidebar.RENDER_PT_lambert_bake, context).names('operator') == bake.names('operator')
+    headers = {panel.bl_label: draw(panel, context, 'draw_header').log for panel in OPTION_PANELS}
+    assert [entry[:2] for entry in headers["Lights and Shadows"]] == [('prop', 'shadows')]
+    assert [entry[:2] for entry in headers["World"]] == [('prop', 'world')]
+    assert not headers["Output"] and not headers["Method"]
+    assert sidebar.VIEW3D_PT_lambert_bake_method.bl_options == {'DEFAULT_CLOSED'}
     compare = draw(sidebar.VIEW3D_PT_lambert_bake_compare, context)
     assert "The paper's methods:" in compare.names('label') and "INTEGRATED 2001" in compare.names('label')
     assert "lambert_bake.compare" in compare.names('operator')
