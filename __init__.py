@@ -9,9 +9,10 @@ import bpy
 from bpy.props import PointerProperty
 
 from . import cli, engine, panels
-from .operators import bake, compare, method_list, properties, view
+from .operators import bake, compare, method_list, presets, properties, view
 
-classes = properties.classes + bake.classes + compare.classes + method_list.classes + view.classes + panels.classes
+classes = (properties.classes + bake.classes + compare.classes + method_list.classes + view.classes + presets.classes
+           + panels.classes)
 
 _cli_command = None
 
@@ -23,6 +24,7 @@ def register():
             bpy.utils.register_class(cls)
     bpy.types.Scene.lambert_bake = PointerProperty(type=properties.LAMBERT_BAKE_PG_settings)
     engine.register()
+    presets.install_shipped_presets()
     bake.register_menus()
     if _cli_command is None:
         _cli_command = bpy.utils.register_cli_command("lambert_bake", cli.main)

@@ -17,12 +17,14 @@ from .compare.side_by_side import compared_attributes, method_label
 from .errors import BakeError
 from .options import (DOMAINS, METHOD_OPTIONS, OPTIONS, SCENE_OPTIONS, SECTIONS, BakeSettings, Option, layout_rows,
                       settings_class)
+from .presets import PRESET_SUBDIR, PRESETS, preset_file_text
 from .scene.objects import view_layer_meshes
 
-__all__ = ['BakeError', 'BakeSettings', 'DOMAINS', 'LIVE', 'METHOD_OPTIONS', 'OPTIONS', 'Option', 'REPORT_JSON',
-           'SCENE_OPTIONS', 'SECTIONS', 'bake', 'compare', 'compared_attributes', 'fill_method_list',
-           'kind_with_article', 'layout_rows', 'listed_specs', 'method_label', 'record_results', 'register',
-           'settings_class', 'side_by_side', 'strict_json', 'unregister', 'view_layer_meshes', 'window_progress']
+__all__ = ['BakeError', 'BakeSettings', 'DOMAINS', 'LIVE', 'METHOD_OPTIONS', 'OPTIONS', 'Option', 'PRESETS',
+           'PRESET_SUBDIR', 'REPORT_JSON', 'SCENE_OPTIONS', 'SECTIONS', 'bake', 'compare', 'compared_attributes',
+           'fill_method_list', 'kind_with_article', 'layout_rows', 'listed_specs', 'method_label', 'preset_file_text',
+           'record_results', 'register', 'settings_class', 'side_by_side', 'strict_json', 'unregister',
+           'view_layer_meshes', 'window_progress']
 
 
 def register():

@@ -4,6 +4,7 @@
 from . import sidebar
 
 classes = (
+    sidebar.LAMBERT_BAKE_PT_presets,
     sidebar.VIEW3D_PT_lambert_bake_bake,
     sidebar.VIEW3D_PT_lambert_bake_lights,
     sidebar.VIEW3D_PT_lambert_bake_world,

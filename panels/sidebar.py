@@ -5,9 +5,10 @@ Lambert Bake in Properties > Render."""
 import os
 
 import bpy
+from bl_ui.utils import PresetPanel
 
 from ..kernels.methods import get_method
-from ..engine import LIVE, compared_attributes, listed_specs, method_label
+from ..engine import LIVE, PRESET_SUBDIR, compared_attributes, listed_specs, method_label
 from .options import draw_bake_options, draw_header_option
 
 
@@ -17,9 +18,20 @@ class _LambertBakePanel:
     bl_category = "Lambert Bake"
 
 
+class LAMBERT_BAKE_PT_presets(PresetPanel, bpy.types.Panel):
+    """The presets button in the Bake panel's header: the shipped presets and the user's own."""
+    bl_label = "Bake Presets"
+    preset_subdir = PRESET_SUBDIR
+    preset_operator = "script.execute_preset"
+    preset_add_operator = "lambert_bake.preset_add"
+
+
 class VIEW3D_PT_lambert_bake_bake(_LambertBakePanel, bpy.types.Panel):
     """Bake: what is baked, and the buttons; the options in the sub-panels below."""
     bl_label = "Bake"
+
+    def draw_header_preset(self, context):
+        LAMBERT_BAKE_PT_presets.draw_panel_header(self.layout)
 
     def draw(self, context):
         layout = self.layout

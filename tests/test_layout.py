@@ -19,7 +19,7 @@ def layer(module):
     """The layer of a dotted module path inside the package."""
     parts = module.split('.')
     if parts[0] == 'engine' and len(parts) > 1:
-        return 'engine.base' if parts[1] in ('errors', 'options') else f"engine.{parts[1]}"
+        return 'engine.base' if parts[1] in ('errors', 'options', 'presets') else f"engine.{parts[1]}"
     return parts[0]   # kernels, engine (its API), operators, panels, cli, or the registration
 
 
@@ -106,4 +106,4 @@ def test_operator_classes_live_only_at_the_top_of_operators():
         defines = [node.name for node in ast.walk(tree) if isinstance(node, ast.ClassDef) and '_OT_' in node.name]
         top_of_operators = path.parent == REPO / 'operators'
         assert top_of_operators or not defines, (path, defines)
-    assert OPERATOR_MODULES == {'bake', 'compare', 'method_list', 'view', 'properties', 'poll'}
+    assert OPERATOR_MODULES == {'bake', 'compare', 'method_list', 'view', 'properties', 'poll', 'presets'}

@@ -89,6 +89,11 @@ class LayoutDouble:
     def separator(self, **kwargs):
         check_call('separator', (), kwargs)
 
+    def popover(self, panel, **kwargs):
+        check_call('popover', (panel,), kwargs)
+        assert getattr(bpy.types, panel).is_registered, panel
+        self.log.append(('popover', panel, self._is_enabled()))
+
     def label(self, **kwargs):
         check_call('label', (), kwargs)
         self.log.append(('label', kwargs.get('text', ""), self._is_enabled()))
@@ -240,3 +245,9 @@ def test_the_object_and_vertex_paint_menus_have_both_bakes_once(addon, menu):
     assert len(drawn) == 1
     assert draw(types.SimpleNamespace(draw=drawn[0]), bpy.context).names('operator') == [
         "lambert_bake.bake", "lambert_bake.bake_all"]
+
+
+def test_the_bake_panel_has_the_presets_button(addon):
+    layout = LayoutDouble()
+    sidebar.VIEW3D_PT_lambert_bake_bake.draw_header_preset(types.SimpleNamespace(layout=layout), bpy.context)
+    assert layout.log == [('popover', "LAMBERT_BAKE_PT_presets", True)]

@@ -1,0 +1,23 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The presets Lambert Bake ships: named values of some bake options (the README's recipes).
+
+Each sets only its own options, so presets combine: *Game-ready 8-bit* after *Final* keeps
+Final's samples."""
+
+from .options import SCENE_OPTIONS
+
+PRESETS = {
+    "Preview": {'shadow_samples': 4, 'world_samples': 16},
+    "Final": {'shadow_samples': 64, 'world_samples': 256},
+    "Game-ready 8-bit": {'color_type': 'BYTE_COLOR', 'normalize': True, 'blend_mode': 'REPLACE', 'channel': 'RGB'},
+    "AO in Alpha": {'bake_type': 'AO', 'channel': 'A', 'blend_mode': 'REPLACE', 'color_type': 'BYTE_COLOR'},
+}
+PRESET_SUBDIR = "lambert_bake"   # under Blender's scripts/presets, where its preset menus look
+
+
+def preset_file_text(values):
+    """A preset as Blender's preset files are: a script that sets the scene's settings."""
+    known = {option.name for option in SCENE_OPTIONS}
+    assert set(values) <= known, set(values) - known
+    lines = ["import bpy", "settings = bpy.context.scene.lambert_bake", ""]
+    return "\n".join(lines + [f"settings.{name} = {value!r}" for name, value in values.items()]) + "\n"
