@@ -5,29 +5,42 @@
 module, which has no Blender binary, calls it through ``scripts/lambert_bake.py``.
 
 Exit codes: 0 success; 1 usage or bad input (a message on stderr names the problem);
-2 a failure during the work.  Several files are processed in turn: one that fails does not
-stop the others, and the run exits with the worst code.
+2 a failure during the work; 130 stopped by Ctrl+C (nothing written, nothing saved: the run
+ends there).  Several files are processed in turn: one that fails does not stop the others,
+and the run exits with the worst code.
 """
 
 import argparse
 from contextlib import contextmanager
 import dataclasses
 import os
+import pathlib
+import signal
 import sys
+import threading
+import time
+import tomllib
 
 import bpy
 
 from .kernels.benchmark import kernel_throughput
 from .kernels.methods import METHODS, benchmark_comparison, parse_method_specs
-from .engine import DOMAINS, OPTIONS, BakeError, BakeSettings, bake, kind_with_article, view_layer_meshes
-from .engine import compare, listed_specs, record_results, strict_json
+from .engine import (DOMAINS, OPTIONS, PRESET_SUBDIR, PRESETS, BakeError, BakeSettings, Job, bake_steps,
+                     compare_steps, kind_with_article, listed_specs, preset_values, record_results, strict_json,
+                     view_layer_meshes)
 
-OK, BAD_INPUT, FAILURE = 0, 1, 2
+OK, BAD_INPUT, FAILURE, CANCELLED = 0, 1, 2, 130
+SCHEMA_VERSION = 1   # of every JSON document printed: a new key keeps it, a changed or removed one bumps it
+PROGRESS_AFTER, PROGRESS_EVERY = 1.0, 0.5   # seconds: a job's progress on stderr once it runs this long, this often
 BENCH_VERTICES_MAX = 100_000_000   # the bench's random vertices: beyond, their arrays outgrow most machines
 
 
 class UsageError(Exception):
     """Bad arguments or input: exit code 1."""
+
+
+class Cancelled(Exception):
+    """Ctrl+C: the work stopped where it was, having written nothing: exit code 130."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -38,12 +51,17 @@ class _Parser(argparse.ArgumentParser):
 def _parser():
     parser = _Parser(prog="lambert_bake", description="Lambert Bake from the command line: bake, compare, "
                      "bench and list methods, on the given .blend files or on the open one.")
+    parser.add_argument('--version', action='version', version=f"lambert_bake {_version()}")
     commands = parser.add_subparsers(dest='command', required=True, parser_class=_Parser)
     bake = commands.add_parser('bake', help="bake Lambert lighting into a color attribute",
                                description="Bake Lambert lighting into a color attribute of each file's meshes.")
     _add_files_and_common(bake)
     _add_scope(bake)
-    add_bake_options(bake)
+    bake.add_argument('--preset', metavar='NAME', help="start from a bake preset: " + ", ".join(PRESETS)
+                      + ", or one of yours")
+    bake.add_argument('--defaults', action='store_true',
+                      help="start from the default options, not the file's saved settings")
+    add_bake_options(bake, given_only=True)
     compare = commands.add_parser('compare', help="compare methods and write the paper's figures",
                                   description="Compare methods on each file's meshes; write renders, masks, "
                                               "a chart and report.json/report.md into a new folder of --out.")
@@ -84,11 +102,14 @@ def _add_scope(parser):
                         help="comma-separated light object names, or all (default)")
 
 
-def add_bake_options(parser, options=OPTIONS):
+def add_bake_options(parser, options=OPTIONS, given_only=False):
     """An argument per bake option of the engine's table: ``--name`` (or its flag), its
-    tooltip as help, its choices, its default; on/off options take ``--no-name`` too."""
+    tooltip as help, its choices, its default; on/off options take ``--no-name`` too.
+    ``given_only``: an option not given is left out of the arguments (the file's or a
+    preset's value stands)."""
     for option in options:
-        keywords = {'dest': option.name, 'default': option.default, 'help': _help(option)}
+        keywords = {'dest': option.name, 'default': argparse.SUPPRESS if given_only else option.default,
+                    'help': _help(option)}
         if option.kind == 'BOOL':
             keywords['action'] = argparse.BooleanOptionalAction
         elif option.kind == 'ENUM':
@@ -99,6 +120,11 @@ def add_bake_options(parser, options=OPTIONS):
             keywords['type'] = {'INT': int, 'FLOAT': float, 'STRING': str}[option.kind]
         flags = [option.command_line_flag] + (['--replace'] if option.name == 'overwrite' else [])   # its old name
         parser.add_argument(*flags, **keywords)
+
+
+def _version():
+    manifest = pathlib.Path(__file__).with_name('blender_manifest.toml').read_text(encoding='utf-8')
+    return tomllib.loads(manifest)['version']
 
 
 def _help(option):
@@ -168,7 +194,7 @@ def _usage_error(message, argv, command=None):
     _Output.error(message)
     if '--json' in argv:
         known = next((argument for argument in argv if argument in ('bake', 'compare', 'bench', 'methods')), None)
-        _write(sys.stdout, strict_json({'command': command or known, 'exit': BAD_INPUT, 'error': message}))
+        _write(sys.stdout, _json({'command': command or known, 'exit': BAD_INPUT, 'error': message}))
     return BAD_INPUT
 
 
@@ -195,7 +221,7 @@ def _list_methods(args, output):
              'parameters': [parameter.name for parameter in method.parameters], 'description': method.description}
             for method in METHODS.values()]
     if args.json:
-        print(strict_json({'command': 'methods', 'methods': rows}))
+        print(_json({'command': 'methods', 'methods': rows}))
     else:
         for row in rows:
             parameters = f" [{', '.join(row['parameters'])}]" if row['parameters'] else ""
@@ -214,8 +240,8 @@ def _bench(args, output):
     for row in rows:
         output.progress(f"  {row['method']}: {row['mvl_per_s']:.1f} M vertex-lights/s")
     if args.json:
-        print(strict_json({'command': 'bench', 'vertices': args.vertices, 'lights': args.lights,
-                           'threads': args.threads, 'results': rows}))
+        print(_json({'command': 'bench', 'vertices': args.vertices, 'lights': args.lights, 'threads': args.threads,
+                     'results': rows}))
     else:
         print(f"{'method':<16} {'median ms':>10} {'M vertex-lights/s':>18}")
         for row in rows:
@@ -238,18 +264,24 @@ def _run_on_files(args, output):
     files = args.files or [None]
     quiet = open(os.devnull, 'w') if args.quiet else None
     try:
-        with _blender_prints_to(quiet or (sys.stderr if args.json else None)):
+        with _blender_prints_to(quiet or (sys.stderr if args.json else None)), _interruptible() as asked:
+            args.interrupted = asked
             summary = _process(args, output, files)
     finally:
         if quiet:
             quiet.close()
     if args.json:
-        print(strict_json(summary))
+        print(_json(summary))
     return summary['exit']
 
 
+def _json(document):
+    """A JSON document as printed: its schema version first."""
+    return strict_json({'schema_version': SCHEMA_VERSION, **document})
+
+
 def _process(args, output, files):
-    summary = {'command': args.command, 'files': []}
+    summary = {'command': args.command, 'cancelled': False, 'files': []}
     for number, path in enumerate(files, 1):
         name = path or bpy.data.filepath or "(the open file)"
         output.progress(f"[{number}/{len(files)}] {name}: {args.command}")
@@ -260,6 +292,12 @@ def _process(args, output, files):
             record.update(_work(args, output))
             record['saved'] = _save(args)
             record['exit'] = OK
+        except Cancelled:
+            record.update(exit=CANCELLED, error="cancelled", cancelled=True)
+            _Output.error(f"{name}: cancelled: nothing was written or saved")
+            summary['files'].append(record)
+            summary['cancelled'] = True
+            break   # Ctrl+C stops the whole run, not one file
         except (UsageError, BakeError) as error:
             record.update(exit=BAD_INPUT, error=str(error))
             _Output.error(f"{name}: {error}")
@@ -321,30 +359,76 @@ def _scope(args):
 
 def _work(args, output):
     objects, light_names = _scope(args)
-
-    def progress(done, total):
-        if total and done % max(1, total // 10) == 0:
-            output.progress(f"  {done}/{total}")
     if args.command == 'bake':
-        settings = BakeSettings(**{option.name: getattr(args, option.name) for option in OPTIONS})
-        result = bake(bpy.context, settings, objects, progress, light_names)
+        settings = _bake_settings(args)
+        result = _run_job(Job(bake_steps(bpy.context, settings, objects, light_names=light_names)), args, output)
         for warning in result.warnings:
             output.info(f"  warning: {warning}")
         output.info(f"  {result.summary(settings)}")
         return {'objects': result.objects, 'elements': result.elements, 'lights': result.lights,
                 'world': result.world, 'milliseconds': result.milliseconds, 'normalization': result.normalization,
                 'clamped': result.clamped, 'warnings': result.warnings}
-    return _compare(args, output, objects, light_names, progress)
+    return _compare(args, output, objects, light_names)
 
 
-def _compare(args, output, objects, light_names, progress):
+def _bake_settings(args):
+    """The file's saved settings (or the defaults, with --defaults), then the preset's, then
+    the options given."""
+    saved = BakeSettings() if args.defaults else BakeSettings.from_properties(bpy.context.scene.lambert_bake)
+    values = {option.name: getattr(saved, option.name) for option in OPTIONS}
+    if args.preset:
+        values.update(_preset(args.preset))
+    values.update({option.name: getattr(args, option.name) for option in OPTIONS if hasattr(args, option.name)})
+    return BakeSettings(**values)
+
+
+def _preset(name):
+    """A preset's values: a shipped one's, or those a preset file of the user's sets."""
+    if name in PRESETS:
+        return PRESETS[name]
+    for folder in bpy.utils.preset_paths(PRESET_SUBDIR):
+        path = pathlib.Path(folder, bpy.path.clean_name(name) + ".py")
+        if path.is_file():
+            return preset_values(path.read_text(encoding='utf-8'))
+    raise UsageError(f"no preset {name!r}: choose one of {', '.join(PRESETS)} or one you added")
+
+
+@contextmanager
+def _interruptible():
+    """While the work runs, Ctrl+C (SIGINT) asks it to stop at its next step."""
+    asked = threading.Event()
+    previous = signal.signal(signal.SIGINT, lambda *_: asked.set())
+    try:
+        yield asked
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _run_job(job, args, output):
+    """The job's steps, until its end or Ctrl+C (Cancelled); its progress on stderr once it
+    has run a second."""
+    start = shown = time.perf_counter()
+    while job.step():
+        if args.interrupted.is_set():
+            job.cancel()
+            raise Cancelled()
+        now = time.perf_counter()
+        if now - start >= PROGRESS_AFTER and now - shown >= PROGRESS_EVERY:
+            output.progress(f"  {job.text}")
+            shown = now
+    if args.interrupted.is_set():   # during the last step, which wrote: the file is not saved
+        raise Cancelled()
+    return job.result
+
+
+def _compare(args, output, objects, light_names):
     scene_settings = bpy.context.scene.lambert_bake
     specs = args.specs if args.methods is not None else listed_specs(scene_settings)
     settings = BakeSettings.from_properties(scene_settings)
     if args.domain:
         settings = dataclasses.replace(settings, domain=args.domain)
-    folder, report = compare(bpy.context, settings, specs, args.out, not args.drop_attributes,
-                             progress=progress, objects=objects, light_names=light_names)
+    folder, report = _run_job(Job(compare_steps(bpy.context, settings, specs, args.out, not args.drop_attributes,
+                                                objects=objects, light_names=light_names)), args, output)
     record_results(scene_settings, folder, report)
     output.info(f"  compared {len(report['methods'])} methods: wrote {folder}")
     return {'folder': str(folder), 'report': scene_settings.last_compare_report,

@@ -6,25 +6,25 @@ that import only downwards (``options`` and ``errors`` <- ``scene`` <- ``rays`` 
 from . import rays, scene
 from .bake import live
 from .bake.live import LIVE
-from .bake.pipeline import bake, kind_with_article
-from .bake.progress import window_progress
+from .bake.job import Job
+from .bake.pipeline import bake, bake_steps, kind_with_article
 from .compare import side_by_side
 from .compare.files import REPORT_JSON
 from .compare.records import fill_method_list, listed_specs, record_results
 from .compare.reports import strict_json
-from .compare.run import compare
+from .compare.run import compare, compare_steps
 from .compare.side_by_side import compared_attributes, method_label
 from .errors import BakeError
 from .options import (DOMAINS, METHOD_OPTIONS, OPTIONS, SCENE_OPTIONS, SECTIONS, BakeSettings, Option, layout_rows,
                       settings_class)
-from .presets import PRESET_SUBDIR, PRESETS, preset_file_text
+from .presets import PRESET_SUBDIR, PRESETS, preset_file_text, preset_values
 from .scene.objects import view_layer_meshes
 
-__all__ = ['BakeError', 'BakeSettings', 'DOMAINS', 'LIVE', 'METHOD_OPTIONS', 'OPTIONS', 'Option', 'PRESETS',
-           'PRESET_SUBDIR', 'REPORT_JSON', 'SCENE_OPTIONS', 'SECTIONS', 'bake', 'compare', 'compared_attributes',
-           'fill_method_list', 'kind_with_article', 'layout_rows', 'listed_specs', 'method_label', 'preset_file_text',
-           'record_results', 'register', 'settings_class', 'side_by_side', 'strict_json', 'unregister',
-           'view_layer_meshes', 'window_progress']
+__all__ = ['BakeError', 'BakeSettings', 'DOMAINS', 'Job', 'LIVE', 'METHOD_OPTIONS', 'OPTIONS', 'Option', 'PRESETS',
+           'PRESET_SUBDIR', 'REPORT_JSON', 'SCENE_OPTIONS', 'SECTIONS', 'bake', 'bake_steps', 'compare',
+           'compare_steps', 'compared_attributes', 'fill_method_list', 'kind_with_article', 'layout_rows',
+           'listed_specs', 'method_label', 'preset_file_text', 'preset_values', 'record_results', 'register',
+           'settings_class', 'side_by_side', 'strict_json', 'unregister', 'view_layer_meshes']
 
 
 def register():

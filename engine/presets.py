@@ -4,6 +4,8 @@
 Each sets only its own options, so presets combine: *Game-ready 8-bit* after *Final* keeps
 Final's samples."""
 
+import ast
+
 from .options import SCENE_OPTIONS
 
 PRESETS = {
@@ -21,3 +23,16 @@ def preset_file_text(values):
     assert set(values) <= known, set(values) - known
     lines = ["import bpy", "settings = bpy.context.scene.lambert_bake", ""]
     return "\n".join(lines + [f"settings.{name} = {value!r}" for name, value in values.items()]) + "\n"
+
+
+def preset_values(text):
+    """The option values a preset file sets (its ``settings.NAME = VALUE`` lines), read without
+    running it."""
+    known = {option.name for option in SCENE_OPTIONS}
+    values = {}
+    for node in ast.parse(text).body:
+        if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Attribute):
+            target = node.targets[0]
+            if isinstance(target.value, ast.Name) and target.value.id == 'settings' and target.attr in known:
+                values[target.attr] = ast.literal_eval(node.value)
+    return values

@@ -15,6 +15,16 @@ RAY_BATCH = 1 << 20   # rays at once: about 30 bytes each, so memory stays bound
 FACTOR_DTYPE = np.float16   # a fraction of light: two bytes per element, a relative precision of 5e-4
 
 
+def finished(steps):
+    """Run a generator of work steps (each yields ``(done, total)`` elements of its pass as it
+    goes) to its end, and give what it returns: the plain call of a steppable function."""
+    while True:
+        try:
+            next(steps)
+        except StopIteration as end:
+            return end.value
+
+
 @dataclass(frozen=True)
 class Occlusion:
     """A ray caster in the bake's frame: ``cast(origins (n, 3), directions (n, 3), lengths (n,))``

@@ -4,7 +4,7 @@ See docs/design.md."""
 
 import numpy as np
 
-from .rays import FACTOR_DTYPE, RAY_BATCH, escaping_rays, ray_chunks
+from .rays import FACTOR_DTYPE, RAY_BATCH, escaping_rays, finished, ray_chunks
 
 REFINE = 4            # a penumbra's samples, as a multiple of the base samples
 
@@ -17,14 +17,15 @@ def needs_samples(light):
 
 def light_factors(source, lights, occlusion=None, samples=16):
     """Per prepared light, None (all of it reaches every element) or its fractions (N,) in [0, 1]."""
-    factors = []
-    for light in lights:
-        if occlusion is None and not needs_samples(light):
-            factors.append(None)
-            continue
-        count = 1 if light.shape is None else samples
-        factors.append(_fractions(source, light, occlusion, count))
-    return factors
+    return [finished(light_fraction_steps(source, light, occlusion, samples)) for light in lights]
+
+
+def light_fraction_steps(source, light, occlusion=None, samples=16):
+    """``light_factors`` of one light as steps: yields ``(done, total)`` elements after each
+    batch of rays, and returns None or the fractions."""
+    if occlusion is None and not needs_samples(light):
+        return None
+    return (yield from _fractions(source, light, occlusion, 1 if light.shape is None else samples))
 
 
 def _fractions(source, light, occlusion, count):
@@ -35,10 +36,12 @@ def _fractions(source, light, occlusion, count):
             refined = np.flatnonzero(mixed)
             step = max(1, RAY_BATCH // (REFINE * count))
             for first in range(0, len(refined), step):
+                yield start, source.size   # a batch of rays at a time, the last one cast
                 chosen = refined[first:first + step]
                 fraction[chosen] = _sampled_fraction(light, positions[:, chosen], normals[:, chosen],
                                                      offsets[:, chosen], occlusion, REFINE * count)[0]
         out[start:stop] = np.clip(fraction, 0.0, 1.0)[columns]
+        yield stop, source.size
     return out
 
 

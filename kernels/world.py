@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from .light_shapes import concentric_disk, perpendicular_frame, rotated_points
-from .rays import FACTOR_DTYPE, escaping_rays, ray_chunks
+from .rays import FACTOR_DTYPE, escaping_rays, finished, ray_chunks
 from .sky import Sky, equirectangular, look_up
 
 SKY_SHARE = 0.5   # of an image world's rays, those drawn from its light, for a light all in a sun
@@ -84,6 +84,7 @@ def _visible_means(source, occlusion, samples, reach):
         lengths = np.full(cast.shape, reach, np.float32)
         escaping = escaping_rays(positions, normals, offsets, directions, lengths, cast, occlusion)
         means[0, start:stop] = (escaping * cast).mean(axis=0)[columns]
+        yield stop, source.size
     return means
 
 
@@ -115,6 +116,7 @@ def _image_means(source, world, occlusion, samples, reach):
         if open_.any():
             summed[:, open_] = np.maximum(sky.unoccluded(axis[:, open_]) - summed[:, open_], 0.0)
         means[:, start:stop] = summed[:, columns]
+        yield stop, source.size
     return means
 
 
@@ -132,14 +134,20 @@ def world_term(source, world, occlusion, samples):
     """The world's light at every element of ``source``, before ``world.rgb`` (a WorldTerm to
     take ``times(world.rgb)``), cast with ``occlusion`` (None: nothing in the way) at
     ``samples`` rays per element."""
+    return finished(world_term_steps(source, world, occlusion, samples))
+
+
+def world_term_steps(source, world, occlusion, samples):
+    """``world_term`` as steps: yields ``(done, total)`` elements after each batch of rays."""
     unit = np.ones((3, 1), np.float32)
     if world.uniform:
         if occlusion is None:   # all of it reaches every element that faces anything
-            means = _visible_means(source, None, 1, 0.0)
+            means = yield from _visible_means(source, None, 1, 0.0)
         else:
-            means = _visible_means(source, occlusion, samples, occlusion.reach)
+            means = yield from _visible_means(source, occlusion, samples, occlusion.reach)
         return WorldTerm(unit, means.astype(FACTOR_DTYPE))
-    means = _image_means(source, world, occlusion, samples, math.inf if occlusion is None else occlusion.reach)
+    means = yield from _image_means(source, world, occlusion, samples,
+                                    math.inf if occlusion is None else occlusion.reach)
     peak = means.max(axis=1, keepdims=True)
     peak = np.where(peak > 0.0, peak, 1.0).astype(np.float32)
     return WorldTerm(unit * peak, (means / peak).astype(FACTOR_DTYPE))
@@ -148,4 +156,9 @@ def world_term(source, world, occlusion, samples):
 def ambient_occlusion(source, occlusion, samples, distance):
     """Per element, the share of its cosine-weighted rays that travel ``distance`` (frame
     units) without a hit, (N,) float32: Cycles' AO bake."""
-    return _visible_means(source, occlusion, samples, min(distance, occlusion.reach))[0]
+    return finished(ambient_occlusion_steps(source, occlusion, samples, distance))
+
+
+def ambient_occlusion_steps(source, occlusion, samples, distance):
+    """``ambient_occlusion`` as steps: yields ``(done, total)`` elements after each batch of rays."""
+    return (yield from _visible_means(source, occlusion, samples, min(distance, occlusion.reach)))[0]

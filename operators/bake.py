@@ -4,12 +4,13 @@ layer, into a color attribute; and their entries in the Object and Vertex Paint 
 
 import bpy
 
-from ..engine import BakeError, BakeSettings, bake, view_layer_meshes, window_progress
+from ..engine import BakeSettings, Job, bake_steps, view_layer_meshes
+from .modal import JobOperator
 from .properties import BakeOptions, TargetOptions, take_unset_options
 from .poll import BakeModeOperator
 
 
-class _Bake(BakeModeOperator, BakeOptions, TargetOptions):
+class _Bake(JobOperator, BakeModeOperator, BakeOptions, TargetOptions):
     # No draw(): the redo panel draws every option in the table's order.
     bl_options = {'REGISTER', 'UNDO'}
 
@@ -17,18 +18,15 @@ class _Bake(BakeModeOperator, BakeOptions, TargetOptions):
         """The objects to bake; None: the selected ones."""
         return None
 
-    def execute(self, context):
+    def start(self, context):
         take_unset_options(self, context.scene.lambert_bake)
-        settings = BakeSettings.from_properties(self)
-        try:
-            with window_progress(context) as progress:
-                result = bake(context, settings, self.objects(context), progress=progress)
-        except BakeError as error:
-            self.report({'ERROR'}, str(error))
-            return {'CANCELLED'}
+        self._settings = BakeSettings.from_properties(self)
+        return Job(bake_steps(context, self._settings, self.objects(context)))
+
+    def finish(self, context, result):
         for warning in result.warnings:
             self.report({'WARNING'}, warning)
-        self.report({'INFO'}, result.summary(settings))
+        self.report({'INFO'}, result.summary(self._settings))
         return {'FINISHED'}
 
 

@@ -4,11 +4,12 @@
 import bpy
 from bpy.props import BoolProperty, StringProperty
 
-from ..engine import BakeError, BakeSettings, compare, listed_specs, record_results, window_progress
+from ..engine import BakeSettings, Job, compare_steps, listed_specs, record_results
+from .modal import JobOperator
 from .poll import ObjectModeOperator
 
 
-class LAMBERT_BAKE_OT_compare(ObjectModeOperator, bpy.types.Operator):
+class LAMBERT_BAKE_OT_compare(JobOperator, ObjectModeOperator, bpy.types.Operator):
     """Bake every method of the scene's comparison list on the selected meshes, measure speed \
 and error, and write renders, difference masks, a chart and a report into a new folder"""
     bl_idname = "lambert_bake.compare"
@@ -22,20 +23,18 @@ and error, and write renders, difference masks, a chart and a report into a new 
     keep_attributes: BoolProperty(name="Keep Attributes", default=True,
                                   description="Keep each method's color attribute afterwards")
 
-    def execute(self, context):
+    def start(self, context):
         scene_settings = context.scene.lambert_bake
         directory = self.directory if self.properties.is_property_set("directory") else \
             scene_settings.compare_directory
         keep = self.keep_attributes if self.properties.is_property_set("keep_attributes") else \
             scene_settings.keep_attributes
-        try:
-            with window_progress(context) as progress:
-                folder, report = compare(context, BakeSettings.from_properties(scene_settings),
-                                         listed_specs(scene_settings), directory, keep, progress=progress)
-        except BakeError as error:
-            self.report({'ERROR'}, str(error))
-            return {'CANCELLED'}
-        record_results(scene_settings, folder, report)
+        return Job(compare_steps(context, BakeSettings.from_properties(scene_settings),
+                                 listed_specs(scene_settings), directory, keep))
+
+    def finish(self, context, result):
+        folder, report = result
+        record_results(context.scene.lambert_bake, folder, report)
         self.report({'INFO'}, f"Compared {len(report['methods'])} methods on {report['scene']['vertices']:,} "
                               f"elements: wrote {folder}")
         return {'FINISHED'}

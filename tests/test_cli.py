@@ -4,6 +4,7 @@
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 
@@ -288,3 +289,49 @@ def test_a_file_saved_sculpting_with_dynamic_topology_is_refused_and_not_saved(s
     done = run('bake', path, '--save', '--json')
     assert done.returncode == 1 and "Sculpt Mode with Dynamic Topology" in done.stderr
     assert summary(done)['files'][0].get('saved') is None
+
+
+def test_ctrl_c_stops_a_bake_with_exit_130_writing_and_saving_nothing(scene, tmp_path):
+    bpy.ops.mesh.primitive_grid_add(x_subdivisions=300, y_subdivisions=300, size=10.0)
+    add_light('SUN', "Sun", target=(0.0, 0.3, -1.0), energy=2.0)
+    scene.world = bpy.data.worlds.new("Sky")
+    path = tmp_path / "long.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    before = path.read_bytes()
+    process = subprocess.Popen([sys.executable, str(RUNNER), 'bake', str(path), '--shadows', '--world-samples',
+                                '4096', '--save', '--json'], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, env=dict(os.environ))
+    progress = next(line for line in process.stderr if "World light:" in line)   # casting the sky's rays
+    assert progress.strip().endswith("%")
+    process.send_signal(signal.SIGINT)
+    stdout, _ = process.communicate(timeout=120)
+    assert process.returncode == 130
+    done = json.loads(stdout)
+    assert done['cancelled'] and done['exit'] == 130 and done['files'][0]['exit'] == 130
+    assert done['files'][0].get('saved') is None
+    assert path.read_bytes() == before
+
+
+def test_bake_starts_from_the_files_settings_unless_told_otherwise(shot):
+    bpy.ops.wm.open_mainfile(filepath=str(shot))
+    bpy.context.scene.lambert_bake.attribute_name = "Saved"
+    bpy.context.scene.lambert_bake.color_type = 'BYTE_COLOR'
+    bpy.ops.wm.save_mainfile()
+    game_ready = ['--preset', "Game-ready 8-bit", '--defaults', '--attribute', "Game"]
+    for options, name, color_type in (([], "Saved", 'BYTE_COLOR'), (['--attribute', "Given"], "Given", 'BYTE_COLOR'),
+                                      (['--defaults'], "LambertBake", 'FLOAT_COLOR'), (game_ready, "Game", 'BYTE_COLOR')):
+        done = run('bake', shot, '--save', '--json', *options)
+        assert done.returncode == 0, done.stderr
+        assert summary(done)['schema_version'] == 1 and not summary(done)['cancelled']
+        bpy.ops.wm.open_mainfile(filepath=str(shot))
+        attribute = bpy.data.objects['Left'].data.color_attributes[name]
+        assert attribute.data_type == color_type, options
+    done = run('bake', shot, '--preset', "Nonesuch")
+    assert done.returncode == 1 and "no preset 'Nonesuch'" in done.stderr
+
+
+def test_version_and_every_json_documents_schema():
+    done = run('--version')
+    assert done.returncode == 0 and done.stdout.strip() == "lambert_bake 0.1.0"
+    for arguments in (['methods', '--json'], ['bench', '--vertices', '1000', '--json'], ['bake', '--bogus', '--json']):
+        assert summary(run(*arguments))['schema_version'] == 1, arguments

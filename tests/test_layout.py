@@ -106,4 +106,4 @@ def test_operator_classes_live_only_at_the_top_of_operators():
         defines = [node.name for node in ast.walk(tree) if isinstance(node, ast.ClassDef) and '_OT_' in node.name]
         top_of_operators = path.parent == REPO / 'operators'
         assert top_of_operators or not defines, (path, defines)
-    assert OPERATOR_MODULES == {'bake', 'compare', 'method_list', 'view', 'properties', 'poll', 'presets'}
+    assert OPERATOR_MODULES == {'bake', 'compare', 'method_list', 'view', 'properties', 'poll', 'presets', 'modal'}

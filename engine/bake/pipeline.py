@@ -12,7 +12,7 @@ from ...kernels.blending import clamped_rows, combined, largest_magnitude
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame, set_start_directions
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
-from ...kernels.rays import FACTOR_DTYPE
+from ...kernels.rays import FACTOR_DTYPE, finished
 from ...kernels.shading import Shader
 from ..scene.attributes import check_target, existing_colors, write_colors
 from ..errors import BakeError
@@ -22,10 +22,11 @@ from .progress import Progress
 from ..scene.rendered import read_as_rendered
 from ..scene.objects import evaluated_mesh, read_topology, scene_lights
 from ..scene.world import scene_world
-from ..rays.visibility import Engines, needed_blockers, occlusion_values, visibility
+from ..rays.visibility import Engines, needed_blockers, occlusion_steps, visibility_steps
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
 BATCH_ELEMENTS = 1 << 20
+READ, SHADING, WRITING = 0.1, 0.9, 0.95   # a bake's progress when each stage starts (the rays between)
 
 
 @dataclass
@@ -146,12 +147,20 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
     attribute had before its first bake, for the blend modes to start from every time.
     Raises BakeError, having changed nothing, when the input is bad.
     """
+    return finished(bake_steps(context, settings, objects, progress, light_names, kept, bases))
+
+
+def bake_steps(context, settings, objects=None, progress=None, light_names=None, kept=None, bases=None):
+    """``bake`` as steps (``BakeJob``): yields ``(what, fraction of the bake done)`` as it
+    goes, and writes everything in its last step, after the last yield: a bake closed before
+    it ends has written nothing, and the ray engines it made are removed."""
     start = time.perf_counter()
     settings.check()
     kernel = checked_kernel(settings.method, settings.table_size, settings.rounding)
     warnings = []
     meshes = bake_candidates(context, objects, warnings)
     steps = Progress(progress, 2 * len(meshes))
+    yield "Reading the scene", 0.0
     with ExitStack() as stack:
         rays = kept if kept is not None else stack.enter_context(Engines())
         plan, batches = read_scene(context, settings, meshes, warnings, light_names=light_names, rays=rays,
@@ -160,10 +169,13 @@ def bake(context, settings, objects=None, progress=None, light_names=None, kept=
                             world=plan.world.name if plan.world else None)
         engines = kept.engines if kept is not None else rays
         if settings.bake_type == 'AO':
-            colors = _occlusion_colors(context, settings, batches, engines)
+            colors = yield from _occlusion_colors(context, settings, batches, engines)
         else:
-            colors = _lighting_colors(settings, plan_shader(settings, plan, kernel), plan, batches, kept, engines)
+            colors = yield from _lighting_colors(settings, plan_shader(settings, plan, kernel), plan, batches, kept,
+                                                 engines)
+        yield "Shading", SHADING
         colors, divisor = _first_pass(colors, settings, batches)
+    yield "Writing", WRITING
     if settings.normalize:
         result.normalization = 1.0 / divisor
     for geometry, rgba in zip(batches, colors):
@@ -209,8 +221,8 @@ def plan_shader(settings, plan, kernel):
 
 
 def _lighting_colors(settings, shader, plan, batches, kept, engines):
-    """Per batch, a function that shades it (into ``out`` when given); its rays are cast now."""
-    terms = cast_light(settings, plan, batches, shader, engines, kept)
+    """As steps, per batch, a function that shades it (into ``out`` when given); its rays are cast now."""
+    terms = yield from scaled(cast_light_steps(settings, plan, batches, shader, engines, kept), READ, SHADING)
     return [lambda out=None, geometry=geometry, visible=visible: shade(
         shader, geometry, out, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
 
@@ -219,11 +231,26 @@ def cast_light(settings, plan, batches, shader, engines, kept=None):
     """The light stage: a ``Visibility`` per batch (each light's fractions, the world's light),
     cast by ``engines`` or taken from ``kept`` (live relighting's ``KeptVisibility``), for
     the lights as ``shader`` prepares them."""
+    return finished(cast_light_steps(settings, plan, batches, shader, engines, kept))
+
+
+def cast_light_steps(settings, plan, batches, shader, engines, kept=None):
+    """``cast_light`` as steps: yields ``(what, fraction of its rays done)``."""
     sources = [geometry.source for geometry in batches]
     lights = shader.prepared(sources[0].frame) if sources else []
-    terms = (kept.terms(settings, lights, plan.world, sources) if kept
-             else visibility(settings, lights, plan.world, sources, engines))
+    terms = yield from (kept.terms_steps(settings, lights, plan.world, sources) if kept
+                        else visibility_steps(settings, lights, plan.world, sources, engines))
     return _received(terms, batches, lights)
+
+
+def scaled(steps, low, high):
+    """Steps of ``(what, fraction)`` passed on with the fraction mapped into [low, high]."""
+    while True:
+        try:
+            what, fraction = next(steps)
+        except StopIteration as end:
+            return end.value
+        yield what, low + (high - low) * fraction
 
 
 def _received(visibilities, batches, lights):
@@ -243,9 +270,11 @@ def _received(visibilities, batches, lights):
 
 
 def _occlusion_colors(context, settings, batches, engines):
-    """Per batch, a function that gives its ambient occlusion as grey RGBA rows; its rays are cast now."""
+    """As steps, per batch, a function that gives its ambient occlusion as grey RGBA rows; its
+    rays are cast now."""
     distance = settings.occlusion_distance(context.scene)
-    values = occlusion_values(settings, [geometry.source for geometry in batches], distance, engines)
+    values = yield from scaled(occlusion_steps(settings, [geometry.source for geometry in batches], distance,
+                                                engines), READ, SHADING)
     return [lambda out=None, value=value: grey(value, out) for value in values]
 
 

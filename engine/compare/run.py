@@ -14,7 +14,9 @@ from ...kernels.benchmark import round_robin
 from ...kernels.methods import MethodSpec, ground_truth_kernel
 from ...kernels.shading import world_arrays
 from ..errors import BakeError
+from ...kernels.rays import finished
 from ..bake import pipeline
+from ..scene.attributes import existing_colors
 from ..bake.progress import Progress
 from ..rays.visibility import Engines
 from . import figures, files, images, reports
@@ -22,6 +24,7 @@ from .renders import RESOLUTION, preserved_render_settings, render_to, scene_cam
 
 ATTRIBUTE_PREFIX = "LambertBake_"
 TIMING_RUNS = 5
+LIGHT_CAST, RENDERS = 0.4, 0.7   # a comparison's progress once its light is cast, and when rendering starts
 KERNEL_ROUNDS_PER_RUN = 3  # kernels are cheap: time them more often than the writes
 ANTI_ALIASING = 'OFF'  # every pixel is the attribute's color at that point, nothing blended
 
@@ -59,12 +62,21 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
             objects=None, light_names=None):
     """Run the comparison on ``objects`` (default: the selected ones); returns (folder, report).
     Raises BakeError before any work on bad input."""
+    return finished(compare_steps(context, settings, specs, directory, keep_attributes, runs, progress, objects,
+                                  light_names))
+
+
+def compare_steps(context, settings, specs, directory, keep_attributes=True, runs=TIMING_RUNS, progress=None,
+                  objects=None, light_names=None):
+    """``compare`` as steps (``Job``): yields ``(what, fraction done)``; closed before its end,
+    it leaves the scene, its attributes and the output folder as they were."""
     settings.check()
     specs = checked_specs(specs)
     # The methods differ in lighting only: an AO setting compares the lighting.
     settings = replace(settings, color_type='FLOAT_COLOR', bake_type='LIGHTING', blend_mode='REPLACE', channel='RGB',
                        normalize=False)
     names = [attribute_name(spec) for spec in specs]
+    yield "Reading the scene", 0.0
     with Engines() as engines:
         start = time.perf_counter()
         warnings = []
@@ -79,7 +91,8 @@ def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMI
         steps = Progress(progress, 2 * len(specs) + 1)
         try:
             with _scene_state(context, plan.targets, names, keep_attributes):
-                report = _run(context, settings, plan, geometry, engines, specs, folder, (runs, read_ms), steps)
+                report = yield from _run(context, settings, plan, geometry, engines, specs, folder, (runs, read_ms),
+                                         steps)
         except BaseException:
             shutil.rmtree(folder, ignore_errors=True)
             raise
@@ -97,7 +110,8 @@ def _run(context, settings, plan, geometry, engines, specs, folder, timing, step
     # Shadows, the world's light and soft lights' closed forms are the same for every method:
     # computed once, timed apart, out of the kernels' times.
     start = time.perf_counter()
-    (visible,) = pipeline.cast_light(settings, plan, [geometry], truth_shader, engines)
+    light = pipeline.cast_light_steps(settings, plan, [geometry], truth_shader, engines)
+    (visible,) = yield from pipeline.scaled(light, 0.05, LIGHT_CAST)
     terms = {'factors': visible.factors, 'world': visible.world, 'soft_values': shaders[0].soft_values(source)}
     visibility_ms = (time.perf_counter() - start) * 1000.0
     truth = pipeline.shade(truth_shader, geometry, source=source, factors=visible.factors, world=visible.world)
@@ -105,14 +119,16 @@ def _run(context, settings, plan, geometry, engines, specs, folder, timing, step
         pipeline.shade(shader, geometry, source=source, **terms)
     kernel_ms = _kernel_times(shaders, source, terms, runs * KERNEL_ROUNDS_PER_RUN)
     measured = []
-    for spec, shader, times in zip(specs, shaders, kernel_ms):
+    for number, (spec, shader, times) in enumerate(zip(specs, shaders, kernel_ms)):
+        yield f"Timing {spec.label}", LIGHT_CAST + (RENDERS - LIGHT_CAST) * number / len(specs)
         measured.append(_measure(spec, shader, times, source, terms, geometry, truth, settings, read_ms, runs))
         steps.advance()
     scene = context.scene
     camera_name = scene.camera.name if scene.camera else None
     setup_attribute_render(scene, RESOLUTION, ANTI_ALIASING)   # before framing: the fit takes its aspect
     with scene_camera(scene, [target.obj for target in plan.targets]):
-        for spec in specs:
+        for number, spec in enumerate(specs):
+            yield f"Rendering {spec.label}", RENDERS + (1.0 - RENDERS) * number / len(specs)
             for target in plan.targets:
                 target.obj.data.color_attributes.active_color_name = attribute_name(spec)
             with files.written_atomically(folder / files.render_file(spec)) as partial:
@@ -181,6 +197,8 @@ def _scene_state(context, targets, names, keep_attributes):
     colors = {target.obj.data: (target.obj.data.color_attributes.active_color_name,
                                 target.obj.data.color_attributes.default_color_name) for target in targets}
     existing = {mesh: {name for name in names if name in mesh.attributes} for mesh in colors}
+    # What an attribute of an earlier comparison held, for a run that fails or is cancelled to put back.
+    held = {(mesh, name): existing_colors(mesh, name, False) for mesh, kept in existing.items() for name in kept}
     failed = True
     try:
         with preserved_render_settings(scene):
@@ -192,6 +210,10 @@ def _scene_state(context, targets, names, keep_attributes):
                 for name in names:
                     if name in mesh.attributes and name not in existing[mesh]:
                         mesh.attributes.remove(mesh.attributes[name])
+            for name in existing[mesh] if failed else ():
+                attribute, values = mesh.color_attributes.get(name), held[mesh, name]
+                if attribute is not None and values is not None and len(attribute.data) == len(values):
+                    attribute.data.foreach_set('color', values.reshape(-1))
             # Names that no longer exist (an empty active name) restore as nothing active.
             mesh.color_attributes.active_color_name = active_name
             mesh.color_attributes.default_color_name = default_name

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...kernels.geometry import pieces_bounds
-from ...kernels.rays import Occlusion
-from ...kernels.shadows import light_factors
-from ...kernels.world import WorldTerm, ambient_occlusion, world_term
+from ...kernels.rays import Occlusion, finished
+from ...kernels.shadows import light_fraction_steps
+from ...kernels.world import WorldTerm, ambient_occlusion_steps, world_term_steps
 from ..scene.changes import CHANGES, watching
 from .raycast import RayEngine
 
@@ -90,25 +90,62 @@ def _blocking(settings, sources, engines, blockers=None):
 def visibility(settings, lights, world, sources, engines):
     """Per source, its Visibility: rays cast only with ``settings.shadows``, by ``engines``
     (prepared for ``needed_blockers``); ``world`` (a ``kernels.world.World``) or None."""
-    per_light = [light_factors_of(settings, light, sources, engines) for light in lights]
-    blocking = _blocking(settings, sources, engines) if world is not None else None
-    return [Visibility([factors[number] for factors in per_light],
-                       world_term(source, world, blocking, settings.world_samples).times(world.rgb)
-                       if world is not None else None) for number, source in enumerate(sources)]
+    return finished(visibility_steps(settings, lights, world, sources, engines))
 
 
-def light_factors_of(settings, light, sources, engines):
-    """Per source, the light's fractions (or None), its shadows cast against its blockers
-    (none when it casts no shadow)."""
+def visibility_steps(settings, lights, world, sources, engines):
+    """``visibility`` as steps: yields ``(what, fraction of its rays done)`` as it casts."""
+    passes = [light_pass(settings, light, sources, engines) for light in lights]
+    if world is not None:
+        passes.append(world_pass(settings, world, sources, engines))
+    results = yield from cast_passes(passes, sources)
+    worlds = [term.times(world.rgb) for term in results.pop()] if world is not None else [None] * len(sources)
+    return [Visibility([factors[number] for factors in results], worlds[number]) for number in range(len(sources))]
+
+
+def light_pass(settings, light, sources, engines):
+    """(what, steps of a source): the light's fractions (or None), its shadows cast against
+    its blockers (none when it casts no shadow)."""
     blocking = _blocking(settings, sources, engines, light.blockers) if light.shadow else None
-    return [light_factors(source, [light], blocking, settings.shadow_samples)[0] for source in sources]
+    return (f"Shadows of '{light.name}'",
+            lambda source: light_fraction_steps(source, light, blocking, settings.shadow_samples))
+
+
+def world_pass(settings, world, sources, engines):
+    """(what, steps of a source): the world's light before its colour (a WorldTerm)."""
+    blocking = _blocking(settings, sources, engines)
+    return "World light", lambda source: world_term_steps(source, world, blocking, settings.world_samples)
+
+
+def cast_passes(passes, sources):
+    """Each pass ``(what, steps of a source)`` over every source, as steps yielding ``(what,
+    fraction of all the passes done)``; returns, per pass, its result per source."""
+    results, count = [], max(1, len(passes) * len(sources))
+    for number, (what, steps_of) in enumerate(passes):
+        results.append([])
+        for index, source in enumerate(sources):
+            steps = steps_of(source)
+            while True:
+                try:
+                    done, total = next(steps)
+                except StopIteration as end:
+                    results[-1].append(end.value)
+                    break
+                yield what, (number * len(sources) + index + done / max(total, 1)) / count
+    return results
 
 
 def occlusion_values(settings, sources, distance, engines):
     """Per source, its ambient occlusion (N,) within ``distance`` world units."""
+    return finished(occlusion_steps(settings, sources, distance, engines))
+
+
+def occlusion_steps(settings, sources, distance, engines):
+    """``occlusion_values`` as steps: yields ``(what, fraction of its rays done)``."""
     blocking = engines.blocking(sources) if sources else None
-    return [ambient_occlusion(source, blocking, settings.world_samples, distance * source.frame.scale)
-            for source in sources]
+    (values,) = yield from cast_passes([("Ambient occlusion", lambda source: ambient_occlusion_steps(
+        source, blocking, settings.world_samples, distance * source.frame.scale))], sources)
+    return values
 
 
 class KeptVisibility:
@@ -135,27 +172,26 @@ class KeptVisibility:
         self.engines.prepare(view, sources, blocker_sets, warnings)
 
     def terms(self, settings, lights, world, sources):
-        kept = {}
+        return finished(self.terms_steps(settings, lights, world, sources))
+
+    def terms_steps(self, settings, lights, world, sources):
+        """``terms`` as steps, as ``visibility_steps``: only what is not kept is cast."""
         rays = (settings.shadows, settings.shadow_samples)
-        for light in lights:
-            key = (light.geometry, rays)
-            kept[key] = self._cast(key, lambda light=light: light_factors_of(settings, light, sources, self.engines))
-        worlds = [None] * len(sources)
-        if world is not None:   # kept before its colour and strength, which scale it
-            key = ('world', world.signature, settings.shadows, settings.world_samples)
-            blocking = _blocking(settings, sources, self.engines)
-            kept[key] = self._cast(key, lambda: [world_term(source, world, blocking, settings.world_samples)
-                                                 for source in sources])
-            worlds = [term.times(world.rgb) for term in kept[key]]
+        wanted = {(light.geometry, rays): light for light in lights}
+        world_key = ('world', world.signature, settings.shadows, settings.world_samples) if world else None
+        missing = [key for key in wanted if key not in self._kept]
+        passes = [light_pass(settings, wanted[key], sources, self.engines) for key in missing]
+        if world is not None and world_key not in self._kept:   # kept before its colour and strength
+            missing.append(world_key)
+            passes.append(world_pass(settings, world, sources, self.engines))
+        results = yield from cast_passes(passes, sources)
+        self.casts += len(missing)
+        kept = {key: self._kept[key] for key in list(wanted) + [world_key] if key in self._kept}
+        kept.update(zip(missing, results))
         self._kept = kept
+        worlds = [term.times(world.rgb) for term in kept[world_key]] if world is not None else [None] * len(sources)
         return [Visibility([kept[(light.geometry, rays)][number] for light in lights], worlds[number])
                 for number in range(len(sources))]
-
-    def _cast(self, key, cast):
-        if key not in self._kept:
-            self._kept[key] = cast()
-            self.casts += 1
-        return self._kept[key]
 
     def close(self):
         self.engines.close()
