@@ -25,9 +25,9 @@ import bpy
 
 from .kernels.benchmark import kernel_throughput
 from .kernels.methods import METHODS, benchmark_comparison, parse_method_specs
-from .engine import (DOMAINS, OPTIONS, PRESET_SUBDIR, PRESETS, BakeError, BakeSettings, Job, bake_steps,
-                     compare_steps, kind_with_article, listed_specs, preset_values, record_results, strict_json,
-                     view_layer_meshes)
+from .engine import (DOMAINS, OPTIONS, PRESET_SUBDIR, PRESETS, BakeError, BakeSettings, Job, apply_preferences,
+                     bake_steps, compare_steps, kind_with_article, listed_specs, preset_values, record_results,
+                     strict_json, view_layer_meshes)
 
 OK, BAD_INPUT, FAILURE, CANCELLED = 0, 1, 2, 130
 SCHEMA_VERSION = 1   # of every JSON document printed: a new key keeps it, a changed or removed one bumps it
@@ -374,6 +374,7 @@ def _work(args, output):
 def _bake_settings(args):
     """The file's saved settings (or the defaults, with --defaults), then the preset's, then
     the options given."""
+    apply_preferences(bpy.context, [bpy.context.scene])
     saved = BakeSettings() if args.defaults else BakeSettings.from_properties(bpy.context.scene.lambert_bake)
     values = {option.name: getattr(saved, option.name) for option in OPTIONS}
     if args.preset:

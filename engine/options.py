@@ -74,6 +74,7 @@ class Option(Parameter):
     flag: str = None
     section: str = 'OUTPUT'   # the panel that draws it (SECTIONS)
     header: bool = False      # drawn as its panel's header toggle
+    preference: bool = False  # its default for new scenes is set in the add-on's preferences
 
     @property
     def command_line_flag(self):
@@ -117,7 +118,7 @@ OPTIONS = (   # in the order the panels draw them
            "takes the world's AO distance, as Cycles' AO bake does", minimum=0.0, soft_maximum=100.0,
            subtype='DISTANCE', unit='LENGTH', bake_types=('AO',), section='WORLD'),
     _option('attribute_name', 'STRING', "LambertBake", "Attribute", "Color attribute to bake into; created when "
-           "missing", flag='--attribute'),
+           "missing", flag='--attribute', preference=True),
     _option('domain', 'ENUM', 'POINT', "Domain", "Where the colors are stored", choices=DOMAINS),
     _option('color_type', 'ENUM', 'FLOAT_COLOR', "Color Type", "How the colors are stored", choices=COLOR_TYPES),
     _option('blend_mode', 'ENUM', 'REPLACE', "Blend", "How the bake combines with the values the attribute "
@@ -142,9 +143,11 @@ OPTIONS = (   # in the order the panels draw them
            choices={mode: (mode.title(), description) for mode, description in ROUNDING.choices.items()},
            bake_types=LIGHTING_ONLY, method=True, table=True, section='METHOD'),
     _option('threads', 'INT', 0, "Threads", "Threads that share the work; 0 uses every core", minimum=0,
-           soft_maximum=64, section='METHOD'),
+           soft_maximum=64, section='METHOD', preference=True),
 )
 METHOD_OPTIONS = tuple(option for option in OPTIONS if option.method)
+PREFERENCE_OPTIONS = tuple(option for option in OPTIONS if option.preference)
+ADDON_PACKAGE = __package__.rpartition('.')[0]   # the add-on's module: its preferences' id
 SCENE_OPTIONS = tuple(option for option in OPTIONS if option.scene)
 BYTE_NOTE = "Byte colors are sRGB and clamped to 0..1"
 
@@ -168,6 +171,18 @@ def layout_rows(values, options=SCENE_OPTIONS, section=None):
         if option.name == 'color_type' and values.color_type == 'BYTE_COLOR':
             rows.append(LayoutRow(note=BYTE_NOTE))
     return rows
+
+
+def apply_preferences(context, scenes):
+    """Each scene's options that were never set take the add-on preferences' defaults, where
+    the add-on is enabled as one (Preferences > Add-ons)."""
+    addon = context.preferences.addons.get(ADDON_PACKAGE)
+    if addon is None:
+        return
+    for scene in scenes:
+        for option in PREFERENCE_OPTIONS:
+            if not scene.lambert_bake.is_property_set(option.name):
+                setattr(scene.lambert_bake, option.name, getattr(addon.preferences, option.name))
 
 
 class _Settings:

@@ -19,7 +19,7 @@ class _Bake(JobOperator, BakeModeOperator, BakeOptions, TargetOptions):
         return None
 
     def start(self, context):
-        take_unset_options(self, context.scene.lambert_bake)
+        take_unset_options(self, context)
         self._settings = BakeSettings.from_properties(self)
         return Job(bake_steps(context, self._settings, self.objects(context)))
 

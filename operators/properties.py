@@ -8,7 +8,8 @@ import bpy
 from bpy.props import (BoolProperty, CollectionProperty, EnumProperty, FloatProperty, FloatVectorProperty,
                        IntProperty, PointerProperty, StringProperty)
 
-from ..engine import METHOD_OPTIONS, OPTIONS, REPORT_JSON, SCENE_OPTIONS
+from ..engine import (ADDON_PACKAGE, METHOD_OPTIONS, OPTIONS, PREFERENCE_OPTIONS, REPORT_JSON, SCENE_OPTIONS,
+                      apply_preferences)
 
 _PROPERTIES = {'BOOL': BoolProperty, 'INT': IntProperty, 'FLOAT': FloatProperty, 'ENUM': EnumProperty,
                'STRING': StringProperty, 'COLOR': FloatVectorProperty}
@@ -48,9 +49,22 @@ class TargetOptions:
     __annotations__ = annotations([option for option in OPTIONS if not option.scene])
 
 
-def take_unset_options(operator, scene_settings):
+class LAMBERT_BAKE_preferences(bpy.types.AddonPreferences):
+    """Preferences > Add-ons > Lambert Bake: what a new scene starts with."""
+    bl_idname = ADDON_PACKAGE
+    __annotations__ = annotations(PREFERENCE_OPTIONS)
+
+    def draw(self, context):
+        self.layout.use_property_split = True
+        for option in PREFERENCE_OPTIONS:
+            self.layout.prop(self, option.name)
+
+
+def take_unset_options(operator, context):
     """The scene's settings are the operator's defaults: copy them into every option the
-    caller did not set."""
+    caller did not set (a scene's option never set takes the preferences' first)."""
+    apply_preferences(context, [context.scene])
+    scene_settings = context.scene.lambert_bake
     for option in SCENE_OPTIONS:
         if not operator.properties.is_property_set(option.name):
             setattr(operator, option.name, getattr(scene_settings, option.name))
@@ -103,4 +117,4 @@ class LAMBERT_BAKE_PG_settings(BakeOptions, bpy.types.PropertyGroup):
                                    "(undo past the toggle stops it)")
 
 
-classes = (LAMBERT_BAKE_PG_method, LAMBERT_BAKE_PG_result, LAMBERT_BAKE_PG_settings)
+classes = (LAMBERT_BAKE_PG_method, LAMBERT_BAKE_PG_result, LAMBERT_BAKE_PG_settings, LAMBERT_BAKE_preferences)

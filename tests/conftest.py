@@ -9,11 +9,14 @@ Where the data is looked for: ``scripts/shared_data.py``.
 import os
 import pathlib
 import sys
+import tempfile
 
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / 'scripts'))
+# The add-on writes its shipped presets into Blender's user folder: the tests' own, not yours.
+os.environ.setdefault('BLENDER_USER_RESOURCES', tempfile.mkdtemp(prefix="lambert-bake-user-"))
 
 from addon_loader import load_lambert_bake  # noqa: E402
 from shared_data import data_directory  # noqa: E402

@@ -15,8 +15,8 @@ import addon_utils  # noqa: E402  (bpy puts Blender's modules on the path)
 
 def fingerprint():
     """Everything registration can leave behind."""
-    registered = {cls.__name__ for base in (bpy.types.Operator, bpy.types.Panel, bpy.types.PropertyGroup, bpy.types.UIList)
-                  for cls in base.__subclasses__() if cls.is_registered}
+    bases = (bpy.types.Operator, bpy.types.Panel, bpy.types.PropertyGroup, bpy.types.UIList, bpy.types.AddonPreferences)
+    registered = {cls.__name__ for base in bases for cls in base.__subclasses__() if cls.is_registered}
     types = sorted(name for name in set(dir(bpy.types)) | registered if 'lambert' in name.lower())
     properties = sorted(f"{owner.__name__}.{prop.identifier}"
                         for owner in (bpy.types.Scene, bpy.types.Object, bpy.types.WindowManager,
@@ -58,6 +58,11 @@ def main(zip_path, directory):
         report['cycles'].append({'disabled': disabled, 'enabled': fingerprint()})
     report['first_enabled'] = report['cycles'][0]['enabled']
     report['bake_after_cycles'] = bake_a_sphere()
+    preferences = bpy.context.preferences.addons[module].preferences
+    preferences.attribute_name, preferences.threads = "FromPreferences", 2
+    bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=False)   # a new file: its scene takes them
+    settings = bpy.context.scene.lambert_bake
+    report['preferred'] = [settings.attribute_name, settings.threads]
     print("REPORT " + json.dumps(report))
 
 

@@ -1,0 +1,92 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Into a game engine: a bake exported with Blender's bundled glTF exporter arrives in the
+.glb's COLOR_0, read back by a reader of its own (not Blender's importer)."""
+
+import json
+import struct
+
+import addon_utils
+import bpy
+import numpy as np
+import pytest
+
+from helpers import add_light, add_sphere, read_colors, select_only
+
+COMPONENTS = {5126: (np.float32, 1.0), 5123: (np.uint16, 65535.0), 5121: (np.uint8, 255.0)}
+WIDTHS = {'SCALAR': 1, 'VEC2': 2, 'VEC3': 3, 'VEC4': 4}
+
+
+def read_glb(path):
+    """The first mesh's primitives as (positions (n, 3), colors (n, 3)), straight from the
+    file's JSON and binary chunks (glTF 2.0, section 4.4)."""
+    data = path.read_bytes()
+    magic, version, _ = struct.unpack_from('<4sII', data)
+    assert magic == b'glTF' and version == 2
+    length, kind = struct.unpack_from('<I4s', data, 12)
+    assert kind == b'JSON'
+    document = json.loads(data[20:20 + length])
+    binary_at = 20 + length
+    binary_length, binary_kind = struct.unpack_from('<I4s', data, binary_at)
+    assert binary_kind == b'BIN\x00'
+    binary = data[binary_at + 8:binary_at + 8 + binary_length]
+
+    def accessor(index):
+        entry = document['accessors'][index]
+        view = document['bufferViews'][entry['bufferView']]
+        dtype, scale = COMPONENTS[entry['componentType']]
+        width = WIDTHS[entry['type']]
+        start = view.get('byteOffset', 0) + entry.get('byteOffset', 0)
+        stride = view.get('byteStride', width * np.dtype(dtype).itemsize)
+        rows = np.ndarray((entry['count'], width), dtype, binary, start, (stride, np.dtype(dtype).itemsize))
+        values = rows.astype(np.float64)
+        return values / scale if entry.get('normalized') or dtype is not np.float32 else values
+    positions, colors = [], []
+    for primitive in document['meshes'][0]['primitives']:
+        positions.append(accessor(primitive['attributes']['POSITION']))
+        colors.append(accessor(primitive['attributes']['COLOR_0'])[:, :3])
+    return np.concatenate(positions), np.concatenate(colors)
+
+
+def baked_by_position(obj, name, domain):
+    """Blender's baked colours (linear RGB) grouped by their element's position, in glTF's Y-up axes."""
+    mesh = obj.data
+    vertices = np.empty(len(mesh.vertices) * 3, np.float32)
+    mesh.vertices.foreach_get('co', vertices)
+    vertices = vertices.reshape(-1, 3)
+    if domain == 'CORNER':
+        corner_vertices = np.empty(len(mesh.loops), np.int32)
+        mesh.loops.foreach_get('vertex_index', corner_vertices)
+        vertices = vertices[corner_vertices]
+    groups = {}
+    for position, color in zip(vertices, read_colors(mesh, name)[:, :3]):
+        x, y, z = (float(value) for value in position)
+        groups.setdefault((x, z, -y), []).append(color)
+    return groups
+
+
+@pytest.fixture
+def exporter(addon):
+    addon_utils.enable("io_scene_gltf2")
+    yield
+
+
+@pytest.mark.parametrize('domain', ['POINT', 'CORNER'])
+@pytest.mark.parametrize('color_type', ['FLOAT_COLOR', 'BYTE_COLOR'])
+def test_the_bake_arrives_in_a_glb_as_color_0(scene, exporter, tmp_path, domain, color_type):
+    sphere = add_sphere(segments=24, rings=12)
+    add_light('POINT', location=(2.0, -2.0, 3.0), energy=800.0)
+    add_light('SUN', target=(0.3, 0.2, -1.0), energy=1.5)
+    select_only(sphere)
+    assert bpy.ops.lambert_bake.bake(domain=domain, color_type=color_type, normalize=True,
+                                     attribute_name="Light") == {'FINISHED'}
+    path = tmp_path / "sphere.glb"
+    assert bpy.ops.export_scene.gltf(filepath=str(path), export_format='GLB', use_selection=True,
+                                     export_vertex_color='ACTIVE', export_materials='NONE') == {'FINISHED'}
+    positions, colors = read_glb(path)
+    groups = baked_by_position(sphere, "Light", domain)
+    assert len(positions) >= len(sphere.data.vertices)
+    errors = [min(np.abs(color - baked).max() for baked in groups[tuple(float(v) for v in position)])
+              for position, color in zip(positions.astype(np.float32), colors)]
+    # Byte colours are 8-bit sRGB in Blender and linear in glTF: one step of 255 in sRGB.
+    assert max(errors) < (1.0 / 255.0 if color_type == 'BYTE_COLOR' else 1e-4)
+    assert colors.max() == pytest.approx(1.0, abs=0.01)   # Normalize: the brightest is 1
