@@ -8,7 +8,7 @@ entries, the panels and the ``lambert_bake`` command line.  Both functions can r
 import bpy
 from bpy.props import PointerProperty
 
-from . import cli, engine, panels
+from . import cli, engine, panels, translations
 from .operators import bake, compare, method_list, presets, properties, view
 
 classes = (properties.classes + bake.classes + compare.classes + method_list.classes + view.classes + presets.classes
@@ -24,6 +24,7 @@ def register():
             bpy.utils.register_class(cls)
     bpy.types.Scene.lambert_bake = PointerProperty(type=properties.LAMBERT_BAKE_PG_settings)
     engine.register()
+    translations.register()
     presets.install_shipped_presets()
     bake.register_menus()
     if _cli_command is None:
@@ -36,6 +37,7 @@ def unregister():
         bpy.utils.unregister_cli_command(_cli_command)
         _cli_command = None
     bake.unregister_menus()
+    translations.unregister()
     engine.unregister()
     if hasattr(bpy.types.Scene, 'lambert_bake'):
         del bpy.types.Scene.lambert_bake

@@ -5,6 +5,7 @@ how far in the status bar and the window's progress, and that Esc cancels having
 nothing."""
 
 import bpy
+from bpy.app.translations import pgettext_iface as iface_, pgettext_rpt as rpt_
 
 from ..engine import BakeError
 
@@ -37,7 +38,7 @@ class JobOperator:
         if event.type == 'ESC':
             self._job.cancel()
             self._end(context)
-            self.report({'WARNING'}, "Cancelled: nothing was changed")
+            self.report({'WARNING'}, rpt_("Cancelled: nothing was changed"))
             return {'CANCELLED'}
         if event.type != 'TIMER':
             return {'RUNNING_MODAL'}   # the scene stays as the job read it
@@ -48,7 +49,8 @@ class JobOperator:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
         if running:
-            context.workspace.status_text_set(f"{self.bl_label}: {self._job.text} (Esc to cancel)")
+            context.workspace.status_text_set(f"{iface_(self.bl_label, 'Operator')}: {self._job.text} "
+                                              f"({rpt_('Esc to cancel')})")
             context.window_manager.progress_update(int(100 * self._job.status[1]))
             return {'RUNNING_MODAL'}
         self._end(context)

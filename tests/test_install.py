@@ -50,8 +50,8 @@ def test_zip_holds_the_add_on_and_nothing_else(built_zip):
     for excluded in ('tests/', 'benchmarks/', 'scripts/', '.ci/', 'docs/', '.git', '__pycache__'):
         assert not any(name.startswith(excluded) or f'/{excluded}' in name for name in names), excluded
     top_level = {name.split('/')[0] for name in names}
-    assert top_level == {'blender_manifest.toml', '__init__.py', 'cli.py', 'LICENSE', 'README.md', 'kernels',
-                         'engine', 'operators', 'panels'}, top_level
+    assert top_level == {'blender_manifest.toml', '__init__.py', 'cli.py', 'translations.py', 'LICENSE', 'README.md',
+                         'kernels', 'engine', 'operators', 'panels'}, top_level
 
 
 def test_installed_copy_bakes_and_registers_cleanly(built_zip, tmp_path):

@@ -12,7 +12,7 @@ OPERATOR_MODULES = {path.stem for path in (REPO / 'operators').glob('*.py')} - {
 # The engine's layers, lowest first; a module imports only its own layer and those below.
 ENGINE_LAYERS = ('kernels', 'engine.base', 'engine.scene', 'engine.rays', 'engine.bake', 'engine.compare',
                  'engine')
-FRONTS = ('operators', 'panels', 'cli')   # each may import its own package, the kernels and the engine's API
+FRONTS = ('operators', 'panels', 'cli', 'translations')   # each may import its own package, the kernels and the engine's API
 
 
 def layer(module):
@@ -46,6 +46,7 @@ def sources():
     for folder in ('kernels', 'engine', 'operators', 'panels'):
         yield from (REPO / folder).rglob('*.py')
     yield REPO / 'cli.py'
+    yield REPO / 'translations.py'
 
 
 def allowed(own, imported):
