@@ -4,10 +4,10 @@
     python benchmarks/cancel_bench.py [--vertices N]
 
 A modal bake looks at its events between runs of ``STEP_SECONDS`` of steps, so Esc waits at
-most for that run and the step under way, then ``cancel()``.  Prints each step's time (the
-largest is the wait: the step that reads the mesh and lets Blender build the casters' ray
-tree, which no step can split; then each batch of rays), the cancel's time, that worst
-case, and that the file is unchanged.
+most for that run and the step under way, then ``cancel()``.  Prints the largest steps
+and what they did (the largest is the wait: Blender building the casters' ray tree, which no
+step can split), the largest step casting rays, the cancel's time, that worst case, and that
+the file is unchanged.
 """
 
 import argparse
@@ -46,29 +46,28 @@ def main():
     grid = terrain(args.vertices)
     settings = BakeSettings(shadows=True, world=True)
     job = Job(bake_steps(bpy.context, settings, [grid]))
-    durations, names = [], []
+    durations, names = [], []   # each step's time, and what it did (the status yielded before it)
     start = time.perf_counter()
     while True:
+        names.append(job.status[0])
         began = time.perf_counter()
         going = job.step()
         durations.append(time.perf_counter() - began)
-        names.append(job.status[0])
         if not going or time.perf_counter() - start > 8.0:   # Esc, 8 s into the bake
             break
     began = time.perf_counter()
     job.cancel()
     cancel = time.perf_counter() - began
     unchanged = "LambertBake" not in grid.data.attributes
-    slowest = max(range(len(durations)), key=durations.__getitem__)
     print(f"{len(grid.data.vertices):,} vertices, a sun and a world, shadows on ({package.__name__})")
-    print(f"steps in the first 8 s: {len(durations)}; median {statistics.median(durations) * 1000:.0f} ms, "
-          f"largest {durations[slowest] * 1000:.0f} ms ({names[slowest]})")
-    later = max(durations[2:]) if len(durations) > 2 else 0.0   # once the mesh is read and its ray tree built
-    print(f"the second step (reading the mesh, its start directions, Blender building the casters' ray tree at "
-          f"the first cast): {durations[1] * 1000:.0f} ms; the largest after it: {later * 1000:.0f} ms")
+    print(f"steps in the first 8 s: {len(durations)}; median {statistics.median(durations) * 1000:.0f} ms")
+    for number in sorted(range(len(durations)), key=durations.__getitem__, reverse=True)[:3]:
+        print(f"  step {number}: {durations[number] * 1000:.0f} ms, {names[number]}")
+    rays = [duration for duration, name in zip(durations, names) if name.startswith(("Shadows", "World"))]
+    print(f"the largest step casting rays: {max(rays) * 1000:.0f} ms")
+    worst = max(durations)
     print(f"cancel(): {cancel * 1000:.0f} ms; worst wait from Esc: {STEP_SECONDS * 1000:.0f} ms of steps + "
-          f"{durations[slowest] * 1000:.0f} ms + {cancel * 1000:.0f} ms = "
-          f"{(STEP_SECONDS + durations[slowest] + cancel) * 1000:.0f} ms")
+          f"{worst * 1000:.0f} ms + {cancel * 1000:.0f} ms = {(STEP_SECONDS + worst + cancel) * 1000:.0f} ms")
     print(f"file unchanged after the cancel: {unchanged}")
 
 

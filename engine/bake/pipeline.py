@@ -124,16 +124,29 @@ def read_scene(context, settings, meshes, warnings, attribute_names=None, light_
     about BATCH_ELEMENTS (one batch unless ``batched``), and the ray engines the bake needs
     made in ``rays`` (an ``Engines`` or ``KeptVisibility``).  ``advance`` is called after
     each object is read."""
+    plan, batches, find_start_directions = read_scene_parts(context, settings, meshes, warnings, attribute_names,
+                                                             light_names, rays, advance, batched)
+    find_start_directions()
+    return plan, batches
+
+
+def read_scene_parts(context, settings, meshes, warnings, attribute_names=None, light_names=None, rays=None,
+                     advance=None, batched=True):
+    """``read_scene`` in two steps: (plan, batches, a function that finds the directions the
+    batches' rays start off along), that function's work (for a big mesh, as long as the
+    reading) being the second."""
     world = scene_world(context.scene, warnings) if settings.bake_type == 'LIGHTING' and settings.world else None
 
     def reader(view):
         plan = plan_bake(view, settings, meshes, warnings, world, attribute_names, light_names)
         groups = list(_batches(plan.targets)) if batched else [plan.targets]
-        batches = read_geometry_batches(groups, settings.domain, advance, settings.casts_rays)
+        batches = read_geometry_batches(groups, settings.domain, advance)
+        # Read while the render's meshes exist; the directions are found from it afterwards.
+        topologies = [_missing_topologies(geometry) for geometry in batches] if settings.casts_rays else []
         if rays is not None and batches:
             rays.prepare(view, [geometry.source for geometry in batches],
                          needed_blockers(settings, plan.lights, plan.world), warnings)
-        return plan, batches
+        return plan, batches, lambda: [set_start_directions(*missing) for missing in topologies]
     return read_as_rendered(context, reader)
 
 
@@ -163,11 +176,16 @@ def bake_steps(context, settings, objects=None, progress=None, light_names=None,
     yield "Reading the scene", 0.0
     with ExitStack() as stack:
         rays = kept if kept is not None else stack.enter_context(Engines())
-        plan, batches = read_scene(context, settings, meshes, warnings, light_names=light_names, rays=rays,
-                                   advance=steps.advance)
+        plan, batches, find_start_directions = read_scene_parts(context, settings, meshes, warnings,
+                                                                light_names=light_names, rays=rays,
+                                                                advance=steps.advance)
+        yield "Finding where rays start", READ / 3
+        find_start_directions()
+        engines = kept.engines if kept is not None else rays
+        yield "Building the ray tree", 2 * READ / 3
+        engines.build_trees()
         result = BakeResult(lights=len(plan.lights), warnings=plan.warnings,
                             world=plan.world.name if plan.world else None)
-        engines = kept.engines if kept is not None else rays
         if settings.bake_type == 'AO':
             colors = yield from _occlusion_colors(context, settings, batches, engines)
         else:
@@ -318,17 +336,15 @@ def _batches(targets):
         yield batch
 
 
-def read_geometry_batches(batches, domain, advance=None, for_rays=False):
-    """A Geometry per batch of targets, all in one frame (shadows are cast in it); ready for
-    rays to be cast from them when ``for_rays`` (``read_pieces``)."""
-    pieces = [read_pieces(targets, domain, advance, for_rays) for targets in batches]
+def read_geometry_batches(batches, domain, advance=None):
+    """A Geometry per batch of targets, all in one frame (shadows are cast in it)."""
+    pieces = [read_pieces(targets, domain, advance) for targets in batches]
     frame = pieces_frame([piece for batch in pieces for piece in batch])
     return [Geometry(targets, MeshPieces(batch, frame)) for targets, batch in zip(batches, pieces)]
 
 
-def read_pieces(targets, domain, advance=None, for_rays=False):
-    """The targets' MeshPieces, read from Blender once and then kept (see geometry_cache),
-    with the directions their rays start off along when rays are cast from them (``for_rays``);
+def read_pieces(targets, domain, advance=None):
+    """The targets' MeshPieces, read from Blender once and then kept (see geometry_cache);
     a BakeError for a mesh whose world-space vertices float32 cannot hold."""
     pieces = []
     for target in targets:
@@ -343,12 +359,15 @@ def read_pieces(targets, domain, advance=None, for_rays=False):
         pieces.append(piece)
         if advance:
             advance()
-    if for_rays:
-        missing = [(target, piece) for target, piece in zip(targets, pieces)
-                   if piece.start_directions is None and piece.size]
-        set_start_directions([piece for _, piece in missing],
-                             [read_topology(target.evaluated_mesh, piece) for target, piece in missing])
     return pieces
+
+
+def _missing_topologies(geometry):
+    """(pieces, their topologies): the pieces whose start directions are not found yet (they
+    are kept with the piece), for ``set_start_directions``."""
+    missing = [(target, piece) for target, piece in zip(geometry.targets, geometry.source.pieces)
+               if piece.start_directions is None and piece.size]
+    return [piece for _, piece in missing], [read_topology(target.evaluated_mesh, piece) for target, piece in missing]
 
 
 def write(geometry, rgba, settings, name, advance=None, divisor=1.0, bases=None):

@@ -65,6 +65,11 @@ class RayEngine:
         self.scene.collection.objects.link(joined)
         return joined
 
+    def build_tree(self):
+        """One ray, so that the Raycast node builds its tree of the casters (kept from then on)."""
+        if self.casting:
+            self.cast(np.zeros((1, 3), np.float32), np.array([[0.0, 0.0, 1.0]], np.float32), np.zeros(1, np.float32))
+
     def cast(self, origins, directions, lengths):
         """Hits (n,) bool of rays from ``origins`` along ``directions`` (n, 3) float32 for
         ``lengths`` (n,): a triangle at distance 0 is a hit, so start the rays off the surface."""

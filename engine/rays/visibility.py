@@ -64,6 +64,12 @@ class Engines:
             if blockers not in self._made:
                 self._made[blockers] = RayEngine(view, sources[0].frame, blockers, warnings)
 
+    def build_trees(self):
+        """Let Blender build each engine's ray tree now (it does at an engine's first cast): a
+        step of its own in a long bake, the longest of a big mesh's."""
+        for engine in self._made.values():
+            engine.build_tree()
+
     def blocking(self, sources, blockers=None):
         """The Occlusion, for ``sources``, of the casters ``blockers`` lets through."""
         return occlusion(self._made[blockers], receivers_box(sources))
