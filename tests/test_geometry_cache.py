@@ -9,7 +9,8 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, add_sphere, analytic_point, read_colors, select_only, world_vertices
+from helpers import add_light, add_sphere, analytic_point, live_session, read_colors, select_only, world_vertices
+from lambert_bake.engine.bake import live
 from lambert_bake.engine.scene.geometry_cache import CACHE
 
 
@@ -221,3 +222,15 @@ def test_without_its_handler_the_cache_checks_every_mesh(baked, monkeypatch):
         assert_matches_analytic(sphere, light)
     finally:
         bpy.app.handlers.depsgraph_update_post.append(changes._on_depsgraph_update)
+
+
+def test_a_live_rebake_sees_an_edit_that_its_own_evaluation_brings_in(baked):
+    """An edit not evaluated before the timer's re-bake reaches the cache through the re-bake's
+    own evaluation: live relighting looks away from its updates, the cache does not."""
+    sphere, light = baked
+    with live_session(sphere):
+        light.location.x += 0.5
+        bpy.context.evaluated_depsgraph_get()   # the light's move, seen
+        move_top_vertex(sphere)                 # an edit nobody has evaluated yet
+        live.run_pending()
+        assert_matches_analytic(sphere, light)

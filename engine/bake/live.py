@@ -27,6 +27,7 @@ class LiveRelight:
         self.running = False
         self.pending = False
         self.paused = False
+        self._baking = False
         self.rebakes = 0
         self.message = ""
         self.visibility = KeptVisibility()   # each light's shadows and the world's light, cast again on a change
@@ -46,9 +47,13 @@ class LiveRelight:
         return result
 
     def _bake(self, context, settings, objects):
-        """A bake, whose own updates (it evaluates its writes before it returns) ask for nothing."""
-        with CHANGES.own_updates():
+        """A bake, whose own updates (it evaluates its writes before it returns) ask for no
+        re-bake; the cache still hears of the edits the bake's evaluations bring in."""
+        self._baking = True
+        try:
             return bake(context, settings, objects, kept=self.visibility, bases=self.bases)
+        finally:
+            self._baking = False
 
     def stop(self, message=""):
         self.running = False
@@ -63,7 +68,7 @@ class LiveRelight:
     # What ``scene.changes.CHANGES`` tells it.
     @property
     def interested(self):
-        return self.running
+        return self.running and not self._baking
 
     def updated(self, scene, updates):
         if self.scene is not None and scene.session_uid != self.scene[0]:
