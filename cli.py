@@ -15,6 +15,7 @@ from contextlib import contextmanager
 import dataclasses
 import os
 import pathlib
+import shutil
 import signal
 import sys
 import threading
@@ -109,7 +110,7 @@ def add_bake_options(parser, options=OPTIONS, given_only=False):
     preset's value stands)."""
     for option in options:
         keywords = {'dest': option.name, 'default': argparse.SUPPRESS if given_only else option.default,
-                    'help': _help(option)}
+                    'help': _help(option, given_only)}
         if option.kind == 'BOOL':
             keywords['action'] = argparse.BooleanOptionalAction
         elif option.kind == 'ENUM':
@@ -118,8 +119,9 @@ def add_bake_options(parser, options=OPTIONS, given_only=False):
             keywords.update(type=_color, metavar='R,G,B')
         else:
             keywords['type'] = {'INT': int, 'FLOAT': float, 'STRING': str}[option.kind]
-        flags = [option.command_line_flag] + (['--replace'] if option.name == 'overwrite' else [])   # its old name
-        parser.add_argument(*flags, **keywords)
+        parser.add_argument(option.command_line_flag, **keywords)
+        if option.name == 'overwrite':   # its old name, still taken
+            parser.add_argument('--replace', **{**keywords, 'help': argparse.SUPPRESS})
 
 
 def _version():
@@ -127,9 +129,10 @@ def _version():
     return tomllib.loads(manifest)['version']
 
 
-def _help(option):
+def _help(option, given_only=False):
     default = ("on" if option.default else "off") if option.kind == 'BOOL' else option.default
-    text = f"{option.description} (default {default})"
+    start = "the file's setting, else " if given_only and option.scene else ""
+    text = f"{option.description} (default: {start}{default})"
     return text.replace('%', '%%')   # argparse formats help with %
 
 
@@ -396,18 +399,24 @@ def _preset(name):
 
 @contextmanager
 def _interruptible():
-    """While the work runs, Ctrl+C (SIGINT) asks it to stop at its next step."""
+    """While the work runs, Ctrl+C (SIGINT) asks it to stop at its next step; a second
+    Ctrl+C interrupts the step under way."""
     asked = threading.Event()
-    previous = signal.signal(signal.SIGINT, lambda *_: asked.set())
+
+    def interrupt(*_):
+        if asked.is_set():
+            raise KeyboardInterrupt
+        asked.set()
+    previous = signal.signal(signal.SIGINT, interrupt)
     try:
         yield asked
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    finally:   # None: Blender's own handler, not Python's (blender -b installs one)
+        signal.signal(signal.SIGINT, signal.SIG_DFL if previous is None else previous)
 
 
-def _run_job(job, args, output):
+def _run_job(job, args, output, discard=None):
     """The job's steps, until its end or Ctrl+C (Cancelled); its progress on stderr once it
-    has run a second."""
+    has run a second.  ``discard(result)`` undoes what a job that ended as Ctrl+C came wrote."""
     start = shown = time.perf_counter()
     while job.step():
         if args.interrupted.is_set():
@@ -418,6 +427,8 @@ def _run_job(job, args, output):
             output.progress(f"  {job.text}")
             shown = now
     if args.interrupted.is_set():   # during the last step, which wrote: the file is not saved
+        if discard:
+            discard(job.result)
         raise Cancelled()
     return job.result
 
@@ -429,7 +440,8 @@ def _compare(args, output, objects, light_names):
     if args.domain:
         settings = dataclasses.replace(settings, domain=args.domain)
     folder, report = _run_job(Job(compare_steps(bpy.context, settings, specs, args.out, not args.drop_attributes,
-                                                objects=objects, light_names=light_names)), args, output)
+                                                objects=objects, light_names=light_names)), args, output,
+                              discard=lambda result: shutil.rmtree(result[0], ignore_errors=True))
     record_results(scene_settings, folder, report)
     output.info(f"  compared {len(report['methods'])} methods: wrote {folder}")
     return {'folder': str(folder), 'report': scene_settings.last_compare_report,

@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Long operators run as the engine's jobs: to the end in ``execute`` (scripts, the command
-line, ``blender -b``), or in the UI as a modal job that a timer steps, with what it does and
+"""Long operators run as the engine's jobs: to the end in ``execute`` (scripts, ``blender
+-b``), or in the UI as a modal job that a timer steps, with what it does and
 how far in the status bar and the window's progress, and that Esc cancels having changed
 nothing."""
 
@@ -25,6 +25,7 @@ class JobOperator:
             return self.execute(context)
         try:
             self._job = self.start(context)
+            self._job.step()   # the checks: bad input is refused at once, as by execute
         except BakeError as error:
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
@@ -36,8 +37,10 @@ class JobOperator:
 
     def modal(self, context, event):
         if event.type == 'ESC':
-            self._job.cancel()
-            self._end(context)
+            try:
+                self._job.cancel()
+            finally:
+                self._end(context)
             self.report({'WARNING'}, rpt_("Cancelled: nothing was changed"))
             return {'CANCELLED'}
         if event.type != 'TIMER':
@@ -48,6 +51,9 @@ class JobOperator:
             self._end(context)
             self.report({'ERROR'}, str(error))
             return {'CANCELLED'}
+        except BaseException:
+            self._end(context)
+            raise
         if running:
             context.workspace.status_text_set(f"{iface_(self.bl_label, 'Operator')}: {self._job.text} "
                                               f"({rpt_('Esc to cancel')})")

@@ -335,3 +335,21 @@ def test_version_and_every_json_documents_schema():
     assert done.returncode == 0 and done.stdout.strip() == "lambert_bake 0.1.0"
     for arguments in (['methods', '--json'], ['bench', '--vertices', '1000', '--json'], ['bake', '--bogus', '--json']):
         assert summary(run(*arguments))['schema_version'] == 1, arguments
+
+
+def test_ctrl_c_gives_back_blenders_own_handler_and_a_second_one_interrupts(monkeypatch):
+    """Under ``blender -b`` the SIGINT handler is Blender's (Python sees None): it is put back
+    as the default, not as None, which Python refuses."""
+    from lambert_bake import cli
+    installed = []
+
+    def install(signum, handler):
+        installed.append(handler)
+        return None
+    monkeypatch.setattr(cli.signal, 'signal', install)
+    with cli._interruptible() as asked:
+        installed[0](signal.SIGINT, None)
+        assert asked.is_set()
+        with pytest.raises(KeyboardInterrupt):
+            installed[0](signal.SIGINT, None)
+    assert installed[-1] is signal.SIG_DFL
