@@ -72,7 +72,7 @@ class Option(Parameter):
     method: bool = False
     table: bool = False
     flag: str = None
-    section: str = 'OUTPUT'   # the panel that draws it (SECTIONS)
+    section: str = 'OUTPUT'   # the panel that draws it: BAKE, LIGHTS, WORLD, OUTPUT or METHOD
     header: bool = False      # drawn as its panel's header toggle
     preference: bool = False  # its default for new scenes is set in the add-on's preferences
 
@@ -93,7 +93,6 @@ def _option(name, kind, default, label, description, **details):
 
 SHADOW_SAMPLES_MAX = 4096
 LIGHTING_ONLY = ('LIGHTING',)
-SECTIONS = ('BAKE', 'LIGHTS', 'WORLD', 'OUTPUT', 'METHOD')   # the Bake panel and its sub-panels
 
 OPTIONS = (   # in the order the panels draw them
     _option('bake_type', 'ENUM', 'LIGHTING', "Bake Type", "What is baked", choices=BAKE_TYPES, section='BAKE'),

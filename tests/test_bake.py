@@ -7,7 +7,7 @@ import pytest
 
 from helpers import (add_light, add_sphere, analytic_point, analytic_sun, read_colors, select_only,
                      world_vertices)
-from lambert_bake.engine import BakeSettings, bake
+from lambert_bake.engine import BakeSettings, Job, bake, bake_steps
 
 
 def test_sun_bake_matches_analytic(scene):
@@ -189,13 +189,18 @@ def test_report_gives_count_and_milliseconds(scene, capfd):
     assert " ms" in out
 
 
-def test_progress_is_reported_per_object(scene):
+def test_progress_is_reported_per_stage(scene):
     objects = [add_sphere(f"S{i}", location=(3.0 * i, 0.0, 0.0)) for i in range(3)]
     add_light('SUN')
     select_only(*objects)
-    calls = []
-    bake(bpy.context, BakeSettings(shadows=False), progress=lambda done, total: calls.append((done, total)))
-    assert calls == [(step, 6) for step in range(1, 7)]
+    job = Job(bake_steps(bpy.context, BakeSettings(shadows=False)))
+    statuses = []
+    while job.step():
+        statuses.append(job.status)
+    assert [what for what, _ in statuses] == ["Reading the scene", "Finding where rays start", "Building the ray tree",
+                                              "Shading", "Writing"]
+    assert [fraction for _, fraction in statuses] == sorted(fraction for _, fraction in statuses)
+    assert sorted(job.result.objects) == ["S0", "S1", "S2"]
 
 
 def test_lights_in_blender_units(scene):

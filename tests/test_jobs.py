@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Long work as jobs: a bake, Bake All and a comparison cancelled at every one of their
-steps leave the file bit for bit as it was; run to the end, a job gives what the plain call
-gives; no step casts more than one batch of rays."""
+steps leave the file as it was (every attribute's values bit for bit, the active and render
+colors, every datablock); no step casts more than one batch of rays."""
 
 import hashlib
 
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from helpers import add_light, add_sphere, read_colors, select_only
-from lambert_bake.engine import BakeSettings, Job, bake, bake_steps, compare_steps, view_layer_meshes
+from lambert_bake.engine import BakeSettings, Job, bake_steps, compare_steps, view_layer_meshes
 from lambert_bake.engine.rays import raycast
 from lambert_bake.kernels.rays import RAY_BATCH
 from lambert_bake.kernels.methods import MethodSpec
@@ -111,15 +111,6 @@ def test_a_comparison_cancelled_at_any_step_changes_nothing_and_writes_no_folder
     runs.mkdir()
     cancelled_at_every_step(lambda: Job(compare_steps(bpy.context, settings, specs, str(runs), runs=1)), count)
     assert len(list(runs.iterdir())) == 1   # only the full run's folder: the cancelled ones removed theirs
-
-
-def test_a_job_run_to_its_end_gives_the_plain_bakes_colours(lit_scene):
-    sphere, floor = lit_scene
-    settings = BakeSettings(shadows=True, world=True, world_samples=16, attribute_name="Plain")
-    bake(bpy.context, settings)
-    Job(bake_steps(bpy.context, BakeSettings(shadows=True, world=True, world_samples=16, attribute_name="Job"))).run()
-    for obj in (sphere, floor):
-        np.testing.assert_array_equal(read_colors(obj.data, "Plain"), read_colors(obj.data, "Job"))
 
 
 def test_no_step_casts_more_than_one_batch_of_rays(lit_scene, monkeypatch):

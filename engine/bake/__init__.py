@@ -3,5 +3,5 @@
 
 - ``pipeline``: plan, read, light, shade, blend and write; ``bake`` runs them in turn.
 - ``live``: live relighting, re-bakes when the light on the live objects may have changed.
-- ``progress``: counted steps, in the status bar or on the command line.
+- ``job``: ``Job``, a bake or a comparison run a step at a time and cancelled having changed nothing.
 """

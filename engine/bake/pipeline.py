@@ -18,7 +18,6 @@ from ..scene.attributes import check_target, existing_colors, write_colors
 from ..errors import BakeError
 from ..scene.changes import CHANGES
 from ..scene.geometry_cache import CACHE
-from .progress import Progress
 from ..scene.rendered import read_as_rendered
 from ..scene.objects import evaluated_mesh, read_topology, scene_lights
 from ..scene.world import scene_world
@@ -118,20 +117,19 @@ def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None
 
 
 def read_scene(context, settings, meshes, warnings, attribute_names=None, light_names=None, rays=None,
-               advance=None, batched=True):
+               batched=True):
     """The bake's one read of the scene, as a render sees it: (plan, batches), a BakePlan
     of ``meshes`` (``bake_candidates``, with their ``warnings``) and a Geometry per batch of
     about BATCH_ELEMENTS (one batch unless ``batched``), and the ray engines the bake needs
-    made in ``rays`` (an ``Engines`` or ``KeptVisibility``).  ``advance`` is called after
-    each object is read."""
+    made in ``rays`` (an ``Engines`` or ``KeptVisibility``)."""
     plan, batches, find_start_directions = read_scene_parts(context, settings, meshes, warnings, attribute_names,
-                                                             light_names, rays, advance, batched)
+                                                             light_names, rays, batched)
     find_start_directions()
     return plan, batches
 
 
 def read_scene_parts(context, settings, meshes, warnings, attribute_names=None, light_names=None, rays=None,
-                     advance=None, batched=True):
+                     batched=True):
     """``read_scene`` in two steps: (plan, batches, a function that finds the directions the
     batches' rays start off along), that function's work (for a big mesh, as long as the
     reading) being the second."""
@@ -140,7 +138,7 @@ def read_scene_parts(context, settings, meshes, warnings, attribute_names=None, 
     def reader(view):
         plan = plan_bake(view, settings, meshes, warnings, world, attribute_names, light_names)
         groups = list(_batches(plan.targets)) if batched else [plan.targets]
-        batches = read_geometry_batches(groups, settings.domain, advance)
+        batches = read_geometry_batches(groups, settings.domain)
         # Read while the render's meshes exist; the directions are found from it afterwards.
         topologies = [_missing_topologies(geometry) for geometry in batches] if settings.casts_rays else []
         if rays is not None and batches:
@@ -150,21 +148,19 @@ def read_scene_parts(context, settings, meshes, warnings, attribute_names=None, 
     return read_as_rendered(context, reader)
 
 
-def bake(context, settings, objects=None, progress=None, light_names=None, kept=None, bases=None):
+def bake(context, settings, objects=None, light_names=None, kept=None, bases=None):
     """Bake ``objects`` (default: the selected objects) and return a BakeResult.
 
-    ``progress(done, total)`` is called after each object is read and after each is
-    written (``total`` is twice the meshes; one without vertices counts, and is neither).  What rays give (shadows, the world's light)
-    comes from ``kept`` when given (live relighting keeps it: ``rays.visibility.KeptVisibility``),
+    What rays give (shadows, the world's light) comes from ``kept`` when given (live relighting keeps it: ``rays.visibility.KeptVisibility``),
     else is cast for the bake.  ``bases`` (a dict, live relighting's) keeps the values each
     attribute had before its first bake, for the blend modes to start from every time.
     Raises BakeError, having changed nothing, when the input is bad.
     """
-    return finished(bake_steps(context, settings, objects, progress, light_names, kept, bases))
+    return finished(bake_steps(context, settings, objects, light_names, kept, bases))
 
 
-def bake_steps(context, settings, objects=None, progress=None, light_names=None, kept=None, bases=None):
-    """``bake`` as steps (``BakeJob``): yields ``(what, fraction of the bake done)`` as it
+def bake_steps(context, settings, objects=None, light_names=None, kept=None, bases=None):
+    """``bake`` as steps (a ``Job``'s): yields ``(what, fraction of the bake done)`` as it
     goes, and writes everything in its last step, after the last yield: a bake closed before
     it ends has written nothing, and the ray engines it made are removed."""
     start = time.perf_counter()
@@ -172,13 +168,11 @@ def bake_steps(context, settings, objects=None, progress=None, light_names=None,
     kernel = checked_kernel(settings.method, settings.table_size, settings.rounding)
     warnings = []
     meshes = bake_candidates(context, objects, warnings)
-    steps = Progress(progress, 2 * len(meshes))
     yield "Reading the scene", 0.0
     with ExitStack() as stack:
         rays = kept if kept is not None else stack.enter_context(Engines())
         plan, batches, find_start_directions = read_scene_parts(context, settings, meshes, warnings,
-                                                                light_names=light_names, rays=rays,
-                                                                advance=steps.advance)
+                                                                light_names=light_names, rays=rays)
         yield "Finding where rays start", READ / 3
         find_start_directions()
         engines = kept.engines if kept is not None else rays
@@ -197,7 +191,7 @@ def bake_steps(context, settings, objects=None, progress=None, light_names=None,
     if settings.normalize:
         result.normalization = 1.0 / divisor
     for geometry, rgba in zip(batches, colors):
-        result.clamped += write(geometry, rgba(), settings, settings.attribute_name, steps.advance, divisor, bases)
+        result.clamped += write(geometry, rgba(), settings, settings.attribute_name, divisor, bases)
         result.objects += [target.obj.name for target in geometry.targets]
         result.elements += geometry.source.size
         result.largest_batch = max(result.largest_batch, geometry.source.size)
@@ -245,15 +239,11 @@ def _lighting_colors(settings, shader, plan, batches, kept, engines):
         shader, geometry, out, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
 
 
-def cast_light(settings, plan, batches, shader, engines, kept=None):
-    """The light stage: a ``Visibility`` per batch (each light's fractions, the world's light),
-    cast by ``engines`` or taken from ``kept`` (live relighting's ``KeptVisibility``), for
-    the lights as ``shader`` prepares them."""
-    return finished(cast_light_steps(settings, plan, batches, shader, engines, kept))
-
-
 def cast_light_steps(settings, plan, batches, shader, engines, kept=None):
-    """``cast_light`` as steps: yields ``(what, fraction of its rays done)``."""
+    """The light stage, as steps yielding ``(what, fraction of its rays done)``: a
+    ``Visibility`` per batch (each light's fractions, the world's light), cast by ``engines``
+    or taken from ``kept`` (live relighting's ``KeptVisibility``), for the lights as
+    ``shader`` prepares them."""
     sources = [geometry.source for geometry in batches]
     lights = shader.prepared(sources[0].frame) if sources else []
     terms = yield from (kept.terms_steps(settings, lights, plan.world, sources) if kept
@@ -336,14 +326,14 @@ def _batches(targets):
         yield batch
 
 
-def read_geometry_batches(batches, domain, advance=None):
+def read_geometry_batches(batches, domain):
     """A Geometry per batch of targets, all in one frame (shadows are cast in it)."""
-    pieces = [read_pieces(targets, domain, advance) for targets in batches]
+    pieces = [read_pieces(targets, domain) for targets in batches]
     frame = pieces_frame([piece for batch in pieces for piece in batch])
     return [Geometry(targets, MeshPieces(batch, frame)) for targets, batch in zip(batches, pieces)]
 
 
-def read_pieces(targets, domain, advance=None):
+def read_pieces(targets, domain):
     """The targets' MeshPieces, read from Blender once and then kept (see geometry_cache);
     a BakeError for a mesh whose world-space vertices float32 cannot hold."""
     pieces = []
@@ -357,8 +347,6 @@ def read_pieces(targets, domain, advance=None):
                 raise BakeError(f"Object '{target.obj.name}': its vertices reach {bounds.max():.3g} in world "
                                 f"space, beyond {MAX_MAGNITUDE:g}")
         pieces.append(piece)
-        if advance:
-            advance()
     return pieces
 
 
@@ -370,7 +358,7 @@ def _missing_topologies(geometry):
     return [piece for _, piece in missing], [read_topology(target.evaluated_mesh, piece) for target, piece in missing]
 
 
-def write(geometry, rgba, settings, name, advance=None, divisor=1.0, bases=None):
+def write(geometry, rgba, settings, name, divisor=1.0, bases=None):
     """Write the bake's RGBA rows (one per element of ``geometry``), over ``divisor``, into
     attribute ``name`` of each mesh, blended; returns how many elements a Byte attribute
     clamped.  ``bases``: see ``bake``."""
@@ -381,8 +369,6 @@ def write(geometry, rgba, settings, name, advance=None, divisor=1.0, bases=None)
                              settings, divisor)
         clamped += clipped
         write_colors(mesh, name, settings.domain, settings.color_type, out, overwrites)
-        if advance:
-            advance()
     return clamped
 
 

@@ -17,7 +17,6 @@ from ..errors import BakeError
 from ...kernels.rays import finished
 from ..bake import pipeline
 from ..scene.attributes import existing_colors
-from ..bake.progress import Progress
 from ..rays.visibility import Engines
 from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
@@ -58,16 +57,15 @@ def checked_specs(specs):
     return list({spec.key: spec for spec in [MethodSpec('REFERENCE')] + list(specs)}.values())
 
 
-def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMING_RUNS, progress=None,
-            objects=None, light_names=None):
+def compare(context, settings, specs, directory, keep_attributes=True, runs=TIMING_RUNS, objects=None,
+            light_names=None):
     """Run the comparison on ``objects`` (default: the selected ones); returns (folder, report).
     Raises BakeError before any work on bad input."""
-    return finished(compare_steps(context, settings, specs, directory, keep_attributes, runs, progress, objects,
-                                  light_names))
+    return finished(compare_steps(context, settings, specs, directory, keep_attributes, runs, objects, light_names))
 
 
-def compare_steps(context, settings, specs, directory, keep_attributes=True, runs=TIMING_RUNS, progress=None,
-                  objects=None, light_names=None):
+def compare_steps(context, settings, specs, directory, keep_attributes=True, runs=TIMING_RUNS, objects=None,
+                  light_names=None):
     """``compare`` as steps (``Job``): yields ``(what, fraction done)``; closed before its end,
     it leaves the scene, its attributes and the output folder as they were."""
     settings.check()
@@ -88,11 +86,9 @@ def compare_steps(context, settings, specs, directory, keep_attributes=True, run
             raise BakeError("The selected meshes have no vertices to compare")
         images.openimageio()
         folder = files.new_run_folder(directory)
-        steps = Progress(progress, 2 * len(specs) + 1)
         try:
             with _scene_state(context, plan.targets, names, keep_attributes):
-                report = yield from _run(context, settings, plan, geometry, engines, specs, folder, (runs, read_ms),
-                                         steps)
+                report = yield from _run(context, settings, plan, geometry, engines, specs, folder, (runs, read_ms))
         except BaseException:
             shutil.rmtree(folder, ignore_errors=True)
             raise
@@ -101,7 +97,7 @@ def compare_steps(context, settings, specs, directory, keep_attributes=True, run
     return files.finish_run_folder(folder), report
 
 
-def _run(context, settings, plan, geometry, engines, specs, folder, timing, steps):
+def _run(context, settings, plan, geometry, engines, specs, folder, timing):
     runs, read_ms = timing
     # Moved to world space once: every method, and the truth, shade the same arrays.
     source = world_arrays(geometry.source)
@@ -122,7 +118,6 @@ def _run(context, settings, plan, geometry, engines, specs, folder, timing, step
     for number, (spec, shader, times) in enumerate(zip(specs, shaders, kernel_ms)):
         yield f"Timing {spec.label}", LIGHT_CAST + (RENDERS - LIGHT_CAST) * number / len(specs)
         measured.append(_measure(spec, shader, times, source, terms, geometry, truth, settings, read_ms, runs))
-        steps.advance()
     scene = context.scene
     camera_name = scene.camera.name if scene.camera else None
     setup_attribute_render(scene, RESOLUTION, ANTI_ALIASING)   # before framing: the fit takes its aspect
@@ -133,9 +128,7 @@ def _run(context, settings, plan, geometry, engines, specs, folder, timing, step
                 target.obj.data.color_attributes.active_color_name = attribute_name(spec)
             with files.written_atomically(folder / files.render_file(spec)) as partial:
                 render_to(scene, partial)
-            steps.advance()
     factor = _write_difference_images(folder, measured)
-    steps.advance()
     scene_facts = reports.scene_facts(plan, geometry, settings, RESOLUTION, ANTI_ALIASING, camera_name)
     return reports.write_reports(folder, scene_facts, measured, read_ms, visibility_ms, runs, factor,
                                  images.openimageio().__version__)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...kernels.geometry import pieces_bounds
-from ...kernels.rays import Occlusion, finished
+from ...kernels.rays import Occlusion
 from ...kernels.shadows import light_fraction_steps
 from ...kernels.world import WorldTerm, ambient_occlusion_steps, world_term_steps
 from ..scene.changes import CHANGES, watching
@@ -93,14 +93,10 @@ def _blocking(settings, sources, engines, blockers=None):
     return engines.blocking(sources, blockers)
 
 
-def visibility(settings, lights, world, sources, engines):
-    """Per source, its Visibility: rays cast only with ``settings.shadows``, by ``engines``
-    (prepared for ``needed_blockers``); ``world`` (a ``kernels.world.World``) or None."""
-    return finished(visibility_steps(settings, lights, world, sources, engines))
-
-
 def visibility_steps(settings, lights, world, sources, engines):
-    """``visibility`` as steps: yields ``(what, fraction of its rays done)`` as it casts."""
+    """Per source, its Visibility, as steps yielding ``(what, fraction of its rays done)``:
+    rays cast only with ``settings.shadows``, by ``engines`` (prepared for
+    ``needed_blockers``); ``world`` (a ``kernels.world.World``) or None."""
     passes = [light_pass(settings, light, sources, engines) for light in lights]
     if world is not None:
         passes.append(world_pass(settings, world, sources, engines))
@@ -141,13 +137,9 @@ def cast_passes(passes, sources):
     return results
 
 
-def occlusion_values(settings, sources, distance, engines):
-    """Per source, its ambient occlusion (N,) within ``distance`` world units."""
-    return finished(occlusion_steps(settings, sources, distance, engines))
-
-
 def occlusion_steps(settings, sources, distance, engines):
-    """``occlusion_values`` as steps: yields ``(what, fraction of its rays done)``."""
+    """Per source, its ambient occlusion (N,) within ``distance`` world units, as steps
+    yielding ``(what, fraction of its rays done)``."""
     blocking = engines.blocking(sources) if sources else None
     (values,) = yield from cast_passes([("Ambient occlusion", lambda source: ambient_occlusion_steps(
         source, blocking, settings.world_samples, distance * source.frame.scale))], sources)
@@ -177,11 +169,8 @@ class KeptVisibility:
             self._state = state
         self.engines.prepare(view, sources, blocker_sets, warnings)
 
-    def terms(self, settings, lights, world, sources):
-        return finished(self.terms_steps(settings, lights, world, sources))
-
     def terms_steps(self, settings, lights, world, sources):
-        """``terms`` as steps, as ``visibility_steps``: only what is not kept is cast."""
+        """What ``visibility_steps`` gives, as steps, casting only what is not kept."""
         rays = (settings.shadows, settings.shadow_samples)
         wanted = {(light.geometry, rays): light for light in lights}
         world_key = ('world', world.signature, settings.shadows, settings.world_samples) if world else None

@@ -28,9 +28,6 @@ class Changes:
         if keeper in self._keepers:
             self._keepers.remove(keeper)
 
-    def subscribed(self, keeper):
-        return keeper in self._keepers
-
     @contextmanager
     def own_updates(self):
         """While the engine evaluates the depsgraph after its own writes, updates are not changes."""
