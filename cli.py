@@ -26,8 +26,8 @@ import bpy
 
 from .kernels.benchmark import kernel_throughput
 from .kernels.methods import METHODS, benchmark_comparison, parse_method_specs
-from .engine import (DOMAINS, OPTIONS, PRESET_SUBDIR, PRESETS, BakeError, BakeSettings, Job, apply_preferences,
-                     bake_steps, compare_steps, kind_with_article, listed_specs, preset_values, record_results,
+from .engine import (DOMAINS, OPTIONS, PRESET_SUBDIR, PRESETS, BakeError, BakeSettings, Job, bake_steps,
+                     compare_steps, kind_with_article, listed_specs, preset_file_name, preset_values, record_results,
                      strict_json, view_layer_meshes)
 
 OK, BAD_INPUT, FAILURE, CANCELLED = 0, 1, 2, 130
@@ -377,7 +377,6 @@ def _work(args, output):
 def _bake_settings(args):
     """The file's saved settings (or the defaults, with --defaults), then the preset's, then
     the options given."""
-    apply_preferences(bpy.context, [bpy.context.scene])
     saved = BakeSettings() if args.defaults else BakeSettings.from_properties(bpy.context.scene.lambert_bake)
     values = {option.name: getattr(saved, option.name) for option in OPTIONS}
     if args.preset:
@@ -387,13 +386,14 @@ def _bake_settings(args):
 
 
 def _preset(name):
-    """A preset's values: a shipped one's, or those a preset file of the user's sets."""
-    if name in PRESETS:
-        return PRESETS[name]
+    """A preset's values, as the presets menu would apply them: its file's (the user's, or a
+    shipped one the user may have changed), else the shipped one's."""
     for folder in bpy.utils.preset_paths(PRESET_SUBDIR):
-        path = pathlib.Path(folder, bpy.path.clean_name(name) + ".py")
+        path = pathlib.Path(folder, preset_file_name(name))
         if path.is_file():
             return preset_values(path.read_text(encoding='utf-8'))
+    if name in PRESETS:
+        return PRESETS[name]
     raise UsageError(f"no preset {name!r}: choose one of {', '.join(PRESETS)} or one you added")
 
 

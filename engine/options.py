@@ -173,10 +173,11 @@ def layout_rows(values, options=SCENE_OPTIONS, section=None):
 
 
 def apply_preferences(context, scenes):
-    """Each scene's options that were never set take the add-on preferences' defaults, where
-    the add-on is enabled as one (Preferences > Add-ons)."""
+    """In a new file (never saved), each scene's options that were never set take the add-on
+    preferences' defaults, where the add-on is enabled as one (Preferences > Add-ons); a saved
+    file keeps what it has."""
     addon = context.preferences.addons.get(ADDON_PACKAGE)
-    if addon is None:
+    if addon is None or context.blend_data.filepath:
         return
     for scene in scenes:
         for option in PREFERENCE_OPTIONS:

@@ -6,6 +6,8 @@ Final's samples."""
 
 import ast
 
+from bl_operators.presets import AddPresetBase
+
 from .options import SCENE_OPTIONS
 
 PRESETS = {
@@ -15,6 +17,11 @@ PRESETS = {
     "AO in Alpha": {'bake_type': 'AO', 'channel': 'A', 'blend_mode': 'REPLACE', 'color_type': 'BYTE_COLOR'},
 }
 PRESET_SUBDIR = "lambert_bake"   # under Blender's scripts/presets, where its preset menus look
+
+
+def preset_file_name(name):
+    """The file a preset of this name is kept in, named as Blender's preset operator names it."""
+    return AddPresetBase.as_filename(name) + ".py"
 
 
 def preset_file_text(values):

@@ -4,6 +4,7 @@
 import json
 import math
 import os
+import pathlib
 import signal
 import subprocess
 import sys
@@ -353,3 +354,23 @@ def test_ctrl_c_gives_back_blenders_own_handler_and_a_second_one_interrupts(monk
         with pytest.raises(KeyboardInterrupt):
             installed[0](signal.SIGINT, None)
     assert installed[-1] is signal.SIG_DFL
+
+
+def test_a_preset_the_user_added_bakes_from_the_command_line_by_its_name(shot):
+    from lambert_bake.engine import preset_file_name
+    from lambert_bake.operators.presets import preset_folder
+    bpy.ops.wm.open_mainfile(filepath=str(shot))
+    settings = bpy.context.scene.lambert_bake
+    settings.attribute_name, settings.color_type = "Previa", 'BYTE_COLOR'
+    assert bpy.ops.lambert_bake.preset_add(name="Prévia") == {'FINISHED'}
+    path = pathlib.Path(preset_folder(), preset_file_name("Prévia"))
+    try:
+        settings.property_unset('attribute_name')
+        settings.property_unset('color_type')
+        bpy.ops.wm.save_mainfile()
+        done = run('bake', shot, '--preset', "Prévia", '--save')
+        assert done.returncode == 0, done.stderr
+        bpy.ops.wm.open_mainfile(filepath=str(shot))
+        assert bpy.data.objects['Left'].data.color_attributes["Previa"].data_type == 'BYTE_COLOR'
+    finally:
+        path.unlink()

@@ -7,14 +7,14 @@ import os
 import bpy
 import pytest
 
-from lambert_bake.engine import PRESETS, SCENE_OPTIONS
-from lambert_bake.operators.presets import preset_folder
+from lambert_bake.engine import PRESETS, SCENE_OPTIONS, preset_file_name, preset_file_text
+from lambert_bake.operators.presets import install_shipped_presets, preset_folder
 
 MENU = "LAMBERT_BAKE_PT_presets"
 
 
 def apply(name):
-    path = os.path.join(preset_folder(), bpy.path.clean_name(name) + ".py")
+    path = os.path.join(preset_folder(), preset_file_name(name))
     assert os.path.isfile(path), path
     assert bpy.ops.script.execute_preset(filepath=path, menu_idname=MENU) == {'FINISHED'}
 
@@ -41,7 +41,7 @@ def test_a_preset_the_user_adds_gives_the_settings_back(scene):
     settings.color_type, settings.world_samples, settings.ambient = 'BYTE_COLOR', 333, (0.1, 0.2, 0.3)
     saved = values(settings)
     assert bpy.ops.lambert_bake.preset_add(name="Test Round Trip") == {'FINISHED'}
-    path = os.path.join(preset_folder(), "Test_Round_Trip.py")
+    path = os.path.join(preset_folder(), preset_file_name("Test Round Trip"))
     try:
         for option in SCENE_OPTIONS:   # everything back to its default
             settings.property_unset(option.name)
@@ -52,3 +52,21 @@ def test_a_preset_the_user_adds_gives_the_settings_back(scene):
         assert restored == saved
     finally:
         os.remove(path)
+
+
+def test_a_shipped_preset_the_user_removed_or_changed_stays_as_the_user_left_it(addon):
+    removed = os.path.join(preset_folder(), preset_file_name("Preview"))
+    changed = os.path.join(preset_folder(), preset_file_name("Final"))
+    text = open(changed, encoding='utf-8').read()
+    try:
+        os.remove(removed)
+        with open(changed, 'a', encoding='utf-8') as file:
+            file.write("settings.world_samples = 999\n")
+        install_shipped_presets()   # as at the next start
+        assert not os.path.exists(removed)
+        assert open(changed, encoding='utf-8').read().endswith("settings.world_samples = 999\n")
+    finally:
+        with open(removed, 'w', encoding='utf-8') as file:
+            file.write(preset_file_text(PRESETS["Preview"]))
+        with open(changed, 'w', encoding='utf-8') as file:
+            file.write(text)

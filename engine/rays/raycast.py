@@ -47,6 +47,7 @@ class RayEngine:
                 lows.append(low)
                 highs.append(high)
         self.casting = any(len(caster.data.polygons) for caster in casters)
+        self.has_cast = False
         self.low, self.high = (np.min(lows, axis=0), np.max(highs, axis=0)) if casters else (None, None)
         for caster in casters:
             self.scene.collection.objects.link(caster)
@@ -66,8 +67,9 @@ class RayEngine:
         return joined
 
     def build_tree(self):
-        """One ray, so that the Raycast node builds its tree of the casters (kept from then on)."""
-        if self.casting:
+        """One ray, so that the Raycast node builds its tree of the casters (kept from then on),
+        unless it has cast already."""
+        if self.casting and not self.has_cast:
             self.cast(np.zeros((1, 3), np.float32), np.array([[0.0, 0.0, 1.0]], np.float32), np.zeros(1, np.float32))
 
     def cast(self, origins, directions, lengths):
@@ -76,6 +78,7 @@ class RayEngine:
         hits = np.zeros(len(origins), bool)
         if not self.casting:
             return hits
+        self.has_cast = True
         for start in range(0, len(origins), RAY_BATCH):
             stop = min(start + RAY_BATCH, len(origins))
             self._write(origins[start:stop], directions[start:stop], lengths[start:stop])
