@@ -27,7 +27,8 @@ def snapshot():
         state[mesh.name] = (mesh.color_attributes.active_color_name, mesh.color_attributes.default_color_name)
         for attribute in mesh.attributes:
             if attribute.data_type in ('FLOAT_COLOR', 'BYTE_COLOR'):
-                state[mesh.name, attribute.name] = hashlib.sha1(read_colors(mesh, attribute.name).tobytes()).hexdigest()
+                values = hashlib.sha1(read_colors(mesh, attribute.name).tobytes()).hexdigest()
+                state[mesh.name, attribute.name] = (attribute.data_type, attribute.domain, values)
             else:
                 state[mesh.name, attribute.name] = (attribute.data_type, attribute.domain)
     return state
@@ -111,6 +112,9 @@ def test_a_comparison_cancelled_at_any_step_changes_nothing_and_writes_no_folder
     runs.mkdir()
     cancelled_at_every_step(lambda: Job(compare_steps(bpy.context, settings, specs, str(runs), runs=1)), count)
     assert len(list(runs.iterdir())) == 1   # only the full run's folder: the cancelled ones removed theirs
+    # A run in the other domain overwrites the earlier attributes: cancelled, it makes them again as they were.
+    corners = BakeSettings(world=False, shadow_samples=4, domain='CORNER', overwrite=True)
+    cancelled_at_every_step(lambda: Job(compare_steps(bpy.context, corners, specs, str(runs), runs=1)), count)
 
 
 def test_no_step_casts_more_than_one_batch_of_rays(lit_scene, monkeypatch):

@@ -16,7 +16,6 @@ from ...kernels.shading import world_arrays
 from ..errors import BakeError
 from ...kernels.rays import finished
 from ..bake import pipeline
-from ..scene.attributes import existing_colors
 from ..rays.visibility import Engines
 from . import figures, files, images, reports
 from .renders import RESOLUTION, preserved_render_settings, render_to, scene_camera, setup_attribute_render
@@ -79,6 +78,7 @@ def compare_steps(context, settings, specs, directory, keep_attributes=True, run
         start = time.perf_counter()
         warnings = []
         meshes = pipeline.bake_candidates(context, objects, warnings)
+        _refuse_other_kinds(meshes, names)
         plan, (geometry,) = pipeline.read_scene(context, settings, meshes, warnings, attribute_names=names,
                                                 light_names=light_names, rays=engines, batched=False)
         read_ms = (time.perf_counter() - start) * 1000.0
@@ -178,6 +178,41 @@ def _write_difference_images(folder, measured):
     return factor
 
 
+def _held_colors(mesh, names):
+    """What the color attributes ``names`` (an earlier comparison's) hold: name -> (type,
+    domain, their stored values), for a run that fails or is cancelled to put back."""
+    held = {}
+    for name in names:
+        attribute = mesh.color_attributes[name]
+        field = 'color_srgb' if attribute.data_type == 'BYTE_COLOR' else 'color'   # bytes as stored
+        values = np.empty(len(attribute.data) * 4, np.float32)
+        attribute.data.foreach_get(field, values)
+        held[name] = (attribute.data_type, attribute.domain, field, values)
+    return held
+
+
+def _put_back(mesh, held):
+    """The held color attributes as they were, made again where the run overwrote them with
+    another type or domain."""
+    for name, (data_type, domain, field, values) in held.items():
+        attribute = mesh.color_attributes.get(name)
+        if attribute is None or (attribute.data_type, attribute.domain) != (data_type, domain):
+            if name in mesh.attributes:
+                mesh.attributes.remove(mesh.attributes[name])
+            attribute = mesh.color_attributes.new(name, data_type, domain)
+        attribute.data.foreach_set(field, values)
+
+
+def _refuse_other_kinds(meshes, names):
+    """A BakeError for an attribute of a compared name that is not a color attribute: a run
+    could not put it back, so it is never overwritten."""
+    for obj in meshes:
+        for name in names:
+            if name in obj.data.attributes and name not in obj.data.color_attributes:
+                raise BakeError(f"Mesh '{obj.data.name}' has an attribute '{name}' that is not a color attribute: "
+                                f"Compare writes its methods there; rename it")
+
+
 @contextmanager
 def _scene_state(context, targets, names, keep_attributes):
     """Restore render settings, active and render colors, selection and the active object;
@@ -190,8 +225,7 @@ def _scene_state(context, targets, names, keep_attributes):
     colors = {target.obj.data: (target.obj.data.color_attributes.active_color_name,
                                 target.obj.data.color_attributes.default_color_name) for target in targets}
     existing = {mesh: {name for name in names if name in mesh.attributes} for mesh in colors}
-    # What an attribute of an earlier comparison held, for a run that fails or is cancelled to put back.
-    held = {(mesh, name): existing_colors(mesh, name, False) for mesh, kept in existing.items() for name in kept}
+    held = {mesh: _held_colors(mesh, kept) for mesh, kept in existing.items()}
     failed = True
     try:
         with preserved_render_settings(scene):
@@ -203,10 +237,8 @@ def _scene_state(context, targets, names, keep_attributes):
                 for name in names:
                     if name in mesh.attributes and name not in existing[mesh]:
                         mesh.attributes.remove(mesh.attributes[name])
-            for name in existing[mesh] if failed else ():
-                attribute, values = mesh.color_attributes.get(name), held[mesh, name]
-                if attribute is not None and values is not None and len(attribute.data) == len(values):
-                    attribute.data.foreach_set('color', values.reshape(-1))
+            if failed:
+                _put_back(mesh, held[mesh])
             # Names that no longer exist (an empty active name) restore as nothing active.
             mesh.color_attributes.active_color_name = active_name
             mesh.color_attributes.default_color_name = default_name
