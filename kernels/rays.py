@@ -16,8 +16,9 @@ FACTOR_DTYPE = np.float16   # a fraction of light: two bytes per element, a rela
 
 
 def finished(steps):
-    """Run a generator of work steps (each yields ``(done, total)`` elements of its pass as it
-    goes) to its end, and give what it returns: the plain call of a steppable function."""
+    """Run a generator of work steps (the kernels' yield ``(done, total)`` elements of their
+    pass, the engine's ``(what, fraction)``) to its end, and give what it returns: the plain
+    call of a steppable function."""
     while True:
         try:
             next(steps)

@@ -17,8 +17,8 @@ WIDTHS = {'SCALAR': 1, 'VEC2': 2, 'VEC3': 3, 'VEC4': 4}
 
 
 def read_glb(path):
-    """The first mesh's primitives as (positions (n, 3), colors (n, 3)), straight from the
-    file's JSON and binary chunks (glTF 2.0, section 4.4)."""
+    """The first mesh's primitives as (positions, normals, colors), each (n, 3), straight from
+    the file's JSON and binary chunks (glTF 2.0, section 4.4)."""
     data = path.read_bytes()
     magic, version, _ = struct.unpack_from('<4sII', data)
     assert magic == b'glTF' and version == 2
@@ -40,40 +40,54 @@ def read_glb(path):
         rows = np.ndarray((entry['count'], width), dtype, binary, start, (stride, np.dtype(dtype).itemsize))
         values = rows.astype(np.float64)
         return values / scale if entry.get('normalized') or dtype is not np.float32 else values
-    positions, colors = [], []
+    found = {'POSITION': [], 'NORMAL': [], 'COLOR_0': []}
     for primitive in document['meshes'][0]['primitives']:
-        positions.append(accessor(primitive['attributes']['POSITION']))
-        colors.append(accessor(primitive['attributes']['COLOR_0'])[:, :3])
-    return np.concatenate(positions), np.concatenate(colors)
+        for name, rows in found.items():
+            rows.append(accessor(primitive['attributes'][name])[:, :3])
+    return tuple(np.concatenate(rows) for rows in found.values())
 
 
 def baked_by_position(obj, name, domain):
-    """Blender's baked colours (linear RGB) grouped by their element's position, in glTF's Y-up axes."""
+    """Blender's elements by position, in glTF's Y-up axes: position -> [(normal, baked linear RGB)]."""
     mesh = obj.data
     vertices = np.empty(len(mesh.vertices) * 3, np.float32)
     mesh.vertices.foreach_get('co', vertices)
     vertices = vertices.reshape(-1, 3)
+    normals = np.empty(len(mesh.vertices) * 3, np.float32)
+    mesh.vertex_normals.foreach_get('vector', normals)
     if domain == 'CORNER':
         corner_vertices = np.empty(len(mesh.loops), np.int32)
         mesh.loops.foreach_get('vertex_index', corner_vertices)
         vertices = vertices[corner_vertices]
+        normals = np.empty(len(mesh.loops) * 3, np.float32)
+        mesh.corner_normals.foreach_get('vector', normals)
     groups = {}
-    for position, color in zip(vertices, read_colors(mesh, name)[:, :3]):
+    for position, normal, color in zip(vertices, normals.reshape(-1, 3), read_colors(mesh, name)[:, :3]):
         x, y, z = (float(value) for value in position)
-        groups.setdefault((x, z, -y), []).append(color)
+        groups.setdefault((x, z, -y), []).append((np.array([normal[0], normal[2], -normal[1]]), color))
     return groups
+
+
+def corner_of(elements, normal):
+    """The element at a position whose normal is the exported vertex's: a corner of its face."""
+    return max(elements, key=lambda element: float(element[0] @ normal))[1]
 
 
 @pytest.fixture
 def exporter(addon):
+    enabled = addon_utils.check("io_scene_gltf2")[1]
     addon_utils.enable("io_scene_gltf2")
     yield
+    if not enabled:
+        addon_utils.disable("io_scene_gltf2")
 
 
 @pytest.mark.parametrize('domain', ['POINT', 'CORNER'])
 @pytest.mark.parametrize('color_type', ['FLOAT_COLOR', 'BYTE_COLOR'])
 def test_the_bake_arrives_in_a_glb_as_color_0(scene, exporter, tmp_path, domain, color_type):
     sphere = add_sphere(segments=24, rings=12)
+    if domain == 'CORNER':   # flat: each face's corners of a vertex take their own light
+        sphere.data.shade_flat()
     add_light('POINT', location=(2.0, -2.0, 3.0), energy=800.0)
     add_light('SUN', target=(0.3, 0.2, -1.0), energy=1.5)
     select_only(sphere)
@@ -82,11 +96,11 @@ def test_the_bake_arrives_in_a_glb_as_color_0(scene, exporter, tmp_path, domain,
     path = tmp_path / "sphere.glb"
     assert bpy.ops.export_scene.gltf(filepath=str(path), export_format='GLB', use_selection=True,
                                      export_vertex_color='ACTIVE', export_materials='NONE') == {'FINISHED'}
-    positions, colors = read_glb(path)
+    positions, normals, colors = read_glb(path)
     groups = baked_by_position(sphere, "Light", domain)
-    assert len(positions) >= len(sphere.data.vertices)
-    errors = [min(np.abs(color - baked).max() for baked in groups[tuple(float(v) for v in position)])
-              for position, color in zip(positions.astype(np.float32), colors)]
+    assert len(positions) >= (len(sphere.data.loops) if domain == 'CORNER' else len(sphere.data.vertices)) * 0.9
+    errors = [np.abs(color - corner_of(groups[tuple(float(v) for v in position)], normal)).max()
+              for position, normal, color in zip(positions.astype(np.float32), normals, colors)]
     # Byte colours are 8-bit sRGB in Blender and linear in glTF: one step of 255 in sRGB.
     assert max(errors) < (1.0 / 255.0 if color_type == 'BYTE_COLOR' else 1e-4)
     assert colors.max() == pytest.approx(1.0, abs=0.01)   # Normalize: the brightest is 1

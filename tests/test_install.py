@@ -72,7 +72,7 @@ def test_installed_copy_bakes_and_registers_cleanly(built_zip, tmp_path):
     expected = {cls.__name__ for cls in lambert_bake.classes}
     assert set(enabled['types']) == expected
     assert enabled['properties'] == ['Scene.lambert_bake']
-    # Enabled, the add-on adds one depsgraph handler, the cache's (live relighting's comes with it).
+    # Enabled, the add-on adds one depsgraph handler, the engine's one owner of changes (engine/scene/changes.py).
     assert enabled['handlers']['depsgraph_update_post'] == report['before']['handlers']['depsgraph_update_post'] + 1
     assert enabled['handlers']['load_post'] > report['before']['handlers']['load_post']
     for cycle in report['cycles']:

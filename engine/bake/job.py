@@ -8,8 +8,8 @@ import time
 class Job:
     """Runs ``steps`` (a generator yielding ``(what, fraction done)`` and returning the
     work's result) one step at a time.  ``cancel()`` closes it: the work's own cleanup runs
-    (its temporary data removed) and, since the engine writes only in a work's last step,
-    nothing of the file has changed."""
+    (its temporary data removed) and nothing of the file has changed: a bake writes only in
+    its last step, a comparison puts back what it wrote."""
 
     def __init__(self, steps):
         self._steps = steps

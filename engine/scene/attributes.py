@@ -6,7 +6,7 @@ import numpy as np
 from ..errors import BakeError
 
 COLOR_TYPES = ('FLOAT_COLOR', 'BYTE_COLOR')
-# Names Blender itself reads, and what for: never baked into, even with Replace (besides the
+# Names Blender itself reads, and what for: never baked into, even with Overwrite (besides the
 # required and the internal ones, whose '.' names hold topology, selection and hide flags).
 BLENDER_ATTRIBUTES = {'material_index': "material indices", 'sharp_face': "flat shading",
                       'sharp_edge': "sharp edges", 'crease_vert': "vertex creases", 'crease_edge': "edge creases",
