@@ -20,9 +20,16 @@ DATA = ('objects', 'meshes', 'node_groups', 'scenes', 'images', 'worlds', 'camer
 
 
 def snapshot():
-    """Everything of the file a bake may touch: each mesh's attributes and their values, the
-    active and render colors, and every datablock's name."""
+    """Everything of the file a bake or a comparison may touch: each mesh's attributes and
+    their values, the active and render colors, every datablock's name, the render settings a
+    comparison's renders use, the camera, the selection and the active object."""
     state = {kind: sorted(block.name_full for block in getattr(bpy.data, kind)) for kind in DATA}
+    scene, layer = bpy.context.scene, bpy.context.view_layer
+    render = scene.render
+    state['scene'] = (scene.camera and scene.camera.name, render.engine, render.resolution_x, render.resolution_y,
+                      render.filepath, scene.display.shading.color_type, scene.frame_current)
+    state['selection'] = (sorted(obj.name for obj in layer.objects if obj.select_get()),
+                          layer.objects.active and layer.objects.active.name)
     for mesh in bpy.data.meshes:
         state[mesh.name] = (mesh.color_attributes.active_color_name, mesh.color_attributes.default_color_name)
         for attribute in mesh.attributes:
