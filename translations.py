@@ -22,6 +22,14 @@ _LABELS = {
     "Intensity": "Intensidade", "Ambient": "Ambiente", "Shadows": "Sombras", "Shadow Samples": "Amostras de sombra",
     "World Samples": "Amostras do mundo", "AO Distance": "Distância da OA", "Threads": "Threads",
     "Overwrite": "Sobrescrever",
+    # Their choices (R, G, B, A and RGB stay as they are)
+    "Lighting": "Iluminação", "Ambient Occlusion": "Oclusão ambiente", "Vertex": "Vértice",
+    "Face Corner": "Canto de face", "Float": "Float", "Byte": "Byte", "Replace": "Substituir",
+    "Multiply": "Multiplicar", "Add": "Somar", "Bake Before Them": "Assar antes deles", "Refuse": "Recusar",
+    "Truncate": "Truncar", "Nearest": "Mais próximo", "Reference": "Referência",
+    "Square-Root Table": "Tabela de raízes quadradas", "Integrated Normalization": "Normalização integrada",
+    "Fast Inverse Square Root": "Raiz quadrada inversa rápida",
+    "R": "R", "G": "G", "B": "B", "A": "A", "RGB": "RGB",
 }
 _OPERATORS = {
     "Bake Lambert Lighting": "Assar iluminação de Lambert",

@@ -12,10 +12,11 @@ from lambert_bake.engine.options import BYTE_NOTE
 PORTUGUESE = translations.TRANSLATIONS["pt_BR"]
 
 
-def test_every_title_and_option_label_has_a_portuguese_translation(addon):
+def test_every_title_option_and_choice_has_a_portuguese_translation(addon):
     panels = [cls.bl_label for cls in classes if issubclass(cls, bpy.types.Panel)]
     operators = [cls.bl_label for cls in classes if issubclass(cls, bpy.types.Operator)]
-    labels = panels + [option.label for option in OPTIONS] + [BYTE_NOTE, "Bake", "Bake All"]
+    choices = [label for option in OPTIONS if option.choices for label, _ in option.choices.values()]
+    labels = panels + [option.label for option in OPTIONS] + choices + [BYTE_NOTE, "Bake", "Bake All"]
     missing = [label for label in labels if ("*", label) not in PORTUGUESE]
     missing += [label for label in operators if ("Operator", label) not in PORTUGUESE]
     assert not missing, missing
