@@ -13,7 +13,9 @@ PORTUGUESE = translations.TRANSLATIONS["pt_BR"]
 
 
 def test_every_title_option_and_choice_has_a_portuguese_translation(addon):
-    panels = [cls.bl_label for cls in classes if issubclass(cls, bpy.types.Panel)]
+    # The presets button's label is the last preset applied (Blender sets it): its own is "Bake Presets".
+    panels = [cls.bl_label for cls in classes if issubclass(cls, bpy.types.Panel) and not hasattr(cls, 'preset_subdir')]
+    panels.append("Bake Presets")
     operators = [cls.bl_label for cls in classes if issubclass(cls, bpy.types.Operator)]
     choices = [label for option in OPTIONS if option.choices for label, _ in option.choices.values()]
     labels = panels + [option.label for option in OPTIONS] + choices + [BYTE_NOTE, "Bake", "Bake All"]
