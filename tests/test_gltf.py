@@ -3,9 +3,11 @@
 .glb's COLOR_0, read back by a reader of its own (not Blender's importer)."""
 
 import json
+import os
 import struct
+import subprocess
+import sys
 
-import addon_utils
 import bpy
 import numpy as np
 import pytest
@@ -73,18 +75,32 @@ def corner_of(elements, normal):
     return max(elements, key=lambda element: float(element[0] @ normal))[1]
 
 
-@pytest.fixture
-def exporter(addon):
-    enabled = addon_utils.check("io_scene_gltf2")[1]
-    addon_utils.enable("io_scene_gltf2")
-    yield
-    if not enabled:
-        addon_utils.disable("io_scene_gltf2")
+# The export runs in a Blender of its own, which leaves at once: the PyPI bpy 4.2 module
+# crashes at exit after any glTF export, whatever else it did.
+EXPORT = """
+import os, sys
+import bpy, addon_utils
+bpy.ops.wm.open_mainfile(filepath=sys.argv[1])
+addon_utils.enable("io_scene_gltf2")
+done = bpy.ops.export_scene.gltf(filepath=sys.argv[2], export_format='GLB', use_selection=True,
+                                 export_vertex_color='ACTIVE', export_materials='NONE')
+print("EXPORTED", sorted(done), flush=True)
+os._exit(0)
+"""
+
+
+def export_glb(tmp_path):
+    blend, glb = tmp_path / "sphere.blend", tmp_path / "sphere.glb"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    done = subprocess.run([sys.executable, "-c", EXPORT, str(blend), str(glb)], capture_output=True, text=True,
+                          timeout=300, env=dict(os.environ))
+    assert "EXPORTED ['FINISHED']" in done.stdout, done.stdout[-2000:] + done.stderr[-2000:]
+    return glb
 
 
 @pytest.mark.parametrize('domain', ['POINT', 'CORNER'])
 @pytest.mark.parametrize('color_type', ['FLOAT_COLOR', 'BYTE_COLOR'])
-def test_the_bake_arrives_in_a_glb_as_color_0(scene, exporter, tmp_path, domain, color_type):
+def test_the_bake_arrives_in_a_glb_as_color_0(scene, tmp_path, domain, color_type):
     sphere = add_sphere(segments=24, rings=12)
     if domain == 'CORNER':   # flat: each face's corners of a vertex take their own light
         sphere.data.shade_flat()
@@ -93,10 +109,7 @@ def test_the_bake_arrives_in_a_glb_as_color_0(scene, exporter, tmp_path, domain,
     select_only(sphere)
     assert bpy.ops.lambert_bake.bake(domain=domain, color_type=color_type, normalize=True,
                                      attribute_name="Light") == {'FINISHED'}
-    path = tmp_path / "sphere.glb"
-    assert bpy.ops.export_scene.gltf(filepath=str(path), export_format='GLB', use_selection=True,
-                                     export_vertex_color='ACTIVE', export_materials='NONE') == {'FINISHED'}
-    positions, normals, colors = read_glb(path)
+    positions, normals, colors = read_glb(export_glb(tmp_path))
     groups = baked_by_position(sphere, "Light", domain)
     assert len(positions) >= (len(sphere.data.loops) if domain == 'CORNER' else len(sphere.data.vertices)) * 0.9
     errors = [np.abs(color - corner_of(groups[tuple(float(v) for v in position)], normal)).max()
