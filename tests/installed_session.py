@@ -7,6 +7,7 @@ Usage: python installed_session.py EXTENSION.zip REPOSITORY_DIRECTORY
 """
 
 import json
+import os
 import sys
 
 import bpy
@@ -63,6 +64,11 @@ def main(zip_path, directory):
     bpy.ops.wm.read_homefile(use_empty=True, use_factory_startup=False)   # a new file: its scene takes them
     settings = bpy.context.scene.lambert_bake
     report['preferred'] = [settings.attribute_name, settings.threads]
+    settings.property_unset('attribute_name')   # a file of its own, saved without the preference
+    saved = os.path.join(directory, "saved.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=saved)
+    bpy.ops.wm.open_mainfile(filepath=saved)
+    report['saved_keeps'] = bpy.context.scene.lambert_bake.attribute_name
     print("REPORT " + json.dumps(report))
 
 

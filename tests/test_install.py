@@ -68,6 +68,7 @@ def test_installed_copy_bakes_and_registers_cleanly(built_zip, tmp_path):
     assert report['bake'][0] == ['FINISHED'] and report['bake'][1] > 0.0
     assert report['bake_after_cycles'] == report['bake']
     assert report['preferred'] == ["FromPreferences", 2]   # a new file's scene starts with the preferences
+    assert report['saved_keeps'] == "LambertBake"   # a saved file, opened again, keeps what it has
     enabled = report['first_enabled']
     expected = {cls.__name__ for cls in lambert_bake.classes}
     assert set(enabled['types']) == expected
