@@ -10,6 +10,7 @@ _LABELS = {
     "Bake": "Assar", "Bake All": "Assar tudo", "Bake Presets": "Predefinições de assado",
     "Lights and Shadows": "Luzes e sombras", "World": "Mundo", "Output": "Saída", "Method": "Método",
     "Compare": "Comparar", "View": "Ver", "Lambert Bake": "Lambert Bake",
+    "{count} mesh(es) selected": "{count} malha(s) selecionada(s)",
     "Options: 3D Viewport > Sidebar > Lambert Bake": "Opções: Viewport 3D > Barra lateral > Lambert Bake",
     "The paper's methods:": "Os métodos do artigo:", "Solo:": "Sozinho:", "Solo: run Compare first":
         "Sozinho: rode Comparar antes", "Open Output Folder": "Abrir pasta de saída",
@@ -35,7 +36,8 @@ _OPERATORS = {
     "Bake Lambert Lighting": "Assar iluminação de Lambert",
     "Bake Lambert Lighting (All Meshes)": "Assar iluminação de Lambert (todas as malhas)",
     "Compare Methods": "Comparar métodos", "Add Method": "Adicionar método", "Remove Method": "Remover método",
-    "Move Method Up": "Subir método", "Move Method Down": "Descer método", "Add Bake Preset": "Adicionar predefinição",
+    "Move Method Up": "Subir método", "Move Method Down": "Descer método",
+    "Add Bake Preset": "Adicionar predefinição",
     "Side by Side": "Lado a lado", "Remove Side by Side": "Remover lado a lado", "Solo": "Sozinho",
     "Live Relighting": "Reiluminação ao vivo",
 }

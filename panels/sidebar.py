@@ -5,6 +5,7 @@ Lambert Bake in Properties > Render."""
 import os
 
 import bpy
+from bpy.app.translations import pgettext_iface as iface_
 from bl_ui.utils import PresetPanel
 
 from ..kernels.methods import get_method
@@ -36,7 +37,8 @@ class VIEW3D_PT_lambert_bake_bake(_LambertBakePanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         meshes = sum(1 for obj in context.selected_objects if obj.type == 'MESH')
-        layout.label(text=f"{meshes} mesh(es) selected", icon='MESH_DATA')
+        # Translated as a template, then filled: Blender would not find the filled text.
+        layout.label(text=iface_("{count} mesh(es) selected").format(count=meshes), icon='MESH_DATA', translate=False)
         draw_bake(layout, context.scene.lambert_bake)
 
 

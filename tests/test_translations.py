@@ -18,7 +18,8 @@ def test_every_title_option_and_choice_has_a_portuguese_translation(addon):
     panels.append("Bake Presets")
     operators = [cls.bl_label for cls in classes if issubclass(cls, bpy.types.Operator)]
     choices = [label for option in OPTIONS if option.choices for label, _ in option.choices.values()]
-    labels = panels + [option.label for option in OPTIONS] + choices + [BYTE_NOTE, "Bake", "Bake All"]
+    labels = panels + [option.label for option in OPTIONS] + choices + [BYTE_NOTE, "Bake", "Bake All",
+                                                                        "{count} mesh(es) selected"]
     missing = [label for label in labels if ("*", label) not in PORTUGUESE]
     missing += [label for label in operators if ("Operator", label) not in PORTUGUESE]
     assert not missing, missing
