@@ -26,6 +26,16 @@ def finished(steps):
             return end.value
 
 
+def passed_on(steps, change):
+    """The steps of ``steps`` passed on as ``change(step)``, giving what ``steps`` returns."""
+    while True:
+        try:
+            step = next(steps)
+        except StopIteration as end:
+            return end.value
+        yield change(step)
+
+
 @dataclass(frozen=True)
 class Occlusion:
     """A ray caster in the bake's frame: ``cast(origins (n, 3), directions (n, 3), lengths (n,))``

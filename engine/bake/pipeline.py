@@ -12,7 +12,7 @@ from ...kernels.blending import clamped_rows, combined, largest_magnitude
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame, set_start_directions
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
-from ...kernels.rays import FACTOR_DTYPE, finished
+from ...kernels.rays import FACTOR_DTYPE, finished, passed_on
 from ...kernels.shading import Shader
 from ..scene.attributes import check_target, existing_colors, write_colors
 from ..errors import BakeError
@@ -253,12 +253,7 @@ def cast_light_steps(settings, plan, batches, shader, engines, kept=None):
 
 def scaled(steps, low, high):
     """Steps of ``(what, fraction)`` passed on with the fraction mapped into [low, high]."""
-    while True:
-        try:
-            what, fraction = next(steps)
-        except StopIteration as end:
-            return end.value
-        yield what, low + (high - low) * fraction
+    return passed_on(steps, lambda step: (step[0], low + (high - low) * step[1]))
 
 
 def _received(visibilities, batches, lights):

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...kernels.geometry import pieces_bounds
-from ...kernels.rays import Occlusion
+from ...kernels.rays import Occlusion, passed_on
 from ...kernels.shadows import light_fraction_steps
 from ...kernels.world import WorldTerm, ambient_occlusion_steps, world_term_steps
 from ..scene.changes import CHANGES, watching
@@ -126,14 +126,9 @@ def cast_passes(passes, sources):
     for number, (what, steps_of) in enumerate(passes):
         results.append([])
         for index, source in enumerate(sources):
-            steps = steps_of(source)
-            while True:
-                try:
-                    done, total = next(steps)
-                except StopIteration as end:
-                    results[-1].append(end.value)
-                    break
-                yield what, (number * len(sources) + index + done / max(total, 1)) / count
+            first = number * len(sources) + index
+            results[-1].append((yield from passed_on(
+                steps_of(source), lambda step, first=first: (what, (first + step[0] / max(step[1], 1)) / count))))
     return results
 
 
