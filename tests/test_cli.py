@@ -374,3 +374,25 @@ def test_a_preset_the_user_added_bakes_from_the_command_line_by_its_name(shot):
         assert bpy.data.objects['Left'].data.color_attributes["Previa"].data_type == 'BYTE_COLOR'
     finally:
         path.unlink()
+
+
+def test_ctrl_c_during_a_jobs_last_step_discards_what_it_wrote(tmp_path):
+    """A comparison that ends while Ctrl+C comes has written its folder: the run removes it
+    and says it was cancelled."""
+    import shutil
+    import threading
+    import types
+    from lambert_bake import cli
+    from lambert_bake.engine import Job
+    folder = tmp_path / "compare-run"
+    asked = threading.Event()
+
+    def steps():
+        yield "Rendering", 0.9
+        folder.mkdir()   # the last step writes the run's folder...
+        asked.set()      # ... as Ctrl+C comes
+        return folder, {}
+    args = types.SimpleNamespace(interrupted=asked, quiet=True, json=False)
+    with pytest.raises(cli.Cancelled):
+        cli._run_job(Job(steps()), args, cli._Output(args), discard=lambda result: shutil.rmtree(result[0]))
+    assert not folder.exists()
