@@ -5,9 +5,9 @@
 
 A modal bake looks at its events between runs of ``STEP_SECONDS`` of steps, so Esc waits at
 most for that run and the step under way, then ``cancel()``.  Prints the largest steps
-and what they did (the largest is the wait: Blender building the casters' ray tree, which no
-step can split), the largest step casting rays, the cancel's time, that worst case, and that
-the file is unchanged.
+and what they did (the largest is the wait: reading the mesh, finding where its rays start,
+or Blender building one of the casters' ray trees), the largest step casting rays, the
+cancel's time, that worst case, and that the file is unchanged.
 """
 
 import argparse

@@ -249,36 +249,44 @@ def ray_start_directions(positions, normals, topology, corners, chunk=1 << 20):
     return directions
 
 
-def set_start_directions(pieces, topologies, batch=1 << 20):
+def start_direction_steps(pieces, topologies, batch=1 << 20):
     """Find the start directions of ``pieces`` (MeshPieces of one domain, ``ray_start_directions``) from their
     ``topologies`` (each piece's edges, or its faces' sizes for face corners), several small
     pieces at once (per call, numpy's fixed cost is most of a small mesh's), about ``batch``
-    elements at a time."""
-    start = 0
+    elements at a time.  A generator yielding ``(done, total)`` elements before each part of
+    the work (a batch's directions, then its vertices' spacing): a long bake's steps."""
+    total = sum(piece.size for piece in pieces)
+    start, done = 0, 0
     while start < len(pieces):
         stop, size = start, 0
         while stop < len(pieces) and (stop == start or size + pieces[stop].size <= batch):
             size += pieces[stop].size
             stop += 1
-        _set_start_directions_together(pieces[start:stop], topologies[start:stop])
-        start = stop
+        yield from _start_directions_together(pieces[start:stop], topologies[start:stop], done, total)
+        start, done = stop, done + size
 
 
-def _set_start_directions_together(pieces, topologies):
+def _start_directions_together(pieces, topologies, done, total):
+    yield done, total
     corners = pieces[0].element_vertices is not None
     vertex_starts = np.cumsum([0] + [len(piece.positions) for piece in pieces])
-    positions = np.concatenate([piece.positions for piece in pieces])
-    normals = np.concatenate([piece.normals for piece in pieces])
-    if corners:
-        topology = (np.concatenate([piece.element_vertices + first for piece, first in zip(pieces, vertex_starts)]),
-                    np.concatenate(topologies))
+    if len(pieces) == 1:   # a big mesh alone: no copies
+        positions, normals = pieces[0].positions, pieces[0].normals
+        topology = (pieces[0].element_vertices, topologies[0]) if corners else topologies[0]
     else:
-        topology = np.concatenate([edges + first for edges, first in zip(topologies, vertex_starts)])
+        positions = np.concatenate([piece.positions for piece in pieces])
+        normals = np.concatenate([piece.normals for piece in pieces])
+        if corners:
+            topology = (np.concatenate([piece.element_vertices + first for piece, first in zip(pieces, vertex_starts)]),
+                        np.concatenate(topologies))
+        else:
+            topology = np.concatenate([edges + first for edges, first in zip(topologies, vertex_starts)])
     directions = ray_start_directions(positions, normals, topology, corners)
-    spacing = vertex_spacing(positions, topology, corners)
     element_starts = np.cumsum([0] + [piece.size for piece in pieces])
     for piece, first, last in zip(pieces, element_starts, element_starts[1:]):
         piece.start_directions = directions[first:last]
+    yield done, total
+    spacing = vertex_spacing(positions, topology, corners)
     for piece, first, last in zip(pieces, vertex_starts, vertex_starts[1:]):
         piece.spacing = spacing[first:last]
 

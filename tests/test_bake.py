@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """The bake operator on Blender data, against analytic values computed with mathutils."""
 
+import itertools
+
 import bpy
 import numpy as np
 import pytest
@@ -189,16 +191,19 @@ def test_report_gives_count_and_milliseconds(scene, capfd):
     assert " ms" in out
 
 
-def test_progress_is_reported_per_stage(scene):
+@pytest.mark.parametrize('shadows,stages', [
+    (False, ["Reading the scene", "Shading", "Writing"]),
+    (True, ["Reading the scene", "Finding where rays start", "Building the ray tree", "Shadows of 'Sun'", "Shading",
+            "Writing"])])
+def test_progress_is_reported_per_stage(scene, shadows, stages):
     objects = [add_sphere(f"S{i}", location=(3.0 * i, 0.0, 0.0)) for i in range(3)]
     add_light('SUN')
     select_only(*objects)
-    job = Job(bake_steps(bpy.context, BakeSettings(shadows=False)))
+    job = Job(bake_steps(bpy.context, BakeSettings(shadows=shadows)))
     statuses = []
     while job.step():
         statuses.append(job.status)
-    assert [what for what, _ in statuses] == ["Reading the scene", "Finding where rays start", "Building the ray tree",
-                                              "Shading", "Writing"]
+    assert [what for what, _ in itertools.groupby(what for what, _ in statuses)] == stages
     assert [fraction for _, fraction in statuses] == sorted(fraction for _, fraction in statuses)
     assert sorted(job.result.objects) == ["S0", "S1", "S2"]
 

@@ -4,9 +4,10 @@
 import numpy as np
 import pytest
 
-from lambert_bake.kernels.geometry import (MeshPiece, MeshPieces, corner_inwards, normal_matrix, ray_start_directions, set_start_directions,
+from lambert_bake.kernels.geometry import (MeshPiece, MeshPieces, corner_inwards, normal_matrix, ray_start_directions, start_direction_steps,
                                          vertex_inwards)
 from lambert_bake.kernels.shading import Workspace, world_arrays
+from lambert_bake.kernels.rays import finished
 
 
 def framed(source, chunk_size=4096):
@@ -198,7 +199,7 @@ def test_where_a_wall_stands_on_a_floor_the_way_points_into_the_room():
 
 @pytest.mark.parametrize('corners', [False, True])
 def test_the_start_directions_of_pieces_found_together_are_each_pieces_own(corners):
-    """Small pieces' start directions are found in one pass (``set_start_directions``): the same as each alone."""
+    """Small pieces' start directions are found in one pass (``start_direction_steps``): the same as each alone."""
     pieces, topologies, alone = [], [], []
     for count, lift in ((2, 0.0), (3, 1.0), (1, 2.0)):
         positions, faces, sizes = quad_grid(count)
@@ -209,7 +210,7 @@ def test_the_start_directions_of_pieces_found_together_are_each_pieces_own(corne
         pieces.append(piece)
         topologies.append(topology)
         alone.append(ray_start_directions(positions, piece.normals, (faces, sizes) if corners else topology, corners))
-    set_start_directions(pieces, topologies, batch=41 if corners else 26)   # two pieces together, one alone
+    finished(start_direction_steps(pieces, topologies, batch=41 if corners else 26))   # two pieces together, one alone
     for piece, expected in zip(pieces, alone):
         np.testing.assert_allclose(piece.start_directions, expected, atol=1e-6)
     assert not np.allclose(alone[1][:len(alone[0])], alone[0][:len(alone[1])])

@@ -59,8 +59,11 @@ def lit_scene(scene):
     return sphere, floor
 
 
-def steps_of(job):
-    count = 0
+def steps_of(make_job):
+    """The steps of a job made by ``make_job`` after one has run: the first finds where the
+    rays start off the meshes, and later ones keep that."""
+    make_job().run()
+    job, count = make_job(), 0
     while job.step():
         count += 1
     return count
@@ -89,14 +92,14 @@ def bake_job(objects=None, **options):
 
 @pytest.mark.parametrize('attribute', ["LambertBake", "New"])   # blended into the floor's colours, or created
 def test_a_bake_cancelled_at_any_step_changes_nothing(lit_scene, attribute):
-    count = steps_of(bake_job(attribute_name="Counting"))
+    count = steps_of(lambda: bake_job(attribute_name="Counting"))
     assert count >= 5   # reading, three passes of rays (two lights, the world), shading, writing
     cancelled_at_every_step(lambda: bake_job(attribute_name=attribute, blend_mode='MULTIPLY'), count)
 
 
 def test_bake_all_cancelled_at_any_step_changes_nothing(lit_scene):
     everything = view_layer_meshes(bpy.context.view_layer)
-    count = steps_of(bake_job(everything, bake_type='AO', attribute_name="Counting"))
+    count = steps_of(lambda: bake_job(everything, bake_type='AO', attribute_name="Counting"))
     assert count >= 3
     cancelled_at_every_step(lambda: bake_job(everything, bake_type='AO', attribute_name="Occlusion"), count)
 
@@ -110,7 +113,7 @@ def test_a_comparison_cancelled_at_any_step_changes_nothing_and_writes_no_folder
     bpy.context.scene.camera = camera
     specs = [MethodSpec('REFERENCE'), MethodSpec('INTEGRATED', 21)]
     settings = BakeSettings(world=False, shadow_samples=4)
-    count = steps_of(Job(compare_steps(bpy.context, settings, specs, str(tmp_path / "first"), runs=1)))
+    count = steps_of(lambda: Job(compare_steps(bpy.context, settings, specs, str(tmp_path / "first"), runs=1)))
     assert count >= 5
     for obj in (sphere, floor):   # the first comparison's attribute, changed by the user since
         colors = obj.data.color_attributes["LambertBake_REFERENCE"]
@@ -122,6 +125,21 @@ def test_a_comparison_cancelled_at_any_step_changes_nothing_and_writes_no_folder
     # A run in the other domain overwrites the earlier attributes: cancelled, it makes them again as they were.
     corners = BakeSettings(world=False, shadow_samples=4, domain='CORNER', overwrite=True)
     cancelled_at_every_step(lambda: Job(compare_steps(bpy.context, corners, specs, str(runs), runs=1)), count)
+
+
+def test_a_big_casters_ray_trees_are_built_a_step_each_and_cast_as_one_tree(lit_scene, monkeypatch):
+    sphere, floor = lit_scene
+    bake_job(attribute_name="One tree").run()
+    # The floor and the sphere gathered into one caster of 29,760 triangles: three slabs.
+    monkeypatch.setattr(raycast, 'TREE_TRIANGLES', 10_000)
+    job = bake_job(attribute_name="Slabs")
+    statuses = []
+    while job.step():
+        statuses.append(job.status[0])
+    assert statuses.count("Building the ray tree") == 3 + 1   # before each slab's tree, and after the last
+    for obj in lit_scene:
+        np.testing.assert_array_equal(read_colors(obj.data, "Slabs"), read_colors(obj.data, "One tree"))
+    cancelled_at_every_step(lambda: bake_job(attribute_name="LambertBake"), len(statuses))
 
 
 def test_no_step_casts_more_than_one_batch_of_rays(lit_scene, monkeypatch):

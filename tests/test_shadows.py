@@ -118,15 +118,24 @@ def test_instances_of_different_collections_each_cast_their_own_shape(stage):
     assert share >= 0.99 and error <= 0.02, (share, error)
 
 
-def test_a_large_caster_copied_by_blender_and_casters_in_several_meshes_shadow_as_cycles(stage, monkeypatch):
+@pytest.mark.parametrize('tree_triangles,slabs', [(ray_engine.TREE_TRIANGLES, 0), (1500, 6), (2500, 4)])
+def test_a_large_caster_copied_by_blender_and_casters_in_several_meshes_shadow_as_cycles(stage, monkeypatch,
+                                                                                          tree_triangles, slabs):
     floor, cube = stage
     bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32, radius=0.5, location=(-1.0, 0.6, 1.0),
                                          rotation=(0.3, 0.2, 0.5), scale=(1.0, 0.6, 0.8))
     light = add_light('POINT', location=(-0.5, 0.4, 4.0), energy=300.0)
     gathered = ours(floor)
-    # The ball (1,986 vertices) copied by Blender; the floor (1,681) and the cube gathered apart.
+    # The ball (1,986 vertices, 4,032 triangles) copied by Blender; the floor (1,681) and the
+    # cube gathered apart (3,212 triangles); each cut into slabs, a ray tree each, when more
+    # than ``tree_triangles``.
     monkeypatch.setattr(ray_casters, 'GROUP', 1700)
+    monkeypatch.setattr(ray_engine, 'TREE_TRIANGLES', tree_triangles)
+    made = []
+    slab_tree = ray_engine._slab_tree
+    monkeypatch.setattr(ray_engine, '_slab_tree', lambda *arguments: made.append(1) or slab_tree(*arguments))
     got = ours(floor)
+    assert len(made) == slabs
     share, error = agreement(got, cycles(floor, [light]), ours(floor, shadows=False, attribute_name="Unshadowed"))
     assert share >= 0.99 and error <= 0.02, (share, error)
     assert np.mean(got == gathered) >= 0.999

@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from ...kernels.blending import clamped_rows, combined, largest_magnitude
-from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame, set_start_directions
+from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame, start_direction_steps
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
 from ...kernels.rays import FACTOR_DTYPE, finished, passed_on
@@ -122,17 +122,17 @@ def read_scene(context, settings, meshes, warnings, attribute_names=None, light_
     of ``meshes`` (``bake_candidates``, with their ``warnings``) and a Geometry per batch of
     about BATCH_ELEMENTS (one batch unless ``batched``), and the ray engines the bake needs
     made in ``rays`` (an ``Engines`` or ``KeptVisibility``)."""
-    plan, batches, find_start_directions = read_scene_parts(context, settings, meshes, warnings, attribute_names,
-                                                             light_names, rays, batched)
-    find_start_directions()
+    plan, batches, start_directions = read_scene_parts(context, settings, meshes, warnings, attribute_names,
+                                                        light_names, rays, batched)
+    finished(start_directions())
     return plan, batches
 
 
 def read_scene_parts(context, settings, meshes, warnings, attribute_names=None, light_names=None, rays=None,
                      batched=True):
-    """``read_scene`` in two steps: (plan, batches, a function that finds the directions the
-    batches' rays start off along), that function's work (for a big mesh, as long as the
-    reading) being the second."""
+    """``read_scene`` in parts: (plan, batches, a function giving the steps that find the
+    directions the batches' rays start off along), those steps (for a big mesh, as long as
+    the reading) coming after it."""
     world = scene_world(context.scene, warnings) if settings.bake_type == 'LIGHTING' and settings.world else None
 
     def reader(view):
@@ -144,7 +144,7 @@ def read_scene_parts(context, settings, meshes, warnings, attribute_names=None, 
         if rays is not None and batches:
             rays.prepare(view, [geometry.source for geometry in batches],
                          needed_blockers(settings, plan.lights, plan.world), warnings)
-        return plan, batches, lambda: [set_start_directions(*missing) for missing in topologies]
+        return plan, batches, lambda: (step for missing in topologies for step in start_direction_steps(*missing))
     return read_as_rendered(context, reader)
 
 
@@ -171,13 +171,13 @@ def bake_steps(context, settings, objects=None, light_names=None, kept=None, bas
     yield "Reading the scene", 0.0
     with ExitStack() as stack:
         rays = kept if kept is not None else stack.enter_context(Engines())
-        plan, batches, find_start_directions = read_scene_parts(context, settings, meshes, warnings,
-                                                                light_names=light_names, rays=rays)
-        yield "Finding where rays start", READ / 3
-        find_start_directions()
+        plan, batches, start_directions = read_scene_parts(context, settings, meshes, warnings,
+                                                           light_names=light_names, rays=rays)
+        for _ in start_directions():
+            yield "Finding where rays start", READ / 3
         engines = kept.engines if kept is not None else rays
-        yield "Building the ray tree", 2 * READ / 3
-        engines.build_trees()
+        for _ in engines.tree_steps():
+            yield "Building the ray tree", 2 * READ / 3
         result = BakeResult(lights=len(plan.lights), warnings=plan.warnings,
                             world=plan.world.name if plan.world else None)
         if settings.bake_type == 'AO':
@@ -347,7 +347,7 @@ def read_pieces(targets, domain):
 
 def _missing_topologies(geometry):
     """(pieces, their topologies): the pieces whose start directions are not found yet (they
-    are kept with the piece), for ``set_start_directions``."""
+    are kept with the piece), for ``start_direction_steps``."""
     missing = [(target, piece) for target, piece in zip(geometry.targets, geometry.source.pieces)
                if piece.start_directions is None and piece.size]
     return [piece for _, piece in missing], [read_topology(target.evaluated_mesh, piece) for target, piece in missing]

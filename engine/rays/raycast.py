@@ -5,13 +5,17 @@ a temporary scene that leaves nothing behind.  See docs/design.md."""
 import bpy
 import numpy as np
 
-from ...kernels.rays import RAY_BATCH
+from ...kernels.rays import RAY_BATCH, finished
 from ..scene.changes import CHANGES
 from ..scene.rendered import TAG, alive, keep_temporary
 from .casters import caster_meshes
 
 PREFIX = ".LambertBake Rays"
 DIRECTION, LENGTH, HIT = "ray_direction", "ray_length", "ray_hit"
+# A ray tree's triangles at most: one step, about 0.45 s to build on 2 cores; more trees
+# cost each ray more (each tree finds its own nearest hit).
+TREE_TRIANGLES = 3 << 19
+SLAB_SAMPLES = 4096   # vertices whose positions place a big caster's slabs
 
 
 def _socket(sockets, name):
@@ -29,6 +33,7 @@ class RayEngine:
         self.frame = frame
         self._made = []
         self._depsgraph = None
+        self._probe = None
         try:
             self._build(view, frame, blockers, warnings)
         except BaseException:
@@ -47,30 +52,80 @@ class RayEngine:
                 lows.append(low)
                 highs.append(high)
         self.casting = any(len(caster.data.polygons) for caster in casters)
-        self.has_cast = False
         self.low, self.high = (np.min(lows, axis=0), np.max(highs, axis=0)) if casters else (None, None)
         for caster in casters:
             self.scene.collection.objects.link(caster)
-        target = casters[0] if len(casters) == 1 else self._joined(casters)
+        # The targets are not linked: each is evaluated with its tree, in ``tree_steps``.
+        self._unbuilt = self._tree_targets(casters) if self.casting else []
         self.rays = self._keep(bpy.data.meshes.new(PREFIX))
-        ray_object = self._keep(bpy.data.objects.new(PREFIX, self.rays))
-        ray_object.modifiers.new("Raycast", 'NODES').node_group = self._keep(_raycast_tree(target))
-        self.scene.collection.objects.link(ray_object)
-        self.ray_object = ray_object
+        self.ray_object = self._keep(bpy.data.objects.new(PREFIX, self.rays))
+        self.ray_object.modifiers.new("Raycast", 'NODES').node_group = self._keep(_raycast_tree(self._unbuilt))
+
+    def _tree_targets(self, casters):
+        """Objects whose evaluated meshes hold the casters' triangles, about ``TREE_TRIANGLES``
+        or fewer each (a big caster in slabs, small ones joined): a tree each."""
+        targets, group, size = [], [], 0
+        for caster in casters:
+            for part, triangles in self._parts(caster):
+                if group and size + triangles > TREE_TRIANGLES:
+                    targets.append(self._target(group))
+                    group, size = [], 0
+                group.append(part)
+                size += triangles
+        if group:
+            targets.append(self._target(group))
+        return targets
+
+    def _target(self, parts):
+        return parts[0] if len(parts) == 1 else self._joined(parts)
+
+    def _parts(self, caster):
+        """(object, its triangles) of the parts of a caster: itself, or slabs of it across its
+        longest axis with about as many triangles each."""
+        mesh = caster.data
+        triangles = len(mesh.loops) - 2 * len(mesh.polygons)
+        count = -(-triangles // TREE_TRIANGLES)
+        if count <= 1:
+            return [(caster, triangles)]
+        axis, bounds = _slab_bounds(mesh, count)
+        return [(self._slab(caster, axis, low, high), triangles // count) for low, high in zip(bounds, bounds[1:])]
+
+    def _slab(self, caster, axis, low, high):
+        """An object whose evaluated mesh is the faces of ``caster`` whose centres lie from
+        ``low`` to below ``high`` along ``axis``: each face in one slab."""
+        slab = self._keep(bpy.data.objects.new(PREFIX + " Slab", self._keep(bpy.data.meshes.new(PREFIX + " Slab"))))
+        slab.modifiers.new("Slab", 'NODES').node_group = self._keep(_slab_tree(caster, axis, low, high))
+        return slab
 
     def _joined(self, casters):
         """An object whose evaluated mesh joins ``casters``: evaluated once, it keeps the
         Raycast node's tree between casts as a single caster mesh does."""
         joined = self._keep(bpy.data.objects.new(PREFIX + " Joined", self._keep(bpy.data.meshes.new(PREFIX + " Joined"))))
         joined.modifiers.new("Join", 'NODES').node_group = self._keep(_join_tree(casters))
-        self.scene.collection.objects.link(joined)
         return joined
 
-    def build_tree(self):
-        """One ray, so that the Raycast node builds its tree of the casters (kept from then on),
-        unless it has cast already."""
-        if self.casting and not self.has_cast:
-            self.cast(np.zeros((1, 3), np.float32), np.array([[0.0, 0.0, 1.0]], np.float32), np.zeros(1, np.float32))
+    def tree_steps(self):
+        """Let Blender build the casters' ray trees, one target's a step, yielding before each
+        and after the last (the first cast would build them all at once): each tree stays with
+        its target's evaluated mesh, found there by the casts."""
+        building = bool(self._unbuilt)
+        while self._unbuilt:
+            yield
+            probe = self._keep(bpy.data.objects.new(PREFIX + " Tree", self._probe_mesh()))
+            probe.modifiers.new("Raycast", 'NODES').node_group = self._keep(_raycast_tree([self._unbuilt.pop()]))
+            self.scene.collection.objects.link(probe)
+            self._evaluate()
+        if self.casting and self.ray_object.name not in self.scene.collection.objects:
+            self.scene.collection.objects.link(self.ray_object)
+        if building:
+            yield   # and after the last: the first cast is a step apart
+
+    def _probe_mesh(self):
+        """One ray, of length 0 (the tree is built all the same), for ``tree_steps``."""
+        if self._probe is None:
+            self._probe = self._keep(bpy.data.meshes.new(PREFIX + " Tree"))
+            self._probe.vertices.add(1)
+        return self._probe
 
     def cast(self, origins, directions, lengths):
         """Hits (n,) bool of rays from ``origins`` along ``directions`` (n, 3) float32 for
@@ -78,7 +133,7 @@ class RayEngine:
         hits = np.zeros(len(origins), bool)
         if not self.casting:
             return hits
-        self.has_cast = True
+        finished(self.tree_steps())
         for start in range(0, len(origins), RAY_BATCH):
             stop = min(start + RAY_BATCH, len(origins))
             self._write(origins[start:stop], directions[start:stop], lengths[start:stop])
@@ -164,25 +219,79 @@ def _join_tree(casters):
     return tree
 
 
-def _raycast_tree(caster):
-    """Points -> Raycast(position, ray_direction, ray_length) against ``caster`` -> ray_hit."""
+def _slab_bounds(mesh, count):
+    """(axis (3,), ``count`` + 1 bounds along it) that part ``mesh``'s faces into ``count``
+    slabs of about as many faces, from a sample of its vertices (read one by one: the mesh is
+    big, and numpy's temporaries stay small)."""
+    positions = mesh.attributes['position'].data
+    rows = np.linspace(0, len(positions) - 1, min(SLAB_SAMPLES, len(positions))).astype(np.int64)
+    sample = np.array([positions[int(row)].vector[:] for row in rows], np.float64)
+    axis = np.eye(3)[np.argmax(np.ptp(sample, axis=0))]
+    inner = np.quantile(sample @ axis, np.arange(1, count) / count)
+    limit = float(np.finfo(np.float32).max)
+    return axis, [-limit, *inner.tolist(), limit]
+
+
+def _slab_tree(caster, axis, low, high):
+    """Nothing in -> the faces of ``caster`` whose centres lie from ``low`` to below ``high``
+    along ``axis``."""
+    tree, _, group_out = _geometry_tree(PREFIX + " Slab")
+    nodes, links = tree.nodes, tree.links
+    along = nodes.new('ShaderNodeVectorMath')
+    along.operation = 'DOT_PRODUCT'
+    links.new(nodes.new('GeometryNodeInputPosition').outputs["Position"], along.inputs[0])
+    along.inputs[1].default_value = axis.tolist()
+    beyond = []
+    for bound, operation in ((low, 'LESS_THAN'), (high, 'GREATER_EQUAL')):
+        compare = nodes.new('FunctionNodeCompare')
+        compare.data_type, compare.operation = 'FLOAT', operation
+        links.new(_socket(along.outputs, "Value"), _socket(compare.inputs, "A"))
+        _socket(compare.inputs, "B").default_value = bound
+        beyond.append(compare.outputs["Result"])
+    delete = nodes.new('GeometryNodeDeleteGeometry')
+    delete.domain, delete.mode = 'FACE', 'ALL'
+    links.new(_object_geometry(tree, caster), delete.inputs["Geometry"])
+    links.new(_either(tree, *beyond), delete.inputs["Selection"])
+    links.new(delete.outputs["Geometry"], _socket(group_out.inputs, "Geometry"))
+    return tree
+
+
+def _raycast_tree(targets):
+    """Points -> Raycast(position, ray_direction, ray_length) against each of ``targets``,
+    any hit -> ray_hit."""
     tree, group_in, group_out = _geometry_tree(PREFIX)
     nodes, links = tree.nodes, tree.links
-    cast = nodes.new('GeometryNodeRaycast')
-    links.new(_object_geometry(tree, caster), _socket(cast.inputs, "Target Geometry"))
-    links.new(nodes.new('GeometryNodeInputPosition').outputs["Position"], _socket(cast.inputs, "Source Position"))
-    for name, data_type, socket in ((DIRECTION, 'FLOAT_VECTOR', "Ray Direction"), (LENGTH, 'FLOAT', "Ray Length")):
+    position = nodes.new('GeometryNodeInputPosition').outputs["Position"]
+    inputs = {}
+    for name, data_type in ((DIRECTION, 'FLOAT_VECTOR'), (LENGTH, 'FLOAT')):
         attribute = nodes.new('GeometryNodeInputNamedAttribute')
         attribute.data_type = data_type
         attribute.inputs["Name"].default_value = name
-        links.new(_socket(attribute.outputs, "Attribute"), _socket(cast.inputs, socket))
+        inputs[name] = _socket(attribute.outputs, "Attribute")
+    hit = None
+    for target in targets:
+        cast = nodes.new('GeometryNodeRaycast')
+        links.new(_object_geometry(tree, target), _socket(cast.inputs, "Target Geometry"))
+        links.new(position, _socket(cast.inputs, "Source Position"))
+        links.new(inputs[DIRECTION], _socket(cast.inputs, "Ray Direction"))
+        links.new(inputs[LENGTH], _socket(cast.inputs, "Ray Length"))
+        hit = _socket(cast.outputs, "Is Hit") if hit is None else _either(tree, hit, _socket(cast.outputs, "Is Hit"))
     store = nodes.new('GeometryNodeStoreNamedAttribute')
     store.data_type, store.domain = 'BOOLEAN', 'POINT'
     store.inputs["Name"].default_value = HIT
     links.new(_socket(group_in.outputs, "Geometry"), store.inputs["Geometry"])
-    links.new(_socket(cast.outputs, "Is Hit"), _socket(store.inputs, "Value"))
+    if hit is not None:
+        links.new(hit, _socket(store.inputs, "Value"))
     links.new(store.outputs["Geometry"], _socket(group_out.inputs, "Geometry"))
     return tree
+
+
+def _either(tree, first, second):
+    either = tree.nodes.new('FunctionNodeBooleanMath')
+    either.operation = 'OR'
+    tree.links.new(first, either.inputs[0])
+    tree.links.new(second, either.inputs[1])
+    return either.outputs[0]
 
 
 def leftovers():

@@ -64,11 +64,11 @@ class Engines:
             if blockers not in self._made:
                 self._made[blockers] = RayEngine(view, sources[0].frame, blockers, warnings)
 
-    def build_trees(self):
-        """Let Blender build each engine's ray tree now (it does at an engine's first cast): a
-        step of its own in a long bake, the longest of a big mesh's."""
+    def tree_steps(self):
+        """Let Blender build the engines' ray trees now (it does at an engine's first cast),
+        yielding before each tree: the longest steps of a big mesh's bake."""
         for engine in self._made.values():
-            engine.build_tree()
+            yield from engine.tree_steps()
 
     def blocking(self, sources, blockers=None):
         """The Occlusion, for ``sources``, of the casters ``blockers`` lets through."""

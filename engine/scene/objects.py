@@ -230,7 +230,7 @@ def read_piece(evaluated, mesh, domain, positions):
 
 
 def read_topology(mesh, piece):
-    """What ``piece``'s start directions are found from (``kernels.geometry.set_start_directions``): its faces'
+    """What ``piece``'s start directions are found from (``kernels.geometry.start_direction_steps``): its faces'
     sizes for face corners, else its edges; ``mesh`` is its mesh."""
     if piece.element_vertices is not None:
         return read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
