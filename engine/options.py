@@ -8,7 +8,7 @@ from typing import NamedTuple
 
 from ..kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE, Parameter, get_method
-from .errors import BakeError
+from .errors import BakeError, Message
 
 # identifier -> (label, description), for the properties and the command line's choices.
 DOMAINS = {
@@ -198,25 +198,28 @@ class _Settings:
 
     def check(self):
         """Raise BakeError for a setting no bake can use, as a light's NaN is refused."""
-        for label, values in (("intensity", [self.intensity]), ("ambient colour", self.ambient)):
+        for label, values in ((Message("intensity"), [self.intensity]), (Message("ambient colour"), self.ambient)):
             if not all(math.isfinite(value) for value in values):
-                raise BakeError(f"The bake's {label} is not finite")
+                raise BakeError("The bake's {label} is not finite", label=label)
             if any(abs(value) > MAGNITUDE_LIMIT for value in values):
-                raise BakeError(f"The bake's {label} is beyond {MAX_MAGNITUDE:g}")
+                raise BakeError("The bake's {label} is beyond {limit:g}", label=label, limit=MAX_MAGNITUDE)
         if self.threads < 0:
-            raise BakeError(f"Threads must be 0 (every core) or more, not {self.threads}")
-        for label, samples in (("Shadow", self.shadow_samples), ("World", self.world_samples)):
+            raise BakeError("Threads must be 0 (every core) or more, not {threads}", threads=self.threads)
+        for label, samples in ((Message("Shadow samples"), self.shadow_samples),
+                               (Message("World samples"), self.world_samples)):
             if not 1 <= samples <= self.SHADOW_SAMPLES_MAX:
-                raise BakeError(f"{label} samples must be from 1 to {self.SHADOW_SAMPLES_MAX:,}, not {samples}")
+                raise BakeError("{label} must be from 1 to {most:,}, not {samples}", label=label,
+                                most=self.SHADOW_SAMPLES_MAX, samples=samples)
         for option in self.OPTIONS:
             value = getattr(self, option.name)
             # The kernel checks the method and its rounding, naming them its own way.
             if option.kind == 'ENUM' and not option.method and value not in option.choices:
                 label = option.name.replace('_', ' ').capitalize()
-                raise BakeError(f"{label} must be one of {', '.join(option.choices)}, not {value!r}")
+                raise BakeError("{label} must be one of {choices}, not {value!r}", label=label,
+                                choices=', '.join(option.choices), value=value)
         if not (math.isfinite(self.ao_distance) and 0.0 <= self.ao_distance <= MAGNITUDE_LIMIT):
-            raise BakeError(f"The AO distance must be 0 (the world's) or a positive distance up to "
-                            f"{MAX_MAGNITUDE:g}, not {self.ao_distance}")
+            raise BakeError("The AO distance must be 0 (the world's) or a positive distance up to {limit:g}, not "
+                            "{distance}", limit=MAX_MAGNITUDE, distance=self.ao_distance)
 
     def occlusion_distance(self, scene):
         """The AO bake's distance in world units: the option, or else the world's AO distance."""

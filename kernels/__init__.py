@@ -12,6 +12,7 @@
 - ``shadows``: each light's fraction that reaches each element.
 - ``world``: the world's light and ambient occlusion.
 - ``sky``: a world image's directions, blocks and importance.
+- ``errors``: messages kept as templates, to translate, and the kernels' error of bad input.
 - ``blending``: the bake combined with an attribute's values: blend modes and channels.
 - ``vectors``: dot products on the (3, N) layout, hashes of rows, luminance weights.
 - ``benchmark``: synthetic vertices and lights, and round-robin timing, for the kernel

@@ -9,6 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from . import light_shapes
+from .errors import InputError, Message
 from .geometry import IDENTITY, MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from .vectors import dot
 
@@ -23,12 +24,11 @@ _MAX_SPOT_SMOOTH = 1e30
 FAR = 2.0 ** 40   # frame units from the meshes: beyond, their extent is below float32's precision
 
 
-class NotRepresentable(ValueError):
+class NotRepresentable(InputError):
     """A light's value that float32 cannot hold or compute, raised before anything is written."""
 
-    def __init__(self, light_name, reason, element=None):
-        super().__init__(f"Light {light_name!r}: {reason}")
-        self.light_name = light_name
+    def __init__(self, template, element=None, **fields):
+        super().__init__(template, **fields)
         self.element = element   # where it happened: within a chunk, then within the source
 
 
@@ -70,20 +70,22 @@ class Light:
 
     def __post_init__(self):
         if self.kind not in LIGHT_KINDS:
-            raise ValueError(f"Light {self.name!r}: unknown type {self.kind!r}")
-        fields = {'colour and power': self.rgb, 'rotation and scale': self.axes, 'spot size': self.spot_size,
-                  'spot blend': self.spot_blend, 'radius': self.radius, 'angle': self.angle, 'size': self.size,
-                  'spread': self.spread}
+            raise InputError("Light {light!r}: unknown type {kind!r}", light=self.name, kind=self.kind)
+        fields = {Message('colour and power'): self.rgb, Message('rotation and scale'): self.axes,
+                  Message('spot size'): self.spot_size, Message('spot blend'): self.spot_blend,
+                  Message('radius'): self.radius, Message('angle'): self.angle, Message('size'): self.size,
+                  Message('spread'): self.spread}
         if self.positional:   # a sun shines from where it is turned, wherever it stands
-            fields['location'] = self.position
+            fields[Message('location')] = self.position
         for label, value in fields.items():
             values = np.asarray(value, dtype=np.float64)
             if not np.all(np.isfinite(values)):
-                raise ValueError(f"Light {self.name!r}: its {label} is not finite")
+                raise InputError("Light {light!r}: its {label} is not finite", light=self.name, label=label)
             if np.any(np.abs(values) > MAGNITUDE_LIMIT):
-                raise ValueError(f"Light {self.name!r}: its {label} is beyond {MAX_MAGNITUDE:g}")
+                raise InputError("Light {light!r}: its {label} is beyond {limit:g}", light=self.name, label=label,
+                                 limit=MAX_MAGNITUDE)
         if np.shape(self.rgb) != (3,) or np.shape(self.position) != (3,) or np.shape(self.axes) != (3, 3):
-            raise ValueError(f"Light {self.name!r}: rgb and position need 3 values, axes 3 x 3")
+            raise InputError("Light {light!r}: rgb and position need 3 values, axes 3 x 3", light=self.name)
 
     @property
     def positional(self):
@@ -169,7 +171,8 @@ class PreparedLight:
         with np.errstate(over='ignore'):
             self.scale = scale.astype(dtype).reshape(3, 1)
         if not np.all(np.isfinite(self.scale)):
-            raise NotRepresentable(self.name, "its power over this distance exceeds the largest float32 colour")
+            raise NotRepresentable("Light {light!r}: its power over this distance exceeds the largest float32 colour",
+                                   light=self.name)
 
     def _prepare_shape(self, light, axes, frame, dtype):
         """A positional soft light's shape, and the factor its closed form needs, in world units."""
@@ -244,9 +247,9 @@ class PreparedLight:
         if rr.min() < self.tiny:
             unmeasurable = (rr < self.tiny) & np.any(r != 0.0, axis=0)
             if unmeasurable.any():
-                raise NotRepresentable(self.name, "it is closer to a vertex than float32 can measure "
-                                                  "(about 1e-19 of the baked meshes' size), but not on it",
-                                       int(np.argmax(unmeasurable)))
+                raise NotRepresentable("Light {light!r}: it is closer to a vertex than float32 can measure "
+                                       "(about 1e-19 of the baked meshes' size), but not on it",
+                                       int(np.argmax(unmeasurable)), light=self.name)
         return r, rr
 
     def falloff(self, rr, lw):

@@ -7,6 +7,7 @@ from typing import Callable
 
 import numpy as np
 
+from .errors import InputError
 from .tables import (PAPER_TABLE_SIZES, ROUNDING_MODES, TABLE_SIZE_MAX, TABLE_SIZE_MIN,
                      SqrtTable)
 from .vectors import dot
@@ -274,14 +275,14 @@ def parse_method_specs(text):
     for entry in (part.strip() for part in text.split(',')):
         fields = entry.split(':')
         if not entry or len(fields) > 3:
-            raise ValueError(f"Bad method spec {entry!r}: write METHOD[:TABLE_SIZE[:ROUNDING]]")
+            raise InputError("Bad method spec {entry!r}: write METHOD[:TABLE_SIZE[:ROUNDING]]", entry=entry)
         method = get_method(fields[0].upper())
         if len(fields) > 1 and not method.uses_table:
-            raise ValueError(f"Bad method spec {entry!r}: {method.identifier} has no table")
+            raise InputError("Bad method spec {entry!r}: {method} has no table", entry=entry, method=method.identifier)
         try:
             size = int(fields[1]) if len(fields) > 1 else TABLE_SIZE.default
         except ValueError:
-            raise ValueError(f"Bad method spec {entry!r}: the table size must be an integer") from None
+            raise InputError("Bad method spec {entry!r}: the table size must be an integer", entry=entry) from None
         spec = MethodSpec(method.identifier, size, fields[2].upper() if len(fields) > 2 else ROUNDING.default)
         spec.build()  # the size and rounding are checked here
         specs.append(spec)
@@ -303,7 +304,8 @@ def get_method(identifier):
     try:
         return METHODS[identifier]
     except KeyError:
-        raise ValueError(f"Unknown method {identifier!r}: choose one of {', '.join(METHODS)}") from None
+        raise InputError("Unknown method {method!r}: choose one of {choices}", method=identifier,
+                         choices=', '.join(METHODS)) from None
 
 
 def build_kernel(identifier, table_size=TABLE_SIZE.default, rounding=ROUNDING.default, dtype=np.float32):

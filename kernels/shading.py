@@ -206,11 +206,11 @@ class Shader:
             self._shade_chunk(source, start, stop, workspace, probe, [terms])
             finite = np.isfinite(probe).all(axis=1)
             if not finite.all():
-                return NotRepresentable(terms[0].name, "its light here exceeds the largest float32 colour (3.4e+38)",
-                                        int(np.argmin(finite)))
+                return NotRepresentable("Light {light!r}: its light here exceeds the largest float32 colour (3.4e+38)",
+                                        int(np.argmin(finite)), light=terms[0].name)
         finite = np.isfinite(shaded).all(axis=1)
-        return NotRepresentable(", ".join(light.name for light in self.lights),
-                                "together they exceed the largest float32 colour (3.4e+38)", int(np.argmin(finite)))
+        return NotRepresentable("Light {light!r}: together they exceed the largest float32 colour (3.4e+38)",
+                                int(np.argmin(finite)), light=", ".join(light.name for light in self.lights))
 
     def _chunk_geometry(self, source, start, stop, workspace):
         """Positions and normals of elements [start, stop), (3, k) in the kernel's dtype."""

@@ -4,6 +4,8 @@ See docs/design.md."""
 
 import numpy as np
 
+from .errors import InputError
+
 TABLE_SIZE_MIN = 2
 TABLE_SIZE_MAX = 1_000_001
 PAPER_TABLE_SIZES = (21, 201, 2001)
@@ -18,15 +20,16 @@ ROUNDING_MODES = {
 def validate_table_size(size):
     """Raise ValueError unless ``size`` is an integer table size the methods accept."""
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)):
-        raise ValueError(f"Table size must be an integer, not {size!r}")
+        raise InputError("Table size must be an integer, not {size!r}", size=size)
     if not TABLE_SIZE_MIN <= size <= TABLE_SIZE_MAX:
-        raise ValueError(
-            f"Table size {size} is out of range: it must be from {TABLE_SIZE_MIN:,} to {TABLE_SIZE_MAX:,}")
+        raise InputError("Table size {size} is out of range: it must be from {low:,} to {high:,}", size=size,
+                         low=TABLE_SIZE_MIN, high=TABLE_SIZE_MAX)
 
 
 def validate_rounding(rounding):
     if rounding not in ROUNDING_MODES:
-        raise ValueError(f"Rounding must be one of {', '.join(ROUNDING_MODES)}, not {rounding!r}")
+        raise InputError("Rounding must be one of {choices}, not {rounding!r}", choices=', '.join(ROUNDING_MODES),
+                         rounding=rounding)
 
 
 class SqrtTable:

@@ -5,6 +5,7 @@ layer, into a color attribute; and their entries in the Object and Vertex Paint 
 import bpy
 
 from ..engine import BakeSettings, Job, bake_steps, view_layer_meshes
+from .messages import report_text
 from .modal import JobOperator
 from .properties import BakeOptions, TargetOptions, take_unset_options
 from .poll import BakeModeOperator
@@ -25,8 +26,8 @@ class _Bake(JobOperator, BakeModeOperator, BakeOptions, TargetOptions):
 
     def finish(self, context, result):
         for warning in result.warnings:
-            self.report({'WARNING'}, warning)
-        self.report({'INFO'}, result.summary(self._settings))
+            self.report({'WARNING'}, report_text(warning))
+        self.report({'INFO'}, report_text(result.summary(self._settings)))
         return {'FINISHED'}
 
 

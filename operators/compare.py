@@ -4,7 +4,8 @@
 import bpy
 from bpy.props import BoolProperty, StringProperty
 
-from ..engine import BakeSettings, Job, compare_steps, listed_specs, record_results
+from ..engine import BakeSettings, Job, Message, compare_steps, listed_specs, record_results
+from .messages import report_text
 from .modal import JobOperator
 from .poll import ObjectModeOperator
 
@@ -15,7 +16,7 @@ and error, and write renders, difference masks, a chart and a report into a new 
     bl_idname = "lambert_bake.compare"
     bl_label = "Compare Methods"
     bl_options = {'REGISTER', 'UNDO'}
-    action = "compare"
+    action = Message("compare")
 
     # Unset, both take the scene's Lambert Bake settings.
     directory: StringProperty(name="Output Folder", subtype='DIR_PATH',
@@ -35,8 +36,9 @@ and error, and write renders, difference masks, a chart and a report into a new 
     def finish(self, context, result):
         folder, report = result
         record_results(context.scene.lambert_bake, folder, report)
-        self.report({'INFO'}, f"Compared {len(report['methods'])} methods on {report['scene']['vertices']:,} "
-                              f"elements: wrote {folder}")
+        self.report({'INFO'}, report_text(Message("Compared {methods} methods on {elements:,} elements: wrote {folder}",
+                                                  methods=len(report['methods']),
+                                                  elements=report['scene']['vertices'], folder=folder)))
         return {'FINISHED'}
 
 

@@ -6,7 +6,7 @@ A list never edited is the paper's; the first edit fills it with those entries.
 
 import bpy
 
-from ..engine import fill_method_list, listed_specs
+from ..engine import Message, fill_method_list, listed_specs
 from .poll import refuse
 
 
@@ -54,7 +54,8 @@ class _MethodMove:
         settings = context.scene.lambert_bake
         index, count = settings.compare_method_index, len(listed_specs(settings))
         if not (0 <= index < count and 0 <= index + cls.step < count):
-            return refuse(cls, f"The selected method is already at the {'top' if cls.step < 0 else 'bottom'}")
+            return refuse(cls, Message("The selected method is already at the top") if cls.step < 0
+                          else Message("The selected method is already at the bottom"))
         return True
 
     def execute(self, context):

@@ -5,9 +5,10 @@ how far in the status bar and the window's progress, and that Esc cancels having
 nothing."""
 
 import bpy
-from bpy.app.translations import pgettext_iface as iface_, pgettext_rpt as rpt_
+from bpy.app.translations import pgettext_iface as iface_
 
 from ..engine import BakeError
+from .messages import report_text
 
 STEP_SECONDS = 0.1   # work between two looks at the events: Esc is seen within a step of this
 
@@ -27,7 +28,7 @@ class JobOperator:
             self._job = self.start(context)
             self._job.step()   # the checks: bad input is refused at once, as by execute
         except BakeError as error:
-            self.report({'ERROR'}, str(error))
+            self.report({'ERROR'}, report_text(error.message))
             return {'CANCELLED'}
         manager = context.window_manager
         self._timer = manager.event_timer_add(0.01, window=context.window)
@@ -41,7 +42,7 @@ class JobOperator:
                 self._job.cancel()
             finally:
                 self._end(context)
-            self.report({'WARNING'}, rpt_("Cancelled: nothing was changed"))
+            self.report({'WARNING'}, report_text("Cancelled: nothing was changed"))
             return {'CANCELLED'}
         if event.type != 'TIMER':
             return {'RUNNING_MODAL'}   # the scene stays as the job read it
@@ -49,14 +50,14 @@ class JobOperator:
             running = self._job.run_for(STEP_SECONDS)
         except BakeError as error:
             self._end(context)
-            self.report({'ERROR'}, str(error))
+            self.report({'ERROR'}, report_text(error.message))
             return {'CANCELLED'}
         except BaseException:
             self._end(context)
             raise
         if running:
             context.workspace.status_text_set(f"{iface_(self.bl_label, 'Operator')}: {self._job.text} "
-                                              f"({rpt_('Esc to cancel')})")
+                                              f"({report_text('Esc to cancel')})")
             context.window_manager.progress_update(int(100 * self._job.status[1]))
             return {'RUNNING_MODAL'}
         self._end(context)
@@ -66,7 +67,7 @@ class JobOperator:
         try:
             result = run(self.start(context))
         except BakeError as error:
-            self.report({'ERROR'}, str(error))
+            self.report({'ERROR'}, report_text(error.message))
             return {'CANCELLED'}
         return self.finish(context, result)
 

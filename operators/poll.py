@@ -5,14 +5,17 @@ Each helper says why it fails with ``poll_message_set``, as Blender's own operat
 the button greys out and the message is its tooltip, and a script's call raises it.
 """
 
+from ..engine import Message
+from .messages import report_text
+
 
 def refuse(cls, message):
-    cls.poll_message_set(message)
+    cls.poll_message_set(report_text(message))   # a Message is translated only by its template
     return False
 
 
 def in_object_mode(cls, context, action):
-    return context.mode == 'OBJECT' or refuse(cls, f"Switch to Object Mode to {action}")
+    return context.mode == 'OBJECT' or refuse(cls, Message("Switch to Object Mode to {action}", action=action))
 
 
 def active_mesh(cls, context):
@@ -22,12 +25,13 @@ def active_mesh(cls, context):
 
 def in_bake_mode(cls, context, action):
     """Object Mode, or Vertex Paint, where artists also look for color bakes."""
-    return context.mode in {'OBJECT', 'PAINT_VERTEX'} or refuse(cls, f"Switch to Object or Vertex Paint Mode to {action}")
+    return context.mode in {'OBJECT', 'PAINT_VERTEX'} or refuse(cls, Message("Switch to Object or Vertex Paint Mode "
+                                                                             "to {action}", action=action))
 
 
 class ObjectModeOperator:
     """Mixin: the operator runs in Object Mode only; ``action`` names it in the message."""
-    action = "run"
+    action = Message("run")
 
     @classmethod
     def poll(cls, context):
@@ -36,7 +40,7 @@ class ObjectModeOperator:
 
 class BakeModeOperator:
     """Mixin: the operator runs in Object or Vertex Paint Mode; ``action`` names it."""
-    action = "bake"
+    action = Message("bake")
 
     @classmethod
     def poll(cls, context):

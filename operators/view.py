@@ -4,14 +4,15 @@
 import bpy
 from bpy.props import StringProperty
 
-from ..engine import LIVE, BakeError, BakeSettings, side_by_side
+from ..engine import LIVE, BakeError, BakeSettings, Message, side_by_side
+from .messages import report_text
 from .poll import ObjectModeOperator, active_mesh, in_object_mode, refuse
 
 
 def _has_compared_attributes(cls, context):
     obj = context.active_object
     if not side_by_side.compared_attributes(obj.data, context.scene.lambert_bake.compare_results):
-        return refuse(cls, f"'{obj.name}' has no compared attributes: run Compare first")
+        return refuse(cls, Message("'{name}' has no compared attributes: run Compare first", name=obj.name))
     return True
 
 
@@ -26,13 +27,14 @@ label, and show attribute colors in Solid shading"""
     def poll(cls, context):
         if context.scene.lambert_bake.side_by_side is not None:
             return refuse(cls, "A side-by-side layout is already shown: remove it first")
-        return (in_object_mode(cls, context, "lay out the methods") and active_mesh(cls, context)
+        return (in_object_mode(cls, context, Message("lay out the methods")) and active_mesh(cls, context)
                 and _has_compared_attributes(cls, context))
 
     def execute(self, context):
         obj = context.active_object
         count = side_by_side.lay_out(context, obj)
-        self.report({'INFO'}, f"Laid out {count} methods beside '{obj.name}'")
+        self.report({'INFO'}, report_text(Message("Laid out {count} methods beside '{name}'", count=count,
+                                                  name=obj.name)))
         return {'FINISHED'}
 
 
@@ -61,13 +63,14 @@ class LAMBERT_BAKE_OT_solo(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return (in_object_mode(cls, context, "solo a method") and active_mesh(cls, context)
+        return (in_object_mode(cls, context, Message("solo a method")) and active_mesh(cls, context)
                 and _has_compared_attributes(cls, context))
 
     def execute(self, context):
         mesh = context.active_object.data
         if self.attribute not in mesh.color_attributes:
-            self.report({'ERROR'}, f"The active object has no color attribute '{self.attribute}'")
+            self.report({'ERROR'}, report_text(Message("The active object has no color attribute '{name}'",
+                                                       name=self.attribute)))
             return {'CANCELLED'}
         side_by_side.show(mesh, self.attribute)
         return {'FINISHED'}
@@ -79,7 +82,7 @@ scene's bake settings whenever a light changes or one of them moves"""
     bl_idname = "lambert_bake.live_toggle"
     bl_label = "Live Relighting"
     bl_options = {'REGISTER', 'UNDO'}   # an undo step: undoing past it stops relighting
-    action = "relight live"
+    action = Message("relight live")
 
     @classmethod
     def poll(cls, context):
@@ -89,7 +92,7 @@ scene's bake settings whenever a light changes or one of them moves"""
         if LIVE.running:
             LIVE.stop()
             context.scene.lambert_bake.live = False
-            self.report({'INFO'}, "Live relighting stopped")
+            self.report({'INFO'}, report_text("Live relighting stopped"))
             return {'FINISHED'}
         settings = BakeSettings.from_properties(context.scene.lambert_bake)
         objects = [obj for obj in context.selected_objects if obj.type == 'MESH']
@@ -98,9 +101,9 @@ scene's bake settings whenever a light changes or one of them moves"""
             result = LIVE.start(context, settings, objects)
         except BakeError as error:
             context.scene.lambert_bake.live = False
-            self.report({'ERROR'}, str(error))
+            self.report({'ERROR'}, report_text(error.message))
             return {'CANCELLED'}
-        self.report({'INFO'}, f"Live relighting of {len(result.objects)} object(s)")
+        self.report({'INFO'}, report_text(Message("Live relighting of {count} object(s)", count=len(result.objects))))
         return {'FINISHED'}
 
 

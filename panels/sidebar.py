@@ -10,6 +10,7 @@ from bl_ui.utils import PresetPanel
 
 from ..kernels.methods import get_method
 from ..engine import LIVE, PRESET_SUBDIR, compared_attributes, listed_specs, method_label
+from ..operators.messages import report_text
 from .options import draw_bake_options, draw_header_option
 
 
@@ -181,7 +182,7 @@ def draw_live(layout):
     layout.operator("lambert_bake.live_toggle", icon='PAUSE' if running else 'PLAY', depress=running,
                     text="Stop Live Relighting" if running else "Live Relighting")
     if LIVE.message:
-        layout.label(text=LIVE.message, icon='PAUSE' if LIVE.paused else 'INFO')
+        layout.label(text=report_text(LIVE.message), translate=False, icon='PAUSE' if LIVE.paused else 'INFO')
     for label, rates in LIVE.rates.items():
         column = layout.column(align=True)
         column.label(text=f"{label}: {rates[-1]:.0f} Hz")

@@ -9,7 +9,7 @@ import bpy
 
 from ...kernels.methods import MethodSpec
 from ..rays.visibility import KeptVisibility
-from ..errors import BakeError
+from ..errors import BakeError, Message
 from ..scene.changes import CHANGES, SHADOWLESS
 from .pipeline import bake
 from ..options import BakeSettings
@@ -112,17 +112,18 @@ class LiveRelight:
         """The live objects, by identity, while they and the window's ``scene`` are those it
         started with; else relighting stops with a message, and None."""
         if scene.session_uid != self.scene[0]:
-            self.stop(f"Live relighting stopped: the window shows the scene '{scene.name}', not "
-                      f"'{self.scene[1]}', which it relights")
+            self.stop(Message("Live relighting stopped: the window shows the scene '{scene}', not '{relit}', which "
+                              "it relights", scene=scene.name, relit=self.scene[1]))
             return None
         found = {obj.session_uid: obj for obj in bpy.data.objects if obj.session_uid in self.objects}
         missing = [name for uid, name in self.objects.items() if uid not in found]
         if missing:
-            self.stop(f"Live relighting stopped: '{missing[0]}' was deleted")
+            self.stop(Message("Live relighting stopped: '{name}' was deleted", name=missing[0]))
             return None
         outside = [obj.name for obj in found.values() if scene.objects.get(obj.name) != obj]
         if outside:
-            self.stop(f"Live relighting stopped: '{outside[0]}' left the scene '{scene.name}'")
+            self.stop(Message("Live relighting stopped: '{name}' left the scene '{scene}'", name=outside[0],
+                              scene=scene.name))
             return None
         return [found[uid] for uid in self.objects]
 
@@ -134,14 +135,14 @@ class LiveRelight:
             return
         editing = [obj.name for obj in objects if obj.mode == 'EDIT']
         if editing:
-            self.pause(f"Live relighting paused: '{editing[0]}' is in Edit Mode")
+            self.pause(Message("Live relighting paused: '{name}' is in Edit Mode", name=editing[0]))
             return
         settings = BakeSettings.from_properties(context.scene.lambert_bake)
         start = time.perf_counter()
         try:
             self._bake(context, settings, objects)
         except BakeError as error:
-            self.stop(str(error))
+            self.stop(error.message)
             return
         label = MethodSpec(settings.method, settings.table_size, settings.rounding).label
         self.rates[label].append(1.0 / max(time.perf_counter() - start, 1e-9))

@@ -4,18 +4,20 @@ write); ``bake`` runs them in turn.  See docs/design.md."""
 
 from contextlib import ExitStack
 from dataclasses import dataclass, field
+from functools import reduce
 import time
 
 import numpy as np
 
 from ...kernels.blending import clamped_rows, combined, largest_magnitude
+from ...kernels.errors import InputError
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, MeshPieces, pieces_frame, start_direction_steps
 from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
 from ...kernels.rays import FACTOR_DTYPE, finished, passed_on
 from ...kernels.shading import Shader
 from ..scene.attributes import check_target, existing_colors, write_colors
-from ..errors import BakeError
+from ..errors import BakeError, Message
 from ..scene.changes import CHANGES
 from ..scene.geometry_cache import CACHE
 from ..scene.rendered import read_as_rendered
@@ -41,19 +43,24 @@ class BakeResult:
     largest_batch: int = 0  # elements shaded together at most: the output's size in memory
 
     def summary(self, settings):
-        unit = "vertices" if settings.domain == 'POINT' else "face corners"
-        baked = f"Baked {self.elements:,} {unit} on {len(self.objects)} object(s)"
+        unit = Message("vertices") if settings.domain == 'POINT' else Message("face corners")
+        baked = Message("Baked {count:,} {unit} on {objects} object(s)", count=self.elements, unit=unit,
+                        objects=len(self.objects))
         if settings.bake_type == 'AO':
-            return f"{baked} with ambient occlusion ({settings.world_samples} rays) in {self._time()}"
+            return Message("{baked} with ambient occlusion ({rays} rays) in {time}", baked=baked,
+                           rays=settings.world_samples, time=self._time())
         method = settings.method
         if method != 'REFERENCE':
-            method += f" ({settings.table_size:,} entries, {settings.rounding.lower()})"
-        world = f" and the world '{self.world}'" if self.world else ""
-        return f"{baked} from {self.lights} light(s){world} with {method} in {self._time()}"
+            method = Message("{method} ({entries:,} entries, {rounding})", method=method,
+                             entries=settings.table_size, rounding=settings.rounding.lower())
+        world = Message(" and the world '{name}'", name=self.world) if self.world else ""
+        return Message("{baked} from {lights} light(s){world} with {method} in {time}", baked=baked,
+                       lights=self.lights, world=world, method=method, time=self._time())
 
     def _time(self):
-        normalized = f", normalized by {self.normalization:.4g}" if self.normalization is not None else ""
-        return f"{self.milliseconds:.1f} ms{normalized}"
+        normalized = Message(", normalized by {factor:.4g}", factor=self.normalization) \
+            if self.normalization is not None else ""
+        return Message("{milliseconds:.1f} ms{normalized}", milliseconds=self.milliseconds, normalized=normalized)
 
 
 @dataclass
@@ -88,8 +95,8 @@ class Geometry:
 def checked_kernel(method, table_size, rounding, dtype=np.float32):
     try:
         return build_kernel(method, table_size, rounding, dtype)
-    except ValueError as error:
-        raise BakeError(str(error)) from None
+    except InputError as error:
+        raise BakeError.of(error) from None
 
 
 def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None, light_names=None):
@@ -102,13 +109,14 @@ def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None
     if settings.bake_type == 'LIGHTING':
         lights = scene_lights(view, light_names, warnings)
         if not lights and world is None:
-            why = "".join(f" ({warning})" for warning in warnings if warning.startswith("Light '"))
-            raise BakeError(f"No lights{why}: add a light that is enabled for renders, in a collection enabled for "
-                            f"renders and not excluded from the view layer, or give the scene a world "
-                            f"(with the World option on)")
+            why = in_parentheses(warning for warning in warnings if warning.startswith("Light '"))
+            raise BakeError("No lights{why}: add a light that is enabled for renders, in a collection enabled for "
+                            "renders and not excluded from the view layer, or give the scene a world "
+                            "(with the World option on)", why=why)
         if world is not None and not np.any(world.rgb):
             if not lights:
-                warnings.append(f"World '{world.name}' gives no light and there are no lights: the bake is black")
+                warnings.append(Message("World '{name}' gives no light and there are no lights: the bake is black",
+                                        name=world.name))
             world = None
     names = attribute_names or [settings.attribute_name]
     targets = [_check(obj, view, settings, names, warnings) for obj in meshes]
@@ -197,8 +205,9 @@ def bake_steps(context, settings, objects=None, light_names=None, kept=None, bas
         result.largest_batch = max(result.largest_batch, geometry.source.size)
     evaluate_own_writes(context)
     if result.clamped:
-        result.warnings.append(f"Byte colors stop at 1: {result.clamped / result.elements:.1%} of the elements were "
-                               f"brighter and are clamped; turn on Normalize, or lower the Intensity")
+        result.warnings.append(Message("Byte colors stop at 1: {share:.1%} of the elements were brighter and are "
+                                       "clamped; turn on Normalize, or lower the Intensity",
+                                       share=result.clamped / result.elements))
     result.milliseconds = (time.perf_counter() - start) * 1000.0
     return result
 
@@ -303,8 +312,10 @@ def shade(shader, geometry, out=None, source=None, factors=None, soft_values=Non
         return shader.shade(source or geometry.source, out, factors, soft_values, world)
     except NotRepresentable as error:
         piece = geometry.source.element_piece(error.element) if error.element is not None else None
-        where = f"Object '{geometry.targets[piece].obj.name}': " if piece is not None else ""
-        raise BakeError(where + str(error)) from None
+        if piece is None:
+            raise BakeError.of(error) from None
+        raise BakeError("Object '{name}': {problem}", name=geometry.targets[piece].obj.name,
+                        problem=Message.of(error)) from None
 
 
 def _batches(targets):
@@ -337,10 +348,10 @@ def read_pieces(targets, domain):
         if piece.size:
             bounds = np.abs(piece.world_bounds())
             if not np.all(np.isfinite(bounds)):
-                raise BakeError(f"Object '{target.obj.name}': its vertices or transform are not finite")
+                raise BakeError("Object '{name}': its vertices or transform are not finite", name=target.obj.name)
             if bounds.max() > MAGNITUDE_LIMIT:
-                raise BakeError(f"Object '{target.obj.name}': its vertices reach {bounds.max():.3g} in world "
-                                f"space, beyond {MAX_MAGNITUDE:g}")
+                raise BakeError("Object '{name}': its vertices reach {reach:.3g} in world space, beyond {limit:g}",
+                                name=target.obj.name, reach=bounds.max(), limit=MAX_MAGNITUDE)
         pieces.append(piece)
     return pieces
 
@@ -391,6 +402,21 @@ def kind_with_article(object_type):
     return f"{'an' if kind[0] in 'aeiou' else 'a'} {kind}"
 
 
+# kind_with_article's words for the object types a selection holds, to translate with their article.
+OBJECT_KINDS = {'CAMERA': Message("a camera"), 'LIGHT': Message("a light"), 'EMPTY': Message("an empty"),
+                'CURVE': Message("a curve"), 'SURFACE': Message("a surface"), 'FONT': Message("a font"),
+                'META': Message("a meta"), 'CURVES': Message("a curves"), 'POINTCLOUD': Message("a pointcloud"),
+                'VOLUME': Message("a volume"), 'GREASEPENCIL': Message("a greasepencil"),
+                'ARMATURE': Message("an armature"), 'LATTICE': Message("a lattice"),
+                'LIGHT_PROBE': Message("a light probe"), 'SPEAKER': Message("a speaker")}
+
+
+def in_parentheses(messages):
+    """' (first) (second)': each message in parentheses after a space, each translated when reported."""
+    return reduce(lambda before, message: Message("{before} ({message})", before=before, message=message),
+                  messages, "")
+
+
 def bake_candidates(context, objects, warnings):
     """The mesh objects to bake (``objects``, default the selected ones), one per mesh, with
     warnings for what is skipped."""
@@ -400,27 +426,28 @@ def bake_candidates(context, objects, warnings):
     members = set(layer.objects)
     outside = next((obj for obj in candidates if obj not in members), None)
     if outside is not None:
-        raise BakeError(f"Object '{outside.name}' is not in the view layer '{layer.name}' of the scene "
-                        f"'{context.scene.name}' (its collection is excluded, or it is in another scene): "
-                        f"a bake lights what a render of that view layer shows")
+        raise BakeError("Object '{name}' is not in the view layer '{layer}' of the scene '{scene}' (its collection "
+                        "is excluded, or it is in another scene): a bake lights what a render of that view layer "
+                        "shows", name=outside.name, layer=layer.name, scene=context.scene.name)
     meshes, owners = [], {}
     for obj in sorted(candidates, key=lambda o: (o != context.active_object, o.name)):
         if obj.type != 'MESH':
-            warnings.append(f"Skipped '{obj.name}': it is {kind_with_article(obj.type)}, not a mesh")
+            warnings.append(Message("Skipped '{name}': it is {kind}, not a mesh", name=obj.name,
+                                    kind=OBJECT_KINDS.get(obj.type) or kind_with_article(obj.type)))
         elif not obj.data.is_editable:
-            warnings.append(f"Skipped '{obj.name}': its mesh '{obj.data.name}' is linked from a library or otherwise "
-                            f"not editable; make it local to bake it")
+            warnings.append(Message("Skipped '{name}': its mesh '{mesh}' is linked from a library or otherwise not "
+                                    "editable; make it local to bake it", name=obj.name, mesh=obj.data.name))
         elif obj.data.name_full in owners:
-            warnings.append(f"Skipped '{obj.name}': it shares its mesh with '{owners[obj.data.name_full]}', "
-                            f"which was baked")
+            warnings.append(Message("Skipped '{name}': it shares its mesh with '{owner}', which was baked",
+                                    name=obj.name, owner=owners[obj.data.name_full]))
         else:
             owners[obj.data.name_full] = obj.name
             meshes.append(obj)
     if not meshes:
-        skipped = "".join(f" ({warning})" for warning in warnings if warning.startswith("Skipped"))
+        skipped = in_parentheses(warning for warning in warnings if warning.startswith("Skipped"))
         if objects is None:
-            raise BakeError(f"No mesh selected{skipped}: select the mesh objects to bake")
-        raise BakeError(f"No meshes to bake in the view layer '{layer.name}'{skipped}")
+            raise BakeError("No mesh selected{skipped}: select the mesh objects to bake", skipped=skipped)
+        raise BakeError("No meshes to bake in the view layer '{layer}'{skipped}", layer=layer.name, skipped=skipped)
     return meshes
 
 
@@ -428,17 +455,17 @@ def _check(obj, view, settings, attribute_names, warnings):
     mesh = obj.data
     if obj.mode == 'EDIT':
         # Its mesh is being edited: what is written now, leaving Edit Mode overwrites.
-        raise BakeError(f"Object '{obj.name}' is in Edit Mode (a file saved in Edit Mode opens in it): "
-                        f"switch it to Object Mode to bake it")
+        raise BakeError("Object '{name}' is in Edit Mode (a file saved in Edit Mode opens in it): switch it to "
+                        "Object Mode to bake it", name=obj.name)
     if obj.mode == 'SCULPT' and obj.use_dynamic_topology_sculpting:
         # Its mesh lives in the sculpt's own copy, which leaving the mode writes back over it.
-        raise BakeError(f"Object '{obj.name}' is in Sculpt Mode with Dynamic Topology (a file saved so opens "
-                        f"in it): switch it to Object Mode to bake it")
+        raise BakeError("Object '{name}' is in Sculpt Mode with Dynamic Topology (a file saved so opens in it): "
+                        "switch it to Object Mode to bake it", name=obj.name)
     evaluated_object, evaluated_data, shape = evaluated_mesh(obj, view.depsgraph, settings.topology_modifiers,
                                                              warnings)
     if not evaluated_object.is_evaluated:
-        warnings.append(f"Object '{obj.name}' is disabled for renders: it is baked without its modifiers, and "
-                        f"casts no shadow")
+        warnings.append(Message("Object '{name}' is disabled for renders: it is baked without its modifiers, and "
+                                "casts no shadow", name=obj.name))
     overwrites = {name: check_target(obj, name, settings.domain, settings.color_type, settings.overwrite)
                for name in attribute_names}
     size = shape[0] if settings.domain == 'POINT' else shape[3]

@@ -11,7 +11,7 @@ import shutil
 
 import bpy
 
-from ..errors import BakeError
+from ..errors import BakeError, Message
 
 CONTACT_SHEET = "contact_sheet.png"
 CHART = "chart.png"
@@ -41,11 +41,13 @@ def written_atomically(path):
     try:
         yield partial
         if not partial.is_file() or not partial.stat().st_size:
-            raise BakeError(f"Could not write {path.name} in {path.parent}: {_why_not_written(path.parent)}")
+            raise BakeError("Could not write {name} in {folder}: {why}", name=path.name, folder=path.parent,
+                            why=_why_not_written(path.parent))
     except OSError as error:
         partial.unlink(missing_ok=True)
         if error.errno == errno.ENOSPC:
-            raise BakeError(f"Could not write {path.name}: no space left on the device of {path.parent}") from None
+            raise BakeError("Could not write {name}: no space left on the device of {folder}", name=path.name,
+                            folder=path.parent) from None
         raise
     except BaseException:
         partial.unlink(missing_ok=True)
@@ -56,8 +58,8 @@ def written_atomically(path):
 def _why_not_written(folder):
     free = shutil.disk_usage(folder).free
     if free < 1 << 20:
-        return f"no space left on its device ({free:,} bytes free)"
-    return "nothing was written (see Blender's messages)"
+        return Message("no space left on its device ({free:,} bytes free)", free=free)
+    return Message("nothing was written (see Blender's messages)")
 
 
 def write_text(path, text):
@@ -87,8 +89,9 @@ def new_run_folder(directory):
             except FileExistsError:
                 continue
     except OSError as error:
-        raise BakeError(f"Cannot write to the output folder {base}: {error.strerror or error}") from None
-    raise BakeError(f"Cannot find a new folder name in {base}")
+        raise BakeError("Cannot write to the output folder {folder}: {why}", folder=base,
+                        why=error.strerror or error) from None
+    raise BakeError("Cannot find a new folder name in {folder}", folder=base)
 
 
 def finish_run_folder(folder):
@@ -98,7 +101,7 @@ def finish_run_folder(folder):
         if not target.exists():
             os.rename(folder, target)
             return target
-    raise BakeError(f"Cannot find a new folder name in {folder.parent}")
+    raise BakeError("Cannot find a new folder name in {folder}", folder=folder.parent)
 
 
 def _names(stamp):

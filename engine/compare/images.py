@@ -29,7 +29,7 @@ def read_image(path):
     oiio = openimageio()
     image = oiio.ImageBuf(str(path))
     if image.has_error or not image.read(force=True):
-        raise BakeError(f"Could not read {path}: {image.geterror()}")
+        raise BakeError("Could not read {path}: {why}", path=path, why=image.geterror())
     return image
 
 
@@ -49,7 +49,7 @@ def write_image(pixels, path):
         image = pixels
     with written_atomically(path) as partial:
         if not image.write(str(partial), oiio.UINT8):
-            raise BakeError(f"Could not write {path}: {image.geterror()}")
+            raise BakeError("Could not write {path}: {why}", path=path, why=image.geterror())
 
 
 @dataclass(frozen=True)

@@ -51,7 +51,8 @@ def checked_specs(specs):
         try:
             pipeline.checked_kernel(spec.method, spec.table_size, spec.rounding)
         except BakeError as error:
-            raise BakeError(f"Method {number} of the list ({spec.label}): {error}") from None
+            raise BakeError("Method {number} of the list ({label}): {problem}", number=number, label=spec.label,
+                            problem=error.message) from None
     # Keyed by name: REFERENCE has no table, whatever size an entry carries.
     return list({spec.key: spec for spec in [MethodSpec('REFERENCE')] + list(specs)}.values())
 
@@ -209,8 +210,8 @@ def _refuse_other_kinds(meshes, names):
     for obj in meshes:
         for name in names:
             if name in obj.data.attributes and name not in obj.data.color_attributes:
-                raise BakeError(f"Mesh '{obj.data.name}' has an attribute '{name}' that is not a color attribute: "
-                                f"Compare writes its methods there; rename it")
+                raise BakeError("Mesh '{mesh}' has an attribute '{name}' that is not a color attribute: Compare "
+                                "writes its methods there; rename it", mesh=obj.data.name, name=name)
 
 
 @contextmanager

@@ -8,12 +8,13 @@ from mathutils import Matrix
 import numpy as np
 
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
+from ..errors import Message
 from ..scene.rendered import adaptive_subdivision
 from ..scene.objects import read_array
 
 GROUP = 1 << 20   # caster vertices gathered through numpy into one temporary mesh
 POINT_RADIUS = 0.01   # a point cloud's radius where it has none, as Cycles takes it
-UNCAST = {'CURVES': "its hair curves cast no shadow", 'VOLUME': "its volume casts no shadow"}
+UNCAST = {'CURVES': Message("its hair curves cast no shadow"), 'VOLUME': Message("its volume casts no shadow")}
 
 
 def caster_instances(view, blockers=None, warnings=None):
@@ -28,10 +29,11 @@ def caster_instances(view, blockers=None, warnings=None):
         if not (instance.show_self and original.visible_shadow and (instancer is None or instancer.visible_shadow)):
             continue
         if obj.type in UNCAST or _has_hair(obj, instance):
-            _warn_once(warnings, named, original.name, UNCAST.get(obj.type, "its hair particles cast no shadow"))
+            _warn_once(warnings, named, original.name,
+                       UNCAST.get(obj.type, Message("its hair particles cast no shadow")))
         if not instance.is_instance and adaptive_subdivision(original):
-            _warn_once(warnings, named, original.name, "its adaptive subdivision, which Cycles dices at render time, "
-                                                       "casts at its Subdivision's render level")
+            _warn_once(warnings, named, original.name, Message("its adaptive subdivision, which Cycles dices at render "
+                                                               "time, casts at its Subdivision's render level"))
         # Curves, text, surfaces and metaballs come again as the meshes they evaluate to: those cast.
         if obj.type in ('MESH', 'POINTCLOUD') and (blockers is None or blockers.links(original.name_full)):
             yield obj, view.placed(instance), original.name
@@ -45,7 +47,7 @@ def _has_hair(obj, instance):
 def _warn_once(warnings, named, name, what):
     if warnings is not None and (name, what) not in named:
         named.add((name, what))
-        warnings.append(f"Object '{name}': {what} in Lambert Bake")
+        warnings.append(Message("Object '{name}': {what} in Lambert Bake", name=name, what=what))
 
 
 def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None):
@@ -80,8 +82,9 @@ def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None):
         yield _gathered(group, new_mesh)
     for name, count in dropped.items():
         if warnings is not None:
-            warnings.append(f"Object '{name}': {count:,} of its triangles have a corner that is not finite or lies "
-                            f"beyond {MAX_MAGNITUDE:g}, and cast no shadow")
+            warnings.append(Message("Object '{name}': {count:,} of its triangles have a corner that is not finite or "
+                                    "lies beyond {limit:g}, and cast no shadow", name=name, count=count,
+                                    limit=MAX_MAGNITUDE))
 
 
 def _object_triangles(obj, read):

@@ -3,15 +3,15 @@
 
 import numpy as np
 
-from ..errors import BakeError
+from ..errors import BakeError, Message
 
 COLOR_TYPES = ('FLOAT_COLOR', 'BYTE_COLOR')
 # Names Blender itself reads, and what for: never baked into, even with Overwrite (besides the
 # required and the internal ones, whose '.' names hold topology, selection and hide flags).
-BLENDER_ATTRIBUTES = {'material_index': "material indices", 'sharp_face': "flat shading",
-                      'sharp_edge': "sharp edges", 'crease_vert': "vertex creases", 'crease_edge': "edge creases",
-                      'bevel_weight_vert': "vertex bevel weights", 'bevel_weight_edge': "edge bevel weights",
-                      'custom_normal': "custom normals"}
+BLENDER_ATTRIBUTES = {'material_index': Message("material indices"), 'sharp_face': Message("flat shading"),
+                      'sharp_edge': Message("sharp edges"), 'crease_vert': Message("vertex creases"),
+                      'crease_edge': Message("edge creases"), 'bevel_weight_vert': Message("vertex bevel weights"),
+                      'bevel_weight_edge': Message("edge bevel weights"), 'custom_normal': Message("custom normals")}
 
 
 def check_target(obj, name, domain, color_type, overwrite):
@@ -27,24 +27,26 @@ def check_target(obj, name, domain, color_type, overwrite):
     if not name:
         raise BakeError("The attribute name is empty")
     if name.startswith('.'):
-        raise BakeError(f"Attribute name '{name}' starts with '.', which Blender keeps for internal data")
+        raise BakeError("Attribute name '{name}' starts with '.', which Blender keeps for internal data", name=name)
     if name in obj.vertex_groups:   # it shares the attributes' names: Blender would name a new one '.001'
-        raise BakeError(f"Attribute name '{name}' is a vertex group's on object '{obj.name}': choose another name")
-    use = "a UV map" if name in mesh.uv_layers else BLENDER_ATTRIBUTES.get(name)
+        raise BakeError("Attribute name '{name}' is a vertex group's on object '{object}': choose another name",
+                        name=name, object=obj.name)
+    use = Message("a UV map") if name in mesh.uv_layers else BLENDER_ATTRIBUTES.get(name)
     if use:
-        raise BakeError(f"Attribute name '{name}' is Blender's own ({use}) on mesh '{mesh.name}': "
-                        f"choose another name")
+        raise BakeError("Attribute name '{name}' is Blender's own ({use}) on mesh '{mesh}': choose another name",
+                        name=name, use=use, mesh=mesh.name)
     existing = mesh.attributes.get(name)
     if existing is None:
         return False
     if existing.data_type == color_type and existing.domain == domain:
         return False
     if not overwrite or existing.is_required or existing.is_internal:
-        kind = "a color attribute" if existing.data_type in COLOR_TYPES else "an attribute"
-        raise BakeError(
-            f"Mesh '{mesh.name}' already has {kind} '{name}' ({existing.data_type} on {existing.domain}), "
-            f"not {color_type} on {domain}: choose another name"
-            + ("" if existing.is_required or existing.is_internal else ", or enable Overwrite"))
+        kind = Message("a color attribute") if existing.data_type in COLOR_TYPES else Message("an attribute")
+        raise BakeError("Mesh '{mesh}' already has {kind} '{name}' ({type} on {domain}), not {color_type} on "
+                        "{target_domain}: choose another name{or_overwrite}", mesh=mesh.name, kind=kind, name=name,
+                        type=existing.data_type, domain=existing.domain, color_type=color_type, target_domain=domain,
+                        or_overwrite="" if existing.is_required or existing.is_internal
+                        else Message(", or enable Overwrite"))
     return True
 
 
@@ -71,8 +73,8 @@ def write_colors(mesh, name, domain, color_type, rgba, overwrites):
         attribute = mesh.color_attributes.new(name, color_type, domain)
         if attribute.name != name:   # a name taken by data no check knew of: never a '.001' of it
             mesh.attributes.remove(attribute)
-            raise BakeError(f"Attribute name '{name}' is taken on mesh '{mesh.name}' by data that is not a color "
-                            f"attribute: choose another name")
+            raise BakeError("Attribute name '{name}' is taken on mesh '{mesh}' by data that is not a color "
+                            "attribute: choose another name", name=name, mesh=mesh.name)
     attribute.data.foreach_set('color', np.ascontiguousarray(rgba, dtype=np.float32).reshape(-1))
     colors = mesh.color_attributes
     # Setting a name that is already set still costs an RNA update: a re-bake skips it.

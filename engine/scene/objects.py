@@ -6,9 +6,10 @@ import math
 import bpy
 import numpy as np
 
+from ...kernels.errors import InputError
 from ...kernels.geometry import MeshPiece
 from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
-from ..errors import BakeError
+from ..errors import BakeError, Message
 
 LAYOUT_TAG = "lambert_bake_layout"   # a side-by-side layout's copies and labels: not the user's meshes
 
@@ -32,22 +33,25 @@ def scene_lights(view, names, warnings):
         if names is not None and light.name not in names and (instancer is None or instancer.name not in names):
             continue
         found |= {light.name, instancer.name if instancer else light.name}
-        name = light.name if instancer is None else f"{light.name} (instanced by {instancer.name})"
+        name = light.name if instancer is None else Message("{light} (instanced by {instancer})", light=light.name,
+                                                             instancer=instancer.name)
         data = instance.object.data
         matrix = view.placed(instance)
         if not light.visible_diffuse:
-            warnings.append(f"Light '{name}': its Diffuse ray visibility is off, so it gives no light, as in Cycles")
+            warnings.append(Message("Light '{name}': its Diffuse ray visibility is off, so it gives no light, as in "
+                                    "Cycles", name=name))
         elif data.type in LIGHT_KINDS and not _portal(data) and _shines(name, data, matrix, warnings):
             lights.append(_light_record(name, data, matrix, light, warnings))
     for name in sorted(set(names or ()) - found):
-        warnings.append(f"Light '{name}' gives no light in a render: it is disabled for renders, or in a collection "
-                        f"disabled for renders or excluded from the view layer")
+        warnings.append(Message("Light '{name}' gives no light in a render: it is disabled for renders, or in a "
+                                "collection disabled for renders or excluded from the view layer", name=name))
     return sorted(lights, key=lambda light: light.name)   # a fixed order: the same sum every time
 
 
 # The axes (of the light object's world matrix) a light needs, and what it is without one.
-_AXES_NEEDED = {'SUN': ((2,), "its scale leaves it no direction"), 'SPOT': ((0, 1, 2), "its scale flattens its cone"),
-                'AREA': ((0, 1, 2), "its scale leaves it no area"), 'POINT': ((), "")}
+_AXES_NEEDED = {'SUN': ((2,), Message("its scale leaves it no direction")),
+                'SPOT': ((0, 1, 2), Message("its scale flattens its cone")),
+                'AREA': ((0, 1, 2), Message("its scale leaves it no area")), 'POINT': ((), "")}
 
 
 def _shines(name, data, matrix, warnings):
@@ -57,7 +61,7 @@ def _shines(name, data, matrix, warnings):
     axes, why = _AXES_NEEDED[data.type]
     if all(np.linalg.norm(matrix[:3, axis]) > 0.0 for axis in axes):
         return True
-    warnings.append(f"Light '{name}': {why}, so it gives no light, as in Cycles")
+    warnings.append(Message("Light '{name}': {why}, so it gives no light, as in Cycles", name=name, why=why))
     return False
 
 
@@ -89,8 +93,9 @@ def light_emission(data, name, warnings):
     if node.bl_idname == 'ShaderNodeEmission' and linked is None:
         return np.array(node.inputs['Color'].default_value[:3], np.float64) * node.inputs['Strength'].default_value
     culprit = linked.links[0].from_node if node.bl_idname == 'ShaderNodeEmission' and linked else node
-    warnings.append(f"Light '{name}': its {culprit.name} node is not read by Lambert Bake, which bakes the light "
-                    f"without its nodes; use an Emission node with a constant Color and Strength")
+    warnings.append(Message("Light '{name}': its {node} node is not read by Lambert Bake, which bakes the light "
+                            "without its nodes; use an Emission node with a constant Color and Strength", name=name,
+                            node=culprit.name))
     return np.ones(3)
 
 
@@ -146,8 +151,8 @@ def _light_record(name, data, matrix, obj, warnings):
         return Light(name=name, kind=kind, rgb=tuple(color * power), position=tuple(matrix[:3, 3]),
                      axes=tuple(map(tuple, matrix[:3, :3])), receivers=receivers, blockers=blockers,
                      shadow=data.use_shadow, **_shape(data))
-    except ValueError as error:
-        raise BakeError(str(error)) from None
+    except InputError as error:
+        raise BakeError.of(error) from None
 
 
 def _shape(data):
@@ -198,15 +203,16 @@ def evaluated_mesh(obj, depsgraph, topology_modifiers='BEFORE', warnings=None):
         return evaluated, mesh, shape
     changing = [f"{modifier.name} ({modifier.type.title().replace('_', ' ')})" for modifier in obj.modifiers
                 if modifier.show_render and modifier.type not in TOPOLOGY_KEEPING]
-    named = ', '.join(changing) if changing else "its modifiers"
+    named = ', '.join(changing) if changing else Message("its modifiers")
     if topology_modifiers == 'REFUSE':
-        raise BakeError(
-            f"Object '{obj.name}': its modifiers change the topology ({len(obj.data.vertices):,} vertices "
-            f"before, {len(mesh.vertices):,} after: {named}), so the colors cannot be stored on its mesh; "
-            f"apply or disable those modifiers, or bake before them")
-    warnings.append(f"Object '{obj.name}': {named} change the topology, so its mesh is baked as it is before its "
-                    f"modifiers: Mirror and Array show the colors of the part that exists on every copy, "
-                    f"Subdivision those of its cage; shadows still come from the evaluated mesh")
+        raise BakeError("Object '{name}': its modifiers change the topology ({before:,} vertices before, {after:,} "
+                        "after: {named}), so the colors cannot be stored on its mesh; apply or disable those "
+                        "modifiers, or bake before them", name=obj.name, before=len(obj.data.vertices),
+                        after=len(mesh.vertices), named=named)
+    warnings.append(Message("Object '{name}': {named} change the topology, so its mesh is baked as it is before its "
+                            "modifiers: Mirror and Array show the colors of the part that exists on every copy, "
+                            "Subdivision those of its cage; shadows still come from the evaluated mesh",
+                            name=obj.name, named=named))
     return evaluated, obj.data, base
 
 

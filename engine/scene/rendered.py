@@ -78,7 +78,7 @@ def read_as_rendered(context, reader):
     if 'error' in outcome:
         raise outcome['error']
     if 'value' not in outcome:
-        raise BakeError(f"View layer '{view_layer.name}' could not be read as a render reads it")
+        raise BakeError("View layer '{name}' could not be read as a render reads it", name=view_layer.name)
     return outcome['value']
 
 

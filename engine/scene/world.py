@@ -14,7 +14,7 @@ import numpy as np
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from ...kernels.vectors import LUMINANCE
 from ...kernels.world import World
-from ..errors import BakeError
+from ..errors import BakeError, Message
 from .rendered import render_temporary, temporaries
 from .objects import uses_nodes
 
@@ -22,7 +22,12 @@ MISSING_IMAGE = (1.0, 0.0, 1.0)   # what Cycles shows for an image it cannot rea
 
 
 class _Unread(Exception):
-    """The world uses a node or setting that only a render reads exactly: the message says which."""
+    """The world uses a node or setting that only a render reads exactly: ``reason``, a
+    Message, says which."""
+
+    def __init__(self, reason):
+        super().__init__(reason)
+        self.reason = reason
 
 
 def scene_world(scene, warnings):
@@ -33,16 +38,17 @@ def scene_world(scene, warnings):
         return None
     visibility = getattr(world, 'cycles_visibility', None)   # the Cycles add-on's: absent without it
     if visibility is not None and not visibility.diffuse:
-        warnings.append(f"World '{world.name}': its Diffuse ray visibility is off, so it gives no light, as in Cycles")
+        warnings.append(Message("World '{name}': its Diffuse ray visibility is off, so it gives no light, as in "
+                                "Cycles", name=world.name))
         return World(world.name, (0.0, 0.0, 0.0))
     try:
         light = _world_light(world)
     except _Unread as unread:
-        light = rendered_world(scene, world, str(unread), warnings)
+        light = rendered_world(scene, world, unread.reason, warnings)
     rgb = np.asarray(light.rgb, np.float64)
     if not np.all(np.isfinite(rgb)) or np.abs(rgb).max() > MAGNITUDE_LIMIT:
-        raise BakeError(f"World '{world.name}': its colour times strength is not finite or is beyond "
-                        f"{MAX_MAGNITUDE:g}")
+        raise BakeError("World '{name}': its colour times strength is not finite or is beyond {limit:g}",
+                        name=world.name, limit=MAX_MAGNITUDE)
     return light
 
 
@@ -54,7 +60,7 @@ def _world_light(world):
         return World(world.name, (0.0, 0.0, 0.0))
     background = _linked_node(surface)
     if background.bl_idname != 'ShaderNodeBackground':
-        raise _Unread(f"its Surface is a {background.name} node")
+        raise _Unread(Message("its Surface is a {node} node", node=background.name))
     strength = _constant(background.inputs['Strength'], background)
     color = background.inputs['Color']
     if not color.is_linked:
@@ -68,27 +74,28 @@ def _active_output(tree):
                and node.target in ('ALL', 'CYCLES')]
     active = [node for node in outputs if node.is_active_output] or outputs
     if not active:
-        raise _Unread("it has no World Output")
+        raise _Unread(Message("it has no World Output"))
     return active[0]
 
 
 def _linked_node(socket):
     link = socket.links[0]
     if link.is_muted or not link.is_valid or link.from_node.mute:
-        raise _Unread(f"its {socket.name} link or node is muted or invalid")
+        raise _Unread(Message("its {socket} link or node is muted or invalid", socket=socket.name))
     return link.from_node
 
 
 def _constant(socket, node):
     if socket.is_linked:
-        raise _Unread(f"the {socket.name} of its {node.name} node comes from another node")
+        raise _Unread(Message("the {socket} of its {node} node comes from another node", socket=socket.name,
+                              node=node.name))
     return float(socket.default_value)
 
 
 def _environment(world, texture, strength):
     if texture.bl_idname != 'ShaderNodeTexEnvironment' or texture.projection != 'EQUIRECTANGULAR' \
             or texture.interpolation != 'Linear':
-        raise _Unread(f"its Background colour comes from a {texture.name} node")
+        raise _Unread(Message("its Background colour comes from a {node} node", node=texture.name))
     mapping, translation = _mapping(texture.inputs['Vector'])
     image = texture.image
     if image is None or (image.source in ('FILE', 'GENERATED') and 0 in tuple(image.size)):   # no image, or unreadable
@@ -110,14 +117,14 @@ def _mapping(vector):
     if node.bl_idname == 'ShaderNodeTexCoord':
         return _generated(vector, identity)
     if node.bl_idname != 'ShaderNodeMapping':
-        raise _Unread(f"its Environment Texture's vector comes from a {node.name} node")
+        raise _Unread(Message("its Environment Texture's vector comes from a {node} node", node=node.name))
     inputs = node.inputs
     if inputs['Vector'].is_linked:
         _generated(inputs['Vector'], identity)
     rotation, scale = (_constant_vector(inputs[name], node) for name in ('Rotation', 'Scale'))
     moves = node.vector_type in ('POINT', 'TEXTURE') and np.any(_constant_vector(inputs['Location'], node))
     if moves or not (np.all(scale > 0.0) and np.ptp(scale) == 0.0):
-        raise _Unread(f"its {node.name} node moves, stretches or flattens directions")
+        raise _Unread(Message("its {node} node moves, stretches or flattens directions", node=node.name))
     turn = np.array(Euler(rotation, 'XYZ').to_matrix())
     return (turn.T if node.vector_type == 'TEXTURE' else turn), np.zeros(3)
 
@@ -126,13 +133,15 @@ def _generated(socket, identity):
     """A Texture Coordinate's Generated output is the direction itself in a world."""
     link = socket.links[0]
     if link.from_node.bl_idname != 'ShaderNodeTexCoord' or link.from_socket.name != 'Generated':
-        raise _Unread(f"its texture coordinates are {link.from_node.name}'s {link.from_socket.name}")
+        raise _Unread(Message("its texture coordinates are {node}'s {socket}", node=link.from_node.name,
+                                      socket=link.from_socket.name))
     return identity
 
 
 def _constant_vector(socket, node):
     if socket.is_linked:
-        raise _Unread(f"the {socket.name} of its {node.name} node comes from another node")
+        raise _Unread(Message("the {socket} of its {node} node comes from another node", socket=socket.name,
+                              node=node.name))
     return np.array(socket.default_value[:], np.float64)
 
 
@@ -141,16 +150,16 @@ def image_pixels(image):
     them: a pixel with a channel that is not finite is black.  Only images Blender holds in
     scene-linear, or sRGB, are read; any other is for a render."""
     if image.source not in ('FILE', 'GENERATED'):
-        raise _Unread(f"its image '{image.name}' is a {image.source.lower()}")
+        raise _Unread(Message("its image '{image}' is a {source}", image=image.name, source=image.source.lower()))
     colorspace = image.colorspace_settings
     if not (image.is_float or colorspace.is_data or colorspace.name == 'sRGB'):
-        raise _Unread(f"its image '{image.name}' is in {colorspace.name}")
+        raise _Unread(Message("its image '{image}' is in {colorspace}", image=image.name, colorspace=colorspace.name))
     width, height = image.size
     pixels = np.empty(width * height * image.channels, np.float32)
     image.pixels.foreach_get(pixels)
     pixels = pixels.reshape(height, width, image.channels)
     if image.channels == 4 and np.any(pixels[..., 3] < 1.0) and image.alpha_mode != 'CHANNEL_PACKED':
-        raise _Unread(f"its image '{image.name}' has transparent pixels")
+        raise _Unread(Message("its image '{image}' has transparent pixels", image=image.name))
     rgb = np.where(np.all(np.isfinite(pixels), axis=2, keepdims=True), pixels, 0.0)[..., :3]
     if not image.is_float and not colorspace.is_data:
         rgb = srgb_to_linear(rgb)
@@ -187,10 +196,11 @@ def rendered_world(scene, world, reason, warnings):
     that a sun smaller than a pixel keeps its light), as a ``World``; ``reason`` says why."""
     signature = (world.name_full, scene.frame_current, _tree_signature(world.node_tree))
     if any(node.bl_idname == 'ShaderNodeLightPath' for node in _all_nodes(world.node_tree)):
-        warnings.append(f"World '{world.name}': its Light Path node is read as a camera ray sees it, not as the "
-                        f"rays that light a bake do")
+        warnings.append(Message("World '{name}': its Light Path node is read as a camera ray sees it, not as the "
+                                "rays that light a bake do", name=world.name))
     if not hasattr(bpy.types.Scene, 'cycles'):
-        raise BakeError(f"World '{world.name}' ({reason}) is read through a Cycles render: enable the Cycles add-on")
+        raise BakeError("World '{name}' ({reason}) is read through a Cycles render: enable the Cycles add-on",
+                        name=world.name, reason=reason)
     if signature not in _RENDERED:
         _RENDERED.clear()
         _RENDERED[signature] = _render(scene, world)
@@ -242,8 +252,8 @@ def _rendered_pixels(stage, width, height, spot=None):
         render.filepath = os.path.join(folder, "world.exr")
         render_temporary(stage, write_still=True)
         if not os.path.isfile(render.filepath):   # Blender's writer only prints why
-            raise BakeError(f"The world could not be rendered into {folder}: see Blender's messages (is the disk "
-                            f"full?)")
+            raise BakeError("The world could not be rendered into {folder}: see Blender's messages (is the disk "
+                            "full?)", folder=folder)
         image = bpy.data.images.load(render.filepath, check_existing=False)
         try:
             columns, rows = image.size
