@@ -45,7 +45,7 @@ def main():
     from lambert_bake.operators.modal import STEP_SECONDS
     grid = terrain(args.vertices)
     settings = BakeSettings(shadows=True, world=True)
-    job = Job(bake_steps(bpy.context, settings, [grid]))
+    job = Job(bake_steps(bpy.context, settings, [grid], short_steps=True))   # as the modal bake's
     durations, names = [], []   # each step's time, and what it did (the status yielded before it)
     start = time.perf_counter()
     while True:

@@ -22,7 +22,7 @@ class _Bake(JobOperator, BakeModeOperator, BakeOptions, TargetOptions):
     def start(self, context):
         take_unset_options(self, context)
         self._settings = BakeSettings.from_properties(self)
-        return Job(bake_steps(context, self._settings, self.objects(context)))
+        return Job(bake_steps(context, self._settings, self.objects(context), short_steps=self.short_steps))
 
     def finish(self, context, result):
         for warning in result.warnings:

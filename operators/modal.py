@@ -15,8 +15,10 @@ STEP_SECONDS = 0.1   # work between two looks at the events: Esc is seen within 
 
 class JobOperator:
     """Mixin: the operator makes its job with ``start(context)`` (a BakeError refuses it) and
-    reports its result with ``finish(context, result)``."""
+    reports its result with ``finish(context, result)``.  ``short_steps`` while someone may
+    press Esc."""
     _job = _timer = None
+    short_steps = False
 
     def execute(self, context):
         return self._run(context, lambda job: job.run())
@@ -25,6 +27,7 @@ class JobOperator:
         if bpy.app.background or context.window is None:
             return self.execute(context)
         try:
+            self.short_steps = True
             self._job = self.start(context)
             self._job.step()   # the checks: bad input is refused at once, as by execute
         except BakeError as error:

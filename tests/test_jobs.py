@@ -87,7 +87,7 @@ def cancelled_at_every_step(make_job, count):
 
 def bake_job(objects=None, **options):
     settings = BakeSettings(**{'shadows': True, 'world': True, 'world_samples': 16, 'shadow_samples': 8, **options})
-    return Job(bake_steps(bpy.context, settings, objects))
+    return Job(bake_steps(bpy.context, settings, objects, short_steps=True))
 
 
 @pytest.mark.parametrize('attribute', ["LambertBake", "New"])   # blended into the floor's colours, or created

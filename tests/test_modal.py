@@ -120,3 +120,17 @@ def test_bad_input_is_refused_at_once_and_a_failing_step_gives_everything_back(w
     with pytest.raises(RuntimeError, match="a render failed"):
         operator.modal(context, event('TIMER'))
     assert released(context, status)
+
+
+def test_a_job_in_the_ui_takes_short_steps_and_one_from_a_script_does_not(window):
+    """Short steps (ray trees built a step apart) cost each ray more: only where Esc may come."""
+    context, _ = window
+    taken = []
+
+    class Recording(Operator):
+        def start(self, context):
+            taken.append(self.short_steps)
+            return super().start(context)
+    Recording(job).invoke(context, event('LEFTMOUSE'))
+    Recording(job).execute(context)
+    assert taken == [True, False]

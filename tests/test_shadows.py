@@ -12,7 +12,8 @@ from mathutils import Vector
 from helpers import (add_light, analytic_point, cycles_bake, cycles_stage, live_session, read_colors, relight,
                      select_only, world_vertices)
 from oracle import spread_value
-from lambert_bake.engine import LIVE
+from lambert_bake.engine import LIVE, BakeSettings, bake_steps
+from lambert_bake.kernels.rays import finished
 from lambert_bake.engine.rays import casters as ray_casters, raycast as ray_engine
 
 
@@ -128,13 +129,15 @@ def test_a_large_caster_copied_by_blender_and_casters_in_several_meshes_shadow_a
     gathered = ours(floor)
     # The ball (1,986 vertices, 4,032 triangles) copied by Blender; the floor (1,681) and the
     # cube gathered apart (3,212 triangles); each cut into slabs, a ray tree each, when more
-    # than ``tree_triangles``.
+    # than ``tree_triangles`` in a bake of short steps.
     monkeypatch.setattr(ray_casters, 'GROUP', 1700)
     monkeypatch.setattr(ray_engine, 'TREE_TRIANGLES', tree_triangles)
     made = []
     slab_tree = ray_engine._slab_tree
     monkeypatch.setattr(ray_engine, '_slab_tree', lambda *arguments: made.append(1) or slab_tree(*arguments))
-    got = ours(floor)
+    select_only(floor)
+    finished(bake_steps(bpy.context, BakeSettings(shadows=True, attribute_name="Short steps"), short_steps=True))
+    got = read_colors(floor.data, "Short steps")[:, 0].astype(np.float64)
     assert len(made) == slabs
     share, error = agreement(got, cycles(floor, [light]), ours(floor, shadows=False, attribute_name="Unshadowed"))
     assert share >= 0.99 and error <= 0.02, (share, error)

@@ -167,10 +167,12 @@ def bake(context, settings, objects=None, light_names=None, kept=None, bases=Non
     return finished(bake_steps(context, settings, objects, light_names, kept, bases))
 
 
-def bake_steps(context, settings, objects=None, light_names=None, kept=None, bases=None):
+def bake_steps(context, settings, objects=None, light_names=None, kept=None, bases=None, short_steps=False):
     """``bake`` as steps (a ``Job``'s): yields ``(what, fraction of the bake done)`` as it
     goes, and writes everything in its last step, after the last yield: a bake closed before
-    it ends has written nothing, and the ray engines it made are removed."""
+    it ends has written nothing, and the ray engines it made are removed.  ``short_steps``
+    where someone may cancel: no step much over half a second on a big mesh, for about a
+    tenth more time (``RayEngine``)."""
     start = time.perf_counter()
     settings.check()
     kernel = checked_kernel(settings.method, settings.table_size, settings.rounding)
@@ -178,7 +180,7 @@ def bake_steps(context, settings, objects=None, light_names=None, kept=None, bas
     meshes = bake_candidates(context, objects, warnings)
     yield "Reading the scene", 0.0
     with ExitStack() as stack:
-        rays = kept if kept is not None else stack.enter_context(Engines())
+        rays = kept if kept is not None else stack.enter_context(Engines(short_steps))
         plan, batches, start_directions = read_scene_parts(context, settings, meshes, warnings,
                                                            light_names=light_names, rays=rays)
         for _ in start_directions():

@@ -27,10 +27,13 @@ class RayEngine:
     """Rays against the casters of a render's view (``scene.rendered.SceneView``; those
     ``blockers``, a light's shadow linking, lets through; None: all), in ``frame``; a context
     manager that removes everything it made.  ``low`` and ``high``: the casters' bounding box
-    in frame units.  Made while the view is read; cast any time after."""
+    in frame units.  Made while the view is read; cast any time after.  ``short_steps``: trees
+    of at most ``TREE_TRIANGLES`` each, built a step apart (Esc is seen between), at some cost
+    per ray; else one tree of every caster."""
 
-    def __init__(self, view, frame, blockers=None, warnings=None):
+    def __init__(self, view, frame, blockers=None, warnings=None, short_steps=False):
         self.frame = frame
+        self._short_steps = short_steps
         self._made = []
         self._depsgraph = None
         self._probe = None
@@ -63,7 +66,10 @@ class RayEngine:
 
     def _tree_targets(self, casters):
         """Objects whose evaluated meshes hold the casters' triangles, about ``TREE_TRIANGLES``
-        or fewer each (a big caster in slabs, small ones joined): a tree each."""
+        or fewer each (a big caster in slabs, small ones joined): a tree each; with long steps,
+        one."""
+        if not self._short_steps:
+            return [self._target(casters)]
         targets, group, size = [], [], 0
         for caster in casters:
             for part, triangles in self._parts(caster):

@@ -52,17 +52,19 @@ class Visibility:
 
 class Engines:
     """The ray engines of a bake (or of a live session), one per set of blockers, made while
-    the scene is read (``prepare``); a context manager that removes them all."""
+    the scene is read (``prepare``); a context manager that removes them all.  ``short_steps``:
+    see ``RayEngine``."""
 
-    def __init__(self):
+    def __init__(self, short_steps=False):
         self._made = {}
+        self._short_steps = short_steps
 
     def prepare(self, view, sources, blocker_sets, warnings=None):
         """Make the engines of ``blocker_sets`` (LightLinks, None: every caster) not made yet,
         from the render's view, in the frame of ``sources``."""
         for blockers in sorted(blocker_sets, key=repr):
             if blockers not in self._made:
-                self._made[blockers] = RayEngine(view, sources[0].frame, blockers, warnings)
+                self._made[blockers] = RayEngine(view, sources[0].frame, blockers, warnings, self._short_steps)
 
     def tree_steps(self):
         """Let Blender build the engines' ray trees now (it does at an engine's first cast),
