@@ -16,7 +16,7 @@ from .compare.records import fill_method_list, listed_specs, record_results
 from .compare.reports import strict_json
 from .compare.run import compare, compare_steps
 from .compare.side_by_side import compared_attributes, method_label
-from .errors import BakeError, Message
+from .errors import BakeError, Message, report_text
 from .options import (ADDON_PACKAGE, DOMAINS, METHOD_OPTIONS, OPTIONS, PREFERENCE_OPTIONS, SCENE_OPTIONS,
                       BakeSettings, Option, apply_preferences, layout_rows, settings_class)
 from .presets import PRESET_SUBDIR, PRESETS, preset_file_name, preset_file_text, preset_values
@@ -26,7 +26,7 @@ __all__ = ['ADDON_PACKAGE', 'BakeError', 'BakeSettings', 'DOMAINS', 'Job', 'LIVE
            'OPTIONS', 'Option', 'PREFERENCE_OPTIONS', 'PRESETS', 'PRESET_SUBDIR', 'REPORT_JSON', 'SCENE_OPTIONS',
            'apply_preferences', 'bake', 'bake_steps', 'compare', 'compare_steps', 'compared_attributes',
            'fill_method_list', 'kind_with_article', 'layout_rows', 'listed_specs', 'method_label', 'preset_file_name',
-           'preset_file_text', 'preset_values', 'record_results', 'register', 'settings_class', 'side_by_side',
+           'preset_file_text', 'preset_values', 'record_results', 'register', 'report_text', 'settings_class', 'side_by_side',
            'strict_json', 'unregister', 'view_layer_meshes']
 
 

@@ -6,8 +6,7 @@ in the sub-packages, which define no operator.
   list (add, remove, move up and down).  ``view``: Side by Side, Remove Side by Side, Solo
   and Live Relighting.
 - ``options``: the bake options as properties, and their drawing; ``settings``: the scene's
-  settings (``scene.lambert_bake``); ``poll``: the operators' preconditions; ``messages``:
-  the engine's and the operators' messages in the user's language.
+  settings (``scene.lambert_bake``); ``poll``: the operators' preconditions.
 - ``baking/``: the bake engine (scene and lights, geometry cache, attributes, pipeline, live
   relighting).  ``comparison/``: the comparison engine (the run, renders, images, reports,
   figures, the side-by-side layout).

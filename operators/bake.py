@@ -4,8 +4,7 @@ layer, into a color attribute; and their entries in the Object and Vertex Paint 
 
 import bpy
 
-from ..engine import BakeSettings, Job, bake_steps, view_layer_meshes
-from .messages import report_text
+from ..engine import BakeSettings, Job, bake_steps, report_text, view_layer_meshes
 from .modal import JobOperator
 from .properties import BakeOptions, TargetOptions, take_unset_options
 from .poll import BakeModeOperator

@@ -4,8 +4,7 @@
 import bpy
 from bpy.props import BoolProperty, StringProperty
 
-from ..engine import BakeSettings, Job, Message, compare_steps, listed_specs, record_results
-from .messages import report_text
+from ..engine import BakeSettings, Job, Message, compare_steps, listed_specs, record_results, report_text
 from .modal import JobOperator
 from .poll import ObjectModeOperator
 

@@ -7,8 +7,7 @@ nothing."""
 import bpy
 from bpy.app.translations import pgettext_iface as iface_
 
-from ..engine import BakeError
-from .messages import report_text
+from ..engine import BakeError, report_text
 
 STEP_SECONDS = 0.1   # work between two looks at the events: Esc is seen within a step of this
 

@@ -5,8 +5,7 @@ Each helper says why it fails with ``poll_message_set``, as Blender's own operat
 the button greys out and the message is its tooltip, and a script's call raises it.
 """
 
-from ..engine import Message
-from .messages import report_text
+from ..engine import Message, report_text
 
 
 def refuse(cls, message):

@@ -4,8 +4,7 @@
 import bpy
 from bpy.props import StringProperty
 
-from ..engine import LIVE, BakeError, BakeSettings, Message, side_by_side
-from .messages import report_text
+from ..engine import BakeError, BakeSettings, LIVE, Message, report_text, side_by_side
 from .poll import ObjectModeOperator, active_mesh, in_object_mode, refuse
 
 

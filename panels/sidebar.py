@@ -9,8 +9,7 @@ from bpy.app.translations import pgettext_iface as iface_
 from bl_ui.utils import PresetPanel
 
 from ..kernels.methods import get_method
-from ..engine import LIVE, PRESET_SUBDIR, compared_attributes, listed_specs, method_label
-from ..operators.messages import report_text
+from ..engine import LIVE, PRESET_SUBDIR, compared_attributes, listed_specs, method_label, report_text
 from .options import draw_bake_options, draw_header_option
 
 

@@ -18,7 +18,7 @@ from lambert_bake.engine.compare.run import checked_specs
 from lambert_bake.engine.options import BYTE_NOTE
 from lambert_bake.kernels.errors import InputError
 from lambert_bake.kernels.methods import MethodSpec
-from lambert_bake.operators import messages
+from lambert_bake.engine import errors as messages
 
 PORTUGUESE = translations.TRANSLATIONS["pt_BR"]
 
@@ -48,7 +48,7 @@ def test_switching_to_portuguese_changes_a_label(addon):
         view.language, view.use_translate_interface = language, translate
 
 
-# --- Messages: templates translated, then filled (operators/messages.py) ---------------------------------
+# --- Messages: templates translated, then filled (engine/errors.py) ---------------------------------
 
 SCANNED = ('engine', 'operators', 'kernels')
 # Where a message is passed on, whatever builds it: an f-string there could never be translated.
