@@ -212,7 +212,7 @@ _MESSAGES = {
     "a curves": "um objeto de curvas",
     "a pointcloud": "uma nuvem de pontos",
     "a volume": "um volume",
-    "a greasepencil": "um Grease Pencil",
+    "a greasepencil": "um Grease Pencil", "a gpencil": "um Grease Pencil",
     "an armature": "uma armação",
     "a lattice": "uma treliça",
     "a light probe": "uma sonda de luz",

@@ -137,7 +137,7 @@ def test_each_translation_has_its_templates_placeholders():
 
 def test_each_object_kind_to_translate_reads_as_the_command_line_says_it():
     types = {item.identifier for item in bpy.types.Object.bl_rna.properties['type'].enum_items}
-    assert set(OBJECT_KINDS) == types - {'MESH'}
+    assert set(OBJECT_KINDS) >= types - {'MESH'}   # and the kinds of other versions of Blender
     assert OBJECT_KINDS == {kind: kind_with_article(kind) for kind in OBJECT_KINDS}
 
 

@@ -409,6 +409,7 @@ OBJECT_KINDS = {'CAMERA': Message("a camera"), 'LIGHT': Message("a light"), 'EMP
                 'CURVE': Message("a curve"), 'SURFACE': Message("a surface"), 'FONT': Message("a font"),
                 'META': Message("a meta"), 'CURVES': Message("a curves"), 'POINTCLOUD': Message("a pointcloud"),
                 'VOLUME': Message("a volume"), 'GREASEPENCIL': Message("a greasepencil"),
+                'GPENCIL': Message("a gpencil"),   # Blender 4.2's older Grease Pencil
                 'ARMATURE': Message("an armature"), 'LATTICE': Message("a lattice"),
                 'LIGHT_PROBE': Message("a light probe"), 'SPEAKER': Message("a speaker")}
 
