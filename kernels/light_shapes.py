@@ -43,7 +43,9 @@ def element_shifts(positions):
 def rotated_points(count, positions):
     """The ``count`` sample points, rotated for each element: (2, count, k) in [0, 1)."""
     points = unit_square_points(count).astype(np.float32)
-    return (points[:, :, None] + element_shifts(positions)[:, None, :]) % np.float32(1.0)
+    rotated = points[:, :, None] + element_shifts(positions)[:, None, :]
+    rotated -= rotated >= 1.0   # both in [0, 1): the remainder of 1, exactly, and cheaper
+    return rotated
 
 
 def concentric_disk(u, v):

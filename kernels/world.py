@@ -72,7 +72,10 @@ def _hemisphere(points, axis):
     x, y = concentric_disk(points[0], points[1])
     z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
     first, second = perpendicular_frame(axis)
-    return x[None] * first[:, None] + y[None] * second[:, None] + z[None] * axis[:, None]
+    directions = x[None] * first[:, None]   # summed in place: two fewer arrays of every ray
+    directions += y[None] * second[:, None]
+    directions += z[None] * axis[:, None]
+    return directions
 
 
 def _visible_means(source, occlusion, samples, reach):
