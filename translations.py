@@ -49,7 +49,7 @@ _REPORTS = {"Cancelled: nothing was changed": "Cancelado: nada foi alterado", "E
                 "Uma disposição lado a lado já está à mostra: remova-a antes",
             "No side-by-side layout to remove": "Nenhuma disposição lado a lado para remover",
             "The method list is already empty": "A lista de métodos já está vazia"}
-# The engine's and the operators' messages (their templates: see operators/messages.py), filled
+# The engine's and the operators' messages (their templates: see engine/errors.py), filled
 # after translation; a field in braces stays as it is.
 _MESSAGES = {
     # Bad input (engine and kernels): what the bake or the comparison refuses

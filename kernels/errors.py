@@ -2,7 +2,7 @@
 """Messages kept as templates and fields, and the kernels' error of bad input.
 
 Blender translates a message only by its exact text, so the template is looked up and
-filled afterwards (``operators.messages.report_text``); pure Python, for the kernels and the engine."""
+filled afterwards (``engine.errors.report_text``); pure Python, for the kernels and the engine."""
 
 
 class Message(str):

@@ -114,17 +114,16 @@ class RayEngine:
         """Let Blender build the casters' ray trees, one target's a step, yielding before each
         and after the last (the first cast would build them all at once): each tree stays with
         its target's evaluated mesh, found there by the casts."""
-        building = bool(self._unbuilt)
+        if not self._unbuilt:
+            return
         while self._unbuilt:
             yield
             probe = self._keep(bpy.data.objects.new(PREFIX + " Tree", self._probe_mesh()))
             probe.modifiers.new("Raycast", 'NODES').node_group = self._keep(_raycast_tree([self._unbuilt.pop()]))
             self.scene.collection.objects.link(probe)
             self._evaluate()
-        if self.casting and self.ray_object.name not in self.scene.collection.objects:
-            self.scene.collection.objects.link(self.ray_object)
-        if building:
-            yield   # and after the last: the first cast is a step apart
+        self.scene.collection.objects.link(self.ray_object)
+        yield   # and after the last: the first cast is a step apart
 
     def _probe_mesh(self):
         """One ray, of length 0 (the tree is built all the same), for ``tree_steps``."""

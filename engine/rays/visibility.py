@@ -68,7 +68,7 @@ class Engines:
 
     def tree_steps(self):
         """Let Blender build the engines' ray trees now (it does at an engine's first cast),
-        yielding before each tree: the longest steps of a big mesh's bake."""
+        yielding before each tree and after the last: the longest steps of a big mesh's bake."""
         for engine in self._made.values():
             yield from engine.tree_steps()
 
