@@ -21,7 +21,8 @@ _LABELS = {
     "Domain": "Domínio", "Color Type": "Tipo de cor", "Attribute": "Atributo", "Blend": "Mistura",
     "Channel": "Canal", "Normalize": "Normalizar", "Topology Modifiers": "Modificadores de topologia",
     "Intensity": "Intensidade", "Ambient": "Ambiente", "Shadows": "Sombras", "Shadow Samples": "Amostras de sombra",
-    "World Samples": "Amostras do mundo", "AO Distance": "Distância da OA", "Threads": "Threads",
+    "World Samples": "Amostras do mundo", "Adaptive Sampling": "Amostragem adaptativa",
+    "AO Distance": "Distância da OA", "Threads": "Threads",
     "Overwrite": "Sobrescrever",
     # Their choices (R, G, B, A and RGB stay as they are)
     "Lighting": "Iluminação", "Ambient Occlusion": "Oclusão ambiente", "Vertex": "Vértice",

@@ -22,7 +22,7 @@ def unit_square_points(count):
     return (0.5 + np.arange(count)[None, :] * _R2[:, None]) % 1.0
 
 
-def _mix(h):
+def mix_bits(h):
     """The MurmurHash3 finalizer on uint32 arrays: every input bit moves every output bit."""
     h = h ^ (h >> np.uint32(16))
     h = h * np.uint32(0x85EBCA6B)
@@ -35,17 +35,21 @@ def element_shifts(positions):
     """Two numbers in [0, 1) per element, (2, k), from a hash of its position's bits."""
     bits = np.ascontiguousarray(positions, np.float32).view(np.uint32)
     with np.errstate(over='ignore'):
-        h = _mix(bits[0] ^ _mix(bits[1] ^ _mix(bits[2] + np.uint32(0x9E3779B9))))
-        second = _mix(h ^ np.uint32(0x68E31DA4))
+        h = mix_bits(bits[0] ^ mix_bits(bits[1] ^ mix_bits(bits[2] + np.uint32(0x9E3779B9))))
+        second = mix_bits(h ^ np.uint32(0x68E31DA4))
     return np.stack([h >> np.uint32(8), second >> np.uint32(8)]).astype(np.float32) / np.float32(1 << 24)
 
 
 def rotated_points(count, positions):
     """The ``count`` sample points, rotated for each element: (2, count, k) in [0, 1)."""
-    points = unit_square_points(count).astype(np.float32)
-    rotated = points[:, :, None] + element_shifts(positions)[:, None, :]
-    rotated -= rotated >= 1.0   # both in [0, 1): the remainder of 1, exactly, and cheaper
-    return rotated
+    return shifted(unit_square_points(count).astype(np.float32)[:, :, None], element_shifts(positions)[:, None, :])
+
+
+def shifted(points, shifts):
+    """Points (2, ...) of the unit square moved by ``shifts`` (broadcast), wrapping around."""
+    moved = points + shifts
+    moved -= moved >= 1.0   # both in [0, 1): the remainder of 1, exactly, and cheaper
+    return moved
 
 
 def concentric_disk(u, v):

@@ -103,6 +103,24 @@ def escaping_rays(positions, normals, offsets, directions, lengths, shares, occl
     return visible
 
 
+def escaping_counts(positions, normals, offsets, bundles, reach, occlusion):
+    """How many rays of each element (k,) escape, float64, from ``bundles``: ``(members,
+    directions)``, elements (g,) and their rays (3, m, g), each ``reach`` long, cast at once."""
+    margins = np.sqrt(np.einsum('ij,ij->j', offsets, offsets))
+    origins = [_origins(positions[:, None, members], normals[:, None, members], offsets[:, None, members],
+                        directions).reshape(3, -1) for members, directions in bundles]
+    widths = [np.broadcast_to(margins[members], directions.shape[1:]).reshape(-1) for members, directions in bundles]
+    rays = np.concatenate([directions.reshape(3, -1) for _, directions in bundles], axis=1)
+    hits = _cast(occlusion, np.concatenate(origins, axis=1).T, rays.T, np.full(rays.shape[1], reach, np.float32),
+                 np.concatenate(widths))
+    escaped, done = np.zeros(positions.shape[1]), 0
+    for members, directions in bundles:
+        size = directions.shape[1] * directions.shape[2]
+        escaped[members] += (~hits[done:done + size]).reshape(directions.shape[1:]).sum(axis=0)
+        done += size
+    return escaped
+
+
 def _origins(positions, normals, offsets, rays):
     """Where rays (3, ...) start: at their element's offset (off its surface, and a step into
     the faces around: ``MeshPiece.fill_start_directions`` times ``geometry.ray_offsets``), on the side of

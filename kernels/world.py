@@ -7,8 +7,10 @@ import math
 
 import numpy as np
 
-from .light_shapes import concentric_disk, perpendicular_frame, rotated_points
-from .rays import FACTOR_DTYPE, escaping_rays, finished, ray_chunks
+from .adaptive import Budget, is_adaptive, later_bundles
+from .light_shapes import (concentric_disk, element_shifts, perpendicular_frame, rotated_points, shifted,
+                           unit_square_points)
+from .rays import FACTOR_DTYPE, escaping_counts, escaping_rays, finished, ray_chunks
 from .sky import Sky, equirectangular, look_up
 
 SKY_SHARE = 0.5   # of an image world's rays, those drawn from its light, for a light all in a sun
@@ -56,7 +58,8 @@ def cosine_directions(positions, normals, count):
     """``count`` cosine-weighted directions about each element's normal, (3, count, k), and
     which elements face anything (a zero normal, a flattened face, faces nothing), (k,)."""
     axis, facing = _axes(normals)
-    return _hemisphere(rotated_points(count, positions), axis).astype(positions.dtype), facing
+    frame = (vector[:, None] for vector in _frame(axis))
+    return _hemisphere(rotated_points(count, positions), *frame).astype(positions.dtype), facing
 
 
 def _axes(normals):
@@ -67,28 +70,84 @@ def _axes(normals):
     return axis, facing
 
 
-def _hemisphere(points, axis):
-    """Points (2, S, k) of the unit square as cosine-weighted directions about ``axis`` (3, k)."""
+def _frame(axis):
+    """Each unit axis (3, k) with two unit vectors perpendicular to it and to each other."""
+    return (*perpendicular_frame(axis), axis)
+
+
+def _hemisphere(points, first, second, axis):
+    """Points (2, ...) of the unit square as cosine-weighted directions (3, ...) about ``axis``,
+    ``first`` and ``second`` perpendicular to it (each broadcast to the points)."""
     x, y = concentric_disk(points[0], points[1])
     z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
-    first, second = perpendicular_frame(axis)
-    directions = x[None] * first[:, None]   # summed in place: two fewer arrays of every ray
-    directions += y[None] * second[:, None]
-    directions += z[None] * axis[:, None]
+    directions = x[None] * first   # summed in place: two fewer arrays of every ray
+    directions += y[None] * second
+    directions += z[None] * axis
     return directions
 
 
-def _visible_means(source, occlusion, samples, reach):
-    """Per element, the mean of V over cosine-weighted rays ``reach`` long, (1, N) float32."""
+def _visible_means(source, occlusion, samples, reach, adaptive):
+    """Per element, the mean of V over cosine-weighted rays ``reach`` long, (1, N) float32:
+    ``samples`` rays each, or ``adaptive``, that many on average (kernels/adaptive.py)."""
+    if occlusion is None or not (adaptive and is_adaptive(samples)):
+        return (yield from _uniform_visible_means(source, occlusion, samples, reach))
+    budget = Budget(samples, source.size)
+    first_part = budget.first / samples
+    for start, stop, positions, normals, offsets, columns in ray_chunks(source, budget.first):
+        escaped = _escaping(positions, normals, offsets, budget.first, reach, occlusion).sum(axis=0)
+        budget.observe(start, stop, positions, normals, columns, escaped)
+        yield stop * first_part, source.size
+    budget.fit()
+    means = np.zeros((1, source.size), np.float32)
+    for start, stop, positions, normals, offsets, columns in ray_chunks(source, 2 * samples):
+        escaped = _distinct(columns, budget.escaped[start:stop])
+        axis, facing = _axes(normals)
+        counts = np.where(facing, budget.counts(positions, normals, escaped), budget.first)
+        escaped += _later_escaping(positions, normals, offsets, axis, counts, budget.first, reach, occlusion)
+        means[0, start:stop] = (escaped / counts)[columns]
+        yield source.size * first_part + stop * (1.0 - first_part), source.size
+    return means
+
+
+def _uniform_visible_means(source, occlusion, samples, reach):
     means = np.zeros((1, source.size), np.float32)
     for start, stop, positions, normals, offsets, columns in ray_chunks(source, samples):
-        directions, facing = cosine_directions(positions, normals, samples)
-        cast = np.broadcast_to(facing.astype(np.float32), directions.shape[1:])
-        lengths = np.full(cast.shape, reach, np.float32)
-        escaping = escaping_rays(positions, normals, offsets, directions, lengths, cast, occlusion)
-        means[0, start:stop] = (escaping * cast).mean(axis=0)[columns]
+        means[0, start:stop] = _escaping(positions, normals, offsets, samples, reach, occlusion).mean(axis=0)[columns]
         yield stop, source.size
     return means
+
+
+def _escaping(positions, normals, offsets, samples, reach, occlusion):
+    """1 where each of an element's first ``samples`` rays escapes, (S, k) float32; 0 where
+    it hits and for an element that faces nothing."""
+    directions, facing = cosine_directions(positions, normals, samples)
+    cast = np.broadcast_to(facing.astype(np.float32), directions.shape[1:])
+    lengths = np.full(cast.shape, reach, np.float32)
+    return escaping_rays(positions, normals, offsets, directions, lengths, cast, occlusion) * cast
+
+
+def _distinct(columns, values):
+    """Per source element values (k,) of a chunk as its distinct elements' (d,), float64."""
+    if isinstance(columns, slice):
+        return np.array(values, np.float64)
+    distinct = np.zeros(int(columns.max()) + 1)
+    distinct[columns] = values   # repeats of an element have its values
+    return distinct
+
+
+def _later_escaping(positions, normals, offsets, axis, counts, first, reach, occlusion):
+    """The escaping rays (k,) among each element's samples ``first .. counts - 1``: elements
+    with one count together, their rays as a uniform bake's of that count."""
+    escaped = np.zeros(len(counts))
+    frame = _frame(axis)
+    shifts = element_shifts(positions)
+    points = unit_square_points(int(counts.max())).astype(np.float32)[:, :, None]
+    for bundle in later_bundles(counts.astype(np.int64), first):
+        rays = [(members, _hemisphere(shifted(points[:, first:count], shifts[:, None, members]),
+                                      *(vector[:, None, members] for vector in frame)).astype(positions.dtype))
+                for count, members in bundle]
+        escaped += escaping_counts(positions, normals, offsets, rays, reach, occlusion)
+    return escaped
 
 
 def _image_means(source, world, occlusion, samples, reach):
@@ -99,7 +158,7 @@ def _image_means(source, world, occlusion, samples, reach):
     for start, stop, positions, normals, offsets, columns in ray_chunks(source, samples):
         axis, facing = _axes(normals)
         points = rotated_points(samples, positions)   # the first for the cosine, the rest for the sky
-        directions = _hemisphere(points[:, :drawn], axis)
+        directions = _hemisphere(points[:, :drawn], *(vector[:, None] for vector in _frame(axis)))
         if drawn < samples:
             directions = np.concatenate([directions, sky.sample(*points[:, drawn:])], axis=1)
         cosines = np.einsum('ik,isk->sk', axis, directions)
@@ -133,21 +192,21 @@ def _weights(cosines, directions, sky, drawn, samples):
     return np.where(total > 0.0, cosine_density / np.where(total > 0.0, total, 1.0), 0.0).astype(np.float32)
 
 
-def world_term(source, world, occlusion, samples):
+def world_term(source, world, occlusion, samples, adaptive=True):
     """The world's light at every element of ``source``, before ``world.rgb`` (a WorldTerm to
     take ``times(world.rgb)``), cast with ``occlusion`` (None: nothing in the way) at
-    ``samples`` rays per element."""
-    return finished(world_term_steps(source, world, occlusion, samples))
+    ``samples`` rays per element (on average, ``adaptive``: a uniform world's)."""
+    return finished(world_term_steps(source, world, occlusion, samples, adaptive))
 
 
-def world_term_steps(source, world, occlusion, samples):
+def world_term_steps(source, world, occlusion, samples, adaptive=True):
     """``world_term`` as steps: yields ``(done, total)`` elements after each batch of rays."""
     unit = np.ones((3, 1), np.float32)
     if world.uniform:
         if occlusion is None:   # all of it reaches every element that faces anything
-            means = yield from _visible_means(source, None, 1, 0.0)
+            means = yield from _visible_means(source, None, 1, 0.0, False)
         else:
-            means = yield from _visible_means(source, occlusion, samples, occlusion.reach)
+            means = yield from _visible_means(source, occlusion, samples, occlusion.reach, adaptive)
         return WorldTerm(unit, means.astype(FACTOR_DTYPE))
     means = yield from _image_means(source, world, occlusion, samples,
                                     math.inf if occlusion is None else occlusion.reach)
@@ -156,12 +215,12 @@ def world_term_steps(source, world, occlusion, samples):
     return WorldTerm(unit * peak, (means / peak).astype(FACTOR_DTYPE))
 
 
-def ambient_occlusion(source, occlusion, samples, distance):
+def ambient_occlusion(source, occlusion, samples, distance, adaptive=True):
     """Per element, the share of its cosine-weighted rays that travel ``distance`` (frame
-    units) without a hit, (N,) float32: Cycles' AO bake."""
-    return finished(ambient_occlusion_steps(source, occlusion, samples, distance))
+    units) without a hit, (N,) float32: Cycles' AO bake (``samples`` on average, ``adaptive``)."""
+    return finished(ambient_occlusion_steps(source, occlusion, samples, distance, adaptive))
 
 
-def ambient_occlusion_steps(source, occlusion, samples, distance):
+def ambient_occlusion_steps(source, occlusion, samples, distance, adaptive=True):
     """``ambient_occlusion`` as steps: yields ``(done, total)`` elements after each batch of rays."""
-    return (yield from _visible_means(source, occlusion, samples, min(distance, occlusion.reach)))[0]
+    return (yield from _visible_means(source, occlusion, samples, min(distance, occlusion.reach), adaptive))[0]

@@ -214,6 +214,33 @@ def test_corners_of_one_vertex_and_normal_share_their_rays_and_get_the_same_ligh
     alone = floor_corners()
     alone.may_repeat = False   # every corner cast on its own
     each, each_rays = baked(alone)
-    assert np.array_equal(shared, each)
+    if bake in ('uniform', 'ao'):
+        # Their budget is spread over the elements that cast: declared without repeats, each
+        # corner is one, and the rays go elsewhere; the light is the same to the noise.
+        assert np.abs(shared - each).mean() < 0.02 and np.abs(shared - each).max() < 0.1
+    else:
+        assert np.array_equal(shared, each)
     assert shared.min() < 0.5 < shared.max()   # the roof shades some corners, not all
     assert shared_rays == baked(floor_corners(flat=1))[1] < each_rays   # the rays of the distinct corners
+
+
+def test_a_budget_of_rays_goes_where_the_sky_is_uncertain_and_beats_the_same_rays_spent_evenly():
+    """The floor under a roof that ends, far wider than the roof is high: far under it a point
+    sees a sliver of sky, far out nearly all; the closed form is the oracle.  Each point's light
+    is a uniform bake's at some count of rays (its later rays continue its first ones)."""
+    x = np.linspace(-40.0, 40.0, 1601)
+    expected = sky_seen(x.astype(np.float32).astype(np.float64))
+    samples, results = 32, {}
+    for adaptive in (True, False):
+        caster = HalfPlane()
+        term = world_term(floor(x), World("sky", (1.0,) * 3), Occlusion(caster.cast, 1e6), samples, adaptive)
+        results[adaptive] = (term.factors[0, :-1], caster.rays)
+    (spread, spread_rays), (even, even_rays) = results[True], results[False]
+    assert spread_rays <= even_rays
+    spread_error, even_error = (np.abs(values.astype(np.float64) - expected).mean() for values in (spread, even))
+    assert spread_error < 0.9 * even_error
+    first = samples // 4
+    at_counts = np.stack([world_term(floor(x), World("sky", (1.0,) * 3), roof(), count, False).factors[0, :-1]
+                          for count in range(first, 4 * samples + 1, first)])
+    assert (at_counts == spread[None]).any(axis=0).all()
+    assert not (at_counts[-1] == spread).all()   # not every point took the most rays

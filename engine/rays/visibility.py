@@ -118,7 +118,8 @@ def light_pass(settings, light, sources, engines):
 def world_pass(settings, world, sources, engines):
     """(what, steps of a source): the world's light before its colour (a WorldTerm)."""
     blocking = _blocking(settings, sources, engines)
-    return "World light", lambda source: world_term_steps(source, world, blocking, settings.world_samples)
+    return "World light", lambda source: world_term_steps(
+        source, world, blocking, settings.world_samples, settings.adaptive_sampling)
 
 
 def cast_passes(passes, sources):
@@ -139,7 +140,8 @@ def occlusion_steps(settings, sources, distance, engines):
     yielding ``(what, fraction of its rays done)``."""
     blocking = engines.blocking(sources) if sources else None
     (values,) = yield from cast_passes([("Ambient occlusion", lambda source: ambient_occlusion_steps(
-        source, blocking, settings.world_samples, distance * source.frame.scale))], sources)
+        source, blocking, settings.world_samples, distance * source.frame.scale, settings.adaptive_sampling))],
+        sources)
     return values
 
 
@@ -170,7 +172,8 @@ class KeptVisibility:
         """What ``visibility_steps`` gives, as steps, casting only what is not kept."""
         rays = (settings.shadows, settings.shadow_samples)
         wanted = {(light.geometry, rays): light for light in lights}
-        world_key = ('world', world.signature, settings.shadows, settings.world_samples) if world else None
+        world_key = ('world', world.signature, settings.shadows, settings.world_samples,
+                     settings.adaptive_sampling) if world else None
         missing = [key for key in wanted if key not in self._kept]
         passes = [light_pass(settings, wanted[key], sources, self.engines) for key in missing]
         if world is not None and world_key not in self._kept:   # kept before its colour and strength
