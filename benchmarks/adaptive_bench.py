@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Adaptive sampling against the same rays spent evenly: the Crytek Sponza's 393 objects
-(145,205 vertices) under a uniform sky, and its ambient occlusion within 3 m.
+(145,205 vertices) under a uniform sky, under the sky image with a sun 1000 times its sky
+(the world benchmark's), and its ambient occlusion within 3 m.
 
     python benchmarks/adaptive_bench.py [--samples 16,32,64,128] [--reference 1024]
 
@@ -28,24 +29,26 @@ OTHER_SEED = np.float32(0.381966)   # the reference's shift of every element's p
 
 
 class Captured:
-    """The per-element light of the bakes' sky and AO passes, in the order they are cast,
-    and the rays cast."""
+    """The per-element light (red) of the bakes' sky and AO passes, in the order they are
+    cast, and the rays cast."""
 
     def __init__(self, world_kernels, raycast):
         self.means, self.rays = [], 0
-        visible_means = world_kernels._visible_means
-
-        def captured(*arguments):
-            means = yield from visible_means(*arguments)
-            self.means.append(means[0].copy())
-            return means
-        world_kernels._visible_means = captured
+        for name in ('_visible_means', '_image_means'):
+            setattr(world_kernels, name, self._captured(getattr(world_kernels, name)))
         cast = raycast.RayEngine.cast
 
         def counted(engine, origins, *arguments):
             self.rays += len(origins)
             return cast(engine, origins, *arguments)
         raycast.RayEngine.cast = counted
+
+    def _captured(self, means_of):
+        def captured(*arguments):
+            means = yield from means_of(*arguments)
+            self.means.append(means[0].copy())
+            return means
+        return captured
 
     def take(self):
         means, rays = np.concatenate(self.means), self.rays
@@ -74,22 +77,28 @@ def main():
     parser.add_argument('--samples', default="16,32,64,128")
     parser.add_argument('--reference', type=int, default=1024)
     parser.add_argument('--json', type=pathlib.Path)
+    parser.add_argument('--cases', default="uniform sky,sky image with a sun,AO within 3 m")
     args = parser.parse_args()
     load_lambert_bake(register=True)
     import bpy
     from lambert_bake.engine import BakeSettings, bake
     from lambert_bake.engine.rays import raycast
     from lambert_bake.kernels import light_shapes, world
-    from procedural_sky import uniform_world
+    from procedural_sky import image_world, uniform_world
     from scene_bench import select
     from world_bench import AO_DISTANCE, SKY_COLOUR, sponza
 
     objects = sponza()
-    uniform_world(bpy.context.scene, SKY_COLOUR)
     select(objects)
     captured = Captured(world, raycast)
     rows = {}
-    for case, bake_type in (('uniform sky', 'LIGHTING'), ('AO within 3 m', 'AO')):
+    for case, bake_type, make_world in (
+            ('uniform sky', 'LIGHTING', lambda scene: uniform_world(scene, SKY_COLOUR)),
+            ('sky image with a sun', 'LIGHTING', lambda scene: image_world(scene, (0.0, 0.0, 0.5), 1.0, sun=1000.0)),
+            ('AO within 3 m', 'AO', lambda scene: uniform_world(scene, SKY_COLOUR))):
+        if case not in args.cases.split(','):
+            continue
+        make_world(bpy.context.scene)
         def settings(samples, adaptive):
             return BakeSettings(bake_type=bake_type, world_samples=samples, adaptive_sampling=adaptive,
                                 ao_distance=AO_DISTANCE)

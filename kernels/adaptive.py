@@ -31,8 +31,9 @@ class Budget:
     chunk, ``fit`` once, then ``counts`` chunk by chunk.  Kept per element: the first
     pass's escaping rays (4 bytes); neighbours' cells are found again from the positions."""
 
-    def __init__(self, samples, size):
+    def __init__(self, samples, size, again=False):
         self.samples, self.size = samples, size
+        self.again = again   # an element given more rays casts its first ones again
         self.first = samples // FIRST_SHARE
         self.most = MOST * samples
         self.escaped = np.zeros(size, np.float32)   # the first pass's escaping rays per element
@@ -94,7 +95,8 @@ class Budget:
         return np.clip(wanted, self.first, self.most).astype(np.int64)
 
     def _spent(self, weights, scale):
-        return float(self._rays(weights, scale).sum())
+        rays = self._rays(weights, scale)
+        return float(rays.sum() + (self.first * np.count_nonzero(rays > self.first) if self.again else 0))
 
 
 def cell_keys(positions, normals, size, bins):

@@ -106,19 +106,53 @@ def escaping_rays(positions, normals, offsets, directions, lengths, shares, occl
 def escaping_counts(positions, normals, offsets, bundles, reach, occlusion):
     """How many rays of each element (k,) escape, float64, from ``bundles``: ``(members,
     directions)``, elements (g,) and their rays (3, m, g), each ``reach`` long, cast at once."""
+    escaped = np.zeros(positions.shape[1])
+    for (members, _), escaping in zip(bundles, escaping_bundles(
+            positions, normals, offsets, [(members, directions, None) for members, directions in bundles],
+            reach, occlusion)):
+        escaped[members] += escaping.sum(axis=0)
+    return escaped
+
+
+def escaping_bundles(positions, normals, offsets, bundles, reach, occlusion):
+    """Per bundle ``(members, directions, cast)`` (elements (g,), their rays (3, m, g) and which
+    are cast (m, g) bool, or None: all), 1 where a ray escapes, 0 where it hits or is not
+    cast, (m, g) float32; every ray ``reach`` long, all the bundles' cast at once."""
+    if occlusion is None:
+        return [np.ones(directions.shape[1:], np.float32) * (1.0 if cast is None else cast)
+                for _, directions, cast in bundles]
     margins = np.sqrt(np.einsum('ij,ij->j', offsets, offsets))
-    origins = [_origins(positions[:, None, members], normals[:, None, members], offsets[:, None, members],
-                        directions).reshape(3, -1) for members, directions in bundles]
-    widths = [np.broadcast_to(margins[members], directions.shape[1:]).reshape(-1) for members, directions in bundles]
-    rays = np.concatenate([directions.reshape(3, -1) for _, directions in bundles], axis=1)
+    origins, rays, widths, chosen = [], [], [], []
+    for members, directions, cast in bundles:
+        member = np.arange(positions.shape[1])[members]
+        if cast is None:   # every ray: no gathering
+            chosen.append(None)
+            ray = directions.reshape(3, -1)
+            start = _origins(positions[:, None, member], normals[:, None, member], offsets[:, None, member],
+                             directions).reshape(3, -1)
+            width = np.broadcast_to(margins[member], directions.shape[1:]).reshape(-1)
+        else:
+            sample, element = np.nonzero(cast)
+            chosen.append((sample, element))
+            ray, member = directions[:, sample, element], member[element]
+            start = _origins(positions[:, member], normals[:, member], offsets[:, member], ray)
+            width = margins[member]
+        origins.append(start)
+        rays.append(ray)
+        widths.append(width)
+    rays = np.concatenate(rays, axis=1)
     hits = _cast(occlusion, np.concatenate(origins, axis=1).T, rays.T, np.full(rays.shape[1], reach, np.float32),
                  np.concatenate(widths))
-    escaped, done = np.zeros(positions.shape[1]), 0
-    for members, directions in bundles:
-        size = directions.shape[1] * directions.shape[2]
-        escaped[members] += (~hits[done:done + size]).reshape(directions.shape[1:]).sum(axis=0)
-        done += size
-    return escaped
+    escaping, done = [], 0
+    for (_, directions, _), picked, ray in zip(bundles, chosen, (len(width) for width in widths)):
+        if picked is None:
+            escaping.append(np.where(hits[done:done + ray], 0.0, 1.0).astype(np.float32).reshape(directions.shape[1:]))
+        else:
+            result = np.zeros(directions.shape[1:], np.float32)
+            result[picked] = np.where(hits[done:done + ray], 0.0, 1.0)
+            escaping.append(result)
+        done += ray
+    return escaping
 
 
 def _origins(positions, normals, offsets, rays):

@@ -10,7 +10,7 @@ import numpy as np
 from .adaptive import Budget, is_adaptive, later_bundles
 from .light_shapes import (concentric_disk, element_shifts, perpendicular_frame, rotated_points, shifted,
                            unit_square_points)
-from .rays import FACTOR_DTYPE, escaping_counts, escaping_rays, finished, ray_chunks
+from .rays import FACTOR_DTYPE, escaping_bundles, escaping_counts, escaping_rays, finished, ray_chunks
 from .sky import Sky, equirectangular, look_up
 
 SKY_SHARE = 0.5   # of an image world's rays, those drawn from its light, for a light all in a sun
@@ -127,11 +127,11 @@ def _escaping(positions, normals, offsets, samples, reach, occlusion):
 
 
 def _distinct(columns, values):
-    """Per source element values (k,) of a chunk as its distinct elements' (d,), float64."""
+    """Per source element values (..., k) of a chunk as its distinct elements' (..., d), float64."""
     if isinstance(columns, slice):
         return np.array(values, np.float64)
-    distinct = np.zeros(int(columns.max()) + 1)
-    distinct[columns] = values   # repeats of an element have its values
+    distinct = np.zeros(np.shape(values)[:-1] + (int(columns.max()) + 1,))
+    distinct[..., columns] = values   # repeats of an element have its values
     return distinct
 
 
@@ -150,36 +150,75 @@ def _later_escaping(positions, normals, offsets, axis, counts, first, reach, occ
     return escaped
 
 
-def _image_means(source, world, occlusion, samples, reach):
-    """Per element, the image world's light (3, N) float32 (see the module)."""
+def _image_means(source, world, occlusion, samples, reach, adaptive):
+    """Per element, the image world's light (3, N) float32 (see the module): ``samples`` rays
+    each, or ``adaptive``, that many on average, an element given more cast again at its count
+    (its light then a uniform bake's of that count: the weights depend on the count)."""
     sky = Sky.of(world)
-    drawn = samples - int(samples * SKY_SHARE * sky.concentration) if sky is not None else samples   # cosine-drawn
     means = np.zeros((3, source.size), np.float32)
-    for start, stop, positions, normals, offsets, columns in ray_chunks(source, samples):
-        axis, facing = _axes(normals)
-        points = rotated_points(samples, positions)   # the first for the cosine, the rest for the sky
-        directions = _hemisphere(points[:, :drawn], *(vector[:, None] for vector in _frame(axis)))
-        if drawn < samples:
-            directions = np.concatenate([directions, sky.sample(*points[:, drawn:])], axis=1)
-        cosines = np.einsum('ik,isk->sk', axis, directions)
-        cast = ((cosines > 0.0) & facing).astype(np.float32)
-        lengths = np.full(cast.shape, reach, np.float32)
-        escaping = escaping_rays(positions, normals, offsets, directions, lengths, cast, occlusion) * cast
-        # An open element sums its blocked rays' light, any other its escaping rays': only
-        # those rays are looked up.
-        open_ = escaping[:drawn].mean(axis=0) >= 0.5 if sky is not None else np.zeros(positions.shape[1], bool)
-        counted = np.where(open_, cast - escaping, escaping) > 0.0
-        sample, element = np.nonzero(counted)
-        light = np.zeros((3,) + counted.shape, np.float32)
-        light[:, sample, element] = (world.radiance(directions[:, sample, element])
-                                     * _weights(cosines[sample, element], directions[:, sample, element], sky, drawn,
-                                                samples))
-        summed = light.sum(axis=1)
-        if open_.any():
-            summed[:, open_] = np.maximum(sky.unoccluded(axis[:, open_]) - summed[:, open_], 0.0)
-        means[:, start:stop] = summed[:, columns]
-        yield stop, source.size
+    budget = Budget(samples, source.size, again=True) if adaptive and is_adaptive(samples) else None
+    first = budget.first if budget else samples
+    first_part = 1.0 if budget is None else budget.first / samples
+    for start, stop, positions, normals, offsets, columns in ray_chunks(source, first):
+        (light, escaped), = _image_light(world, sky, positions, normals, offsets, [(first, slice(None))], reach,
+                                         occlusion)
+        means[:, start:stop] = light[:, columns]
+        if budget is not None:
+            budget.observe(start, stop, positions, normals, columns, escaped)
+        yield stop * first_part, source.size
+    if budget is None:
+        return means
+    budget.fit()
+    for start, stop, positions, normals, offsets, columns in ray_chunks(source, 2 * samples):
+        counts = budget.counts(positions, normals, _distinct(columns, budget.escaped[start:stop]))
+        light = _distinct(columns, means[:, start:stop])
+        for bundle in later_bundles(np.where(counts > budget.first, counts, 0), 0):
+            lights = _image_light(world, sky, positions, normals, offsets, bundle, reach, occlusion)
+            for (_, members), (part, _) in zip(bundle, lights):
+                light[:, members] = part
+        means[:, start:stop] = light[:, columns]
+        yield source.size * first_part + stop * (1.0 - first_part), source.size
     return means
+
+
+def _image_light(world, sky, positions, normals, offsets, bundle, reach, occlusion):
+    """Per ``(count, members)`` of ``bundle``: the light (3, g) of the members (elements of the
+    chunk) from ``count`` rays each, and how many of their rays escaped (g,); one cast."""
+    rays = [_image_rays(sky, positions[:, members], normals[:, members], count) for count, members in bundle]
+    escaping = escaping_bundles(positions, normals, offsets,
+                                [(members, directions, cast) for (_, members), (_, directions, _, cast, _) in
+                                 zip(bundle, rays)], reach, occlusion)
+    return [(_image_sum(world, sky, *ray, escaped, count), escaped.sum(axis=0))
+            for (count, _), ray, escaped in zip(bundle, rays, escaping)]
+
+
+def _image_rays(sky, positions, normals, count):
+    """An element's ``count`` rays (3, S, k): the first cosine-drawn, the rest from the sky;
+    with their axis (3, k), cosines (S, k), which are cast (S, k) and how many cosine-drawn."""
+    drawn = count - int(count * SKY_SHARE * sky.concentration) if sky is not None else count
+    axis, facing = _axes(normals)
+    points = rotated_points(count, positions)
+    directions = _hemisphere(points[:, :drawn], *(vector[:, None] for vector in _frame(axis)))
+    if drawn < count:
+        directions = np.concatenate([directions, sky.sample(*points[:, drawn:])], axis=1)
+    cosines = np.einsum('ik,isk->sk', axis, directions)
+    return axis, directions, cosines, (cosines > 0.0) & facing, drawn
+
+
+def _image_sum(world, sky, axis, directions, cosines, cast, drawn, escaping, count):
+    """The light (3, k) the rays bring.  An open element sums its blocked rays' light, any
+    other its escaping rays': only those rays are looked up."""
+    open_ = escaping[:drawn].mean(axis=0) >= 0.5 if sky is not None else np.zeros(axis.shape[1], bool)
+    counted = np.where(open_, cast - escaping, escaping) > 0.0
+    sample, element = np.nonzero(counted)
+    light = np.zeros((3,) + counted.shape, np.float32)
+    light[:, sample, element] = (world.radiance(directions[:, sample, element])
+                                 * _weights(cosines[sample, element], directions[:, sample, element], sky, drawn,
+                                            count))
+    summed = light.sum(axis=1)
+    if open_.any():
+        summed[:, open_] = np.maximum(sky.unoccluded(axis[:, open_]) - summed[:, open_], 0.0)
+    return summed
 
 
 def _weights(cosines, directions, sky, drawn, samples):
@@ -209,7 +248,7 @@ def world_term_steps(source, world, occlusion, samples, adaptive=True):
             means = yield from _visible_means(source, occlusion, samples, occlusion.reach, adaptive)
         return WorldTerm(unit, means.astype(FACTOR_DTYPE))
     means = yield from _image_means(source, world, occlusion, samples,
-                                    math.inf if occlusion is None else occlusion.reach)
+                                    math.inf if occlusion is None else occlusion.reach, adaptive and occlusion is not None)
     peak = means.max(axis=1, keepdims=True)
     peak = np.where(peak > 0.0, peak, 1.0).astype(np.float32)
     return WorldTerm(unit * peak, (means / peak).astype(FACTOR_DTYPE))

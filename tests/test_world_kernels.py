@@ -214,7 +214,7 @@ def test_corners_of_one_vertex_and_normal_share_their_rays_and_get_the_same_ligh
     alone = floor_corners()
     alone.may_repeat = False   # every corner cast on its own
     each, each_rays = baked(alone)
-    if bake in ('uniform', 'ao'):
+    if bake in ('uniform', 'image', 'ao'):
         # Their budget is spread over the elements that cast: declared without repeats, each
         # corner is one, and the rays go elsewhere; the light is the same to the noise.
         assert np.abs(shared - each).mean() < 0.02 and np.abs(shared - each).max() < 0.1
@@ -224,23 +224,54 @@ def test_corners_of_one_vertex_and_normal_share_their_rays_and_get_the_same_ligh
     assert shared_rays == baked(floor_corners(flat=1))[1] < each_rays   # the rays of the distinct corners
 
 
+def spread_and_even(x, world, samples):
+    """The world's light (3, k) at floor points ``x`` under the roof, and the rays cast, with
+    Adaptive Sampling and without."""
+    results = []
+    for adaptive in (True, False):
+        caster = HalfPlane()
+        term = world_term(floor(x), world, Occlusion(caster.cast, 1e6), samples, adaptive)
+        results.append(((term.scale * term.factors.astype(np.float64))[:, :-1], caster.rays))
+    return results
+
+
+def assert_each_as_a_uniform_bake_at_some_count(x, world, samples, spread):
+    """Each point's light is a uniform bake's at one of the budget's counts (to the two-byte
+    factors' rounding, 2^-11 of each bake's brightest), not all the most."""
+    first = samples // 4
+    at_counts = []
+    for count in range(first, 4 * samples + 1, first):
+        term = world_term(floor(x), world, roof(), count, False)
+        at_counts.append(term.scale * term.factors[:, :-1].astype(np.float64))
+    at_counts = np.stack(at_counts)
+    rounding = 2.0 ** -11 * (at_counts.max(axis=(0, 2)) + spread.max(axis=1))[None, :, None]
+    assert (np.abs(at_counts - spread[None]) <= rounding).all(axis=1).any(axis=0).all()
+    assert not (np.abs(at_counts[-1] - spread) <= rounding[0]).all()
+
+
 def test_a_budget_of_rays_goes_where_the_sky_is_uncertain_and_beats_the_same_rays_spent_evenly():
     """The floor under a roof that ends, far wider than the roof is high: far under it a point
     sees a sliver of sky, far out nearly all; the closed form is the oracle.  Each point's light
     is a uniform bake's at some count of rays (its later rays continue its first ones)."""
     x = np.linspace(-40.0, 40.0, 1601)
     expected = sky_seen(x.astype(np.float32).astype(np.float64))
-    samples, results = 32, {}
-    for adaptive in (True, False):
-        caster = HalfPlane()
-        term = world_term(floor(x), World("sky", (1.0,) * 3), Occlusion(caster.cast, 1e6), samples, adaptive)
-        results[adaptive] = (term.factors[0, :-1], caster.rays)
-    (spread, spread_rays), (even, even_rays) = results[True], results[False]
+    world = World("sky", (1.0,) * 3)
+    (spread, spread_rays), (even, even_rays) = spread_and_even(x, world, 32)
     assert spread_rays <= even_rays
-    spread_error, even_error = (np.abs(values.astype(np.float64) - expected).mean() for values in (spread, even))
+    spread_error, even_error = (np.abs(values[0] - expected).mean() for values in (spread, even))
     assert spread_error < 0.9 * even_error
-    first = samples // 4
-    at_counts = np.stack([world_term(floor(x), World("sky", (1.0,) * 3), roof(), count, False).factors[0, :-1]
-                          for count in range(first, 4 * samples + 1, first)])
-    assert (at_counts == spread[None]).any(axis=0).all()
-    assert not (at_counts[-1] == spread).all()   # not every point took the most rays
+    assert_each_as_a_uniform_bake_at_some_count(x, world, 32, spread)
+
+
+def test_an_image_worlds_budget_beats_the_same_rays_spent_evenly():
+    """The roof's floor under a sky image with a sun 1000 times its sky, against a quadrature:
+    an element given more rays casts them all again, at its count."""
+    x = np.linspace(-10.0, 10.0, 201)
+    world = World("sky", (1.0, 1.0, 1.0), sky_image(sun=1000.0))
+    expected = np.stack([quadrature(world, (0.0, 0.0, 1.0), under_roof(point), steps=200)
+                         for point in x.astype(np.float32).astype(np.float64)], axis=1)
+    (spread, spread_rays), (even, even_rays) = spread_and_even(x, world, 32)
+    assert spread_rays <= 1.05 * even_rays   # the budget counts the rays below a horizon, never cast
+    spread_error, even_error = (np.abs(values - expected).mean() / expected.mean() for values in (spread, even))
+    assert spread_error < 0.9 * even_error
+    assert_each_as_a_uniform_bake_at_some_count(x, world, 32, spread)
