@@ -60,8 +60,8 @@ def another_seed(light_shapes):
     """Shift every element's sample points by ``OTHER_SEED`` (restored by the call returned)."""
     shifts = light_shapes.element_shifts
 
-    def shifted(positions):
-        moved = shifts(positions) + OTHER_SEED
+    def shifted(positions, seed=0):
+        moved = shifts(positions, seed) + OTHER_SEED
         return moved - (moved >= 1.0)
     light_shapes.element_shifts = shifted
     return lambda: setattr(light_shapes, 'element_shifts', shifts)

@@ -1,17 +1,21 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Adaptive sampling of the sky and ambient occlusion: ``samples`` rays per element are a
-budget.  A first pass casts a quarter of it at every element; the rest goes where the
-estimate is uncertain, judged with the element's neighbours (its cell of space, facing the
-same way, at two sizes), since an element that saw no sky in a few rays may still see some
-that its neighbours saw.  An element's later rays continue its first ones' sequence, so an element
-given n rays has exactly the light a uniform bake of n rays gives it.  See docs/design.md."""
+"""Adaptive sampling of a uniform world's light: ``samples`` rays per element are a budget.  A first pass casts an eighth of it at every element, with sample points of
+their own; the rest goes where the light is uncertain, judged with the element's neighbours
+(its cell of space, facing the same way, at two sizes), since an element that saw no sky in
+a few rays may still see some that its neighbours saw.  The light is then each element's
+uniform bake at its count: the first pass only chooses the count, so the choice biases
+nothing (kept, an element's first rays would leave the open brighter and the dim darker:
+6 % in sum on the Sponza's dimmest).  See docs/design.md."""
 
 import numpy as np
 
 from .light_shapes import mix_bits
 from .rays import RAY_BATCH
 
-FIRST_SHARE = 4      # the first pass casts the budget over this at every element
+FIRST_SHARE = 8      # the first pass casts the budget over this at every element; counts are its multiples
+FIRST_SEED = 1       # the first pass's sample points: independent of the counted rays'
+LEAST = 2            # every element gets at least this many times the first pass's rays
+
 MOST = 4             # an element gets at most this many times the budget
 # Cells' sizes in frame units (its largest extent is in [0.5, 1)) and bins (cells that share
 # one pool their rays); the larger finds sky a few lit neighbours see: no more dark spots than
@@ -22,34 +26,35 @@ FITTED = 1 << 20     # elements the budget is fitted on (every k-th beyond): mem
 
 
 def is_adaptive(samples):
-    """Whether a budget of ``samples`` rays is split into two passes."""
+    """Whether a budget of ``samples`` rays is spread by a first pass (of two rays or more)."""
     return samples >= 2 * FIRST_SHARE
 
 
 class Budget:
     """How many rays each element of a source gets: ``observe`` the first pass chunk by
-    chunk, ``fit`` once, then ``counts`` chunk by chunk.  Kept per element: the first
-    pass's escaping rays (4 bytes); neighbours' cells are found again from the positions."""
+    chunk, ``fit`` once, then ``counts`` chunk by chunk.  An element's uncertainty is the
+    deviation of its rays' escaping, mixed with its neighbours'.  Kept per element: how many
+    of its first rays escaped (4 bytes); cells are found again from the positions."""
 
-    def __init__(self, samples, size, again=False):
+    def __init__(self, samples, size):
         self.samples, self.size = samples, size
-        self.again = again   # an element given more rays casts its first ones again
         self.first = samples // FIRST_SHARE
         self.most = MOST * samples
-        self.escaped = np.zeros(size, np.float32)   # the first pass's escaping rays per element
-        self._pooled = [(np.zeros(bins), np.zeros(bins)) for _, bins in CELLS]   # escaping rays, rays
+        self.escaped = np.zeros(size, np.float32)   # of the first rays
+        self._pooled = [np.zeros((2, bins)) for _, bins in CELLS]   # per bin: escaping rays, rays
         self._step = max(1, size // FITTED)   # the budget is fitted on every step-th element
         self._fitted = []
         self._scale = 0.0
+        self._least = LEAST * self.first   # rays every element gets: the dim are not starved
 
     def observe(self, start, stop, positions, normals, columns, escaped):
-        """The first pass's escaping rays (d,) of a chunk's distinct elements (3, d each):
-        repeats of an element (``columns``) share its rays, so only its first is fitted."""
+        """How many of the first rays (d,) of a chunk's distinct elements (3, d each)
+        escaped: repeats of an element (``columns``) share its rays, so only its first is fitted."""
         self.escaped[start:stop] = escaped[columns]
         keys = self._keys(positions, normals)
-        for (hits, rays), cells in zip(self._pooled, keys):
-            hits += np.bincount(cells, escaped, len(hits))
-            rays += np.bincount(cells, minlength=len(rays)) * float(self.first)
+        for pooled, cells in zip(self._pooled, keys):
+            pooled[0] += np.bincount(cells, escaped, pooled.shape[1])
+            pooled[1] += np.bincount(cells, minlength=pooled.shape[1]) * float(self.first)
         chosen = np.arange(-start % self._step, stop - start, self._step)   # every step-th of the source
         if isinstance(columns, slice):
             distinct = chosen
@@ -58,12 +63,11 @@ class Budget:
         self._fitted.append((keys[:, distinct], escaped[distinct]))
 
     def fit(self):
-        """Find the scale that spends the budget: ``samples`` rays per element that casts
-        (repeats apart) on average."""
-        keys = np.concatenate([keys for keys, _ in self._fitted], axis=1)
-        escaped = np.concatenate([escaped for _, escaped in self._fitted])
+        """Find the scale that spends the budget, the first pass's rays included: ``samples``
+        rays per element that casts (repeats apart) on average."""
+        keys, escaped = (np.concatenate(part, axis=-1) for part in zip(*self._fitted))
         weights = self._weights(keys, escaped).astype(np.float64)
-        target = self.samples * len(weights)
+        target = (self.samples - self.first) * len(weights)
         low, high = 0.0, 1.0
         while self._spent(weights, high) < target and high < 1e12:
             high *= 2.0
@@ -71,11 +75,15 @@ class Budget:
             middle = 0.5 * (low + high)
             low, high = (middle, high) if self._spent(weights, middle) <= target else (low, middle)
         self._scale = low
+        # Where even the most rays for every uncertain element leave some over (the rest agree),
+        # everyone's least count rises.
+        while self._least < self.most and self._spent(weights, low, self._least + self.first) <= target:
+            self._least += self.first
         self._fitted = []
 
     def counts(self, positions, normals, escaped):
-        """Rays (d,) int64 for distinct elements (3, d each) whose first pass's rays escaped
-        ``escaped`` (d,) times."""
+        """Rays (d,) int64 for distinct elements (3, d each) whose first rays escaped ``escaped``
+        (d,) times."""
         return self._rays(self._weights(self._keys(positions, normals), escaped), self._scale)
 
     def _keys(self, positions, normals):
@@ -83,20 +91,21 @@ class Budget:
 
     def _weights(self, keys, escaped):
         """sigma^(2/3) of each element's estimate: the spread of rays that minimises the summed
-        absolute error (sigma the Bernoulli deviation of the rays' escaping)."""
-        pooled = np.zeros(escaped.shape, np.float32)
-        for (hits, rays), cells in zip(self._pooled, keys):
-            np.maximum(pooled, hits[cells] / np.maximum(rays[cells], 1.0), out=pooled, casting='unsafe')
-        share = (np.asarray(escaped, np.float32) + PRIOR_RAYS * pooled) / np.float32(self.first + PRIOR_RAYS)
-        return np.cbrt(np.maximum(share * (1.0 - share), 0.0))
+        absolute error (sigma the deviation of its rays' escaping, the largest its neighbours in
+        either cell make it)."""
+        weight = np.float32(1.0 / (self.first + PRIOR_RAYS))
+        variance = np.zeros(np.shape(escaped), np.float32)
+        for (escaping, rays), cells in zip(self._pooled, keys):
+            share = (escaped + PRIOR_RAYS * escaping[cells] / np.maximum(rays[cells], 1.0)) * weight
+            np.maximum(variance, share * (1.0 - share), out=variance, casting='unsafe')
+        return np.cbrt(variance)
 
-    def _rays(self, weights, scale):
+    def _rays(self, weights, scale, least=None):
         wanted = np.floor(scale * weights / self.first) * self.first
-        return np.clip(wanted, self.first, self.most).astype(np.int64)
+        return np.clip(wanted, self._least if least is None else least, self.most).astype(np.int64)
 
-    def _spent(self, weights, scale):
-        rays = self._rays(weights, scale)
-        return float(rays.sum() + (self.first * np.count_nonzero(rays > self.first) if self.again else 0))
+    def _spent(self, weights, scale, least=None):
+        return float(self._rays(weights, scale, least).sum())
 
 
 def cell_keys(positions, normals, size, bins):
@@ -111,20 +120,19 @@ def cell_keys(positions, normals, size, bins):
     return key & np.uint32(bins - 1)
 
 
-def later_bundles(counts, first):
-    """The rays after the first pass's, as lists of ``(count, members)``, elements (indices
-    into ``counts``) that get ``count`` rays, samples ``first .. count - 1`` each; a list
-    holds at most ``RAY_BATCH`` rays (or one element's)."""
+def bundles(counts):
+    """The elements' rays as lists of ``(count, members)``, elements (indices into
+    ``counts``) that get ``count`` rays each; a list holds at most ``RAY_BATCH`` rays (or one
+    element's)."""
     bundle, rays = [], 0
-    for count in np.unique(counts[counts > first]):
+    for count in np.unique(counts[counts > 0]):
         members = np.flatnonzero(counts == count)
-        per_element = int(count) - first
         while len(members):
-            room = max(1, (RAY_BATCH - rays) // per_element)
+            room = max(1, (RAY_BATCH - rays) // int(count))
             bundle.append((int(count), members[:room]))
-            rays += per_element * len(members[:room])
+            rays += int(count) * len(members[:room])
             members = members[room:]
-            if rays + per_element > RAY_BATCH:
+            if rays + count > RAY_BATCH:
                 yield bundle
                 bundle, rays = [], 0
     if bundle:

@@ -31,18 +31,20 @@ def mix_bits(h):
     return h ^ (h >> np.uint32(16))
 
 
-def element_shifts(positions):
-    """Two numbers in [0, 1) per element, (2, k), from a hash of its position's bits."""
+def element_shifts(positions, seed=0):
+    """Two numbers in [0, 1) per element, (2, k), from a hash of its position's bits (another
+    ``seed``, other numbers, independent of the first)."""
     bits = np.ascontiguousarray(positions, np.float32).view(np.uint32)
     with np.errstate(over='ignore'):
-        h = mix_bits(bits[0] ^ mix_bits(bits[1] ^ mix_bits(bits[2] + np.uint32(0x9E3779B9))))
+        h = mix_bits(bits[0] ^ mix_bits(bits[1] ^ mix_bits(bits[2] + np.uint32(0x9E3779B9 + seed))))
         second = mix_bits(h ^ np.uint32(0x68E31DA4))
     return np.stack([h >> np.uint32(8), second >> np.uint32(8)]).astype(np.float32) / np.float32(1 << 24)
 
 
-def rotated_points(count, positions):
+def rotated_points(count, positions, seed=0):
     """The ``count`` sample points, rotated for each element: (2, count, k) in [0, 1)."""
-    return shifted(unit_square_points(count).astype(np.float32)[:, :, None], element_shifts(positions)[:, None, :])
+    return shifted(unit_square_points(count).astype(np.float32)[:, :, None],
+                   element_shifts(positions, seed)[:, None, :])
 
 
 def shifted(points, shifts):

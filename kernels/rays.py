@@ -103,17 +103,6 @@ def escaping_rays(positions, normals, offsets, directions, lengths, shares, occl
     return visible
 
 
-def escaping_counts(positions, normals, offsets, bundles, reach, occlusion):
-    """How many rays of each element (k,) escape, float64, from ``bundles``: ``(members,
-    directions)``, elements (g,) and their rays (3, m, g), each ``reach`` long, cast at once."""
-    escaped = np.zeros(positions.shape[1])
-    for (members, _), escaping in zip(bundles, escaping_bundles(
-            positions, normals, offsets, [(members, directions, None) for members, directions in bundles],
-            reach, occlusion)):
-        escaped[members] += escaping.sum(axis=0)
-    return escaped
-
-
 def escaping_bundles(positions, normals, offsets, bundles, reach, occlusion):
     """Per bundle ``(members, directions, cast)`` (elements (g,), their rays (3, m, g) and which
     are cast (m, g) bool, or None: all), 1 where a ray escapes, 0 where it hits or is not

@@ -7,10 +7,9 @@ import math
 
 import numpy as np
 
-from .adaptive import Budget, is_adaptive, later_bundles
-from .light_shapes import (concentric_disk, element_shifts, perpendicular_frame, rotated_points, shifted,
-                           unit_square_points)
-from .rays import FACTOR_DTYPE, escaping_bundles, escaping_counts, escaping_rays, finished, ray_chunks
+from .adaptive import FIRST_SEED, Budget, bundles, is_adaptive
+from .light_shapes import concentric_disk, perpendicular_frame, rotated_points
+from .rays import FACTOR_DTYPE, escaping_bundles, finished, ray_chunks
 from .sky import Sky, equirectangular, look_up
 
 SKY_SHARE = 0.5   # of an image world's rays, those drawn from its light, for a light all in a sun
@@ -54,12 +53,12 @@ class WorldTerm:
         return WorldTerm(self.scale * np.asarray(rgb, np.float32).reshape(3, 1), self.factors)
 
 
-def cosine_directions(positions, normals, count):
+def cosine_directions(positions, normals, count, seed=0):
     """``count`` cosine-weighted directions about each element's normal, (3, count, k), and
     which elements face anything (a zero normal, a flattened face, faces nothing), (k,)."""
     axis, facing = _axes(normals)
     frame = (vector[:, None] for vector in _frame(axis))
-    return _hemisphere(rotated_points(count, positions), *frame).astype(positions.dtype), facing
+    return _hemisphere(rotated_points(count, positions, seed), *frame).astype(positions.dtype), facing
 
 
 def _axes(normals):
@@ -86,118 +85,79 @@ def _hemisphere(points, first, second, axis):
     return directions
 
 
-def _visible_means(source, occlusion, samples, reach, adaptive):
-    """Per element, the mean of V over cosine-weighted rays ``reach`` long, (1, N) float32:
-    ``samples`` rays each, or ``adaptive``, that many on average (kernels/adaptive.py)."""
-    if occlusion is None or not (adaptive and is_adaptive(samples)):
-        return (yield from _uniform_visible_means(source, occlusion, samples, reach))
+def _means(source, samples, channels, estimate, adaptive):
+    """Per element, its light (C, N) float32 from ``estimate(positions, normals, offsets,
+    bundle, seed)``: per ``(count, members)`` of the bundle, the members' light (C, g) from
+    ``count`` rays each and how many of them escaped (g,), cast at once.  ``samples`` rays
+    each, or ``adaptive``, that many on average, as kernels/adaptive.py spreads them: each
+    element's light is then its uniform bake's at its count."""
+    means = np.zeros((channels, source.size), np.float32)
+    if not (adaptive and is_adaptive(samples)):
+        for start, stop, positions, normals, offsets, columns in ray_chunks(source, samples):
+            (light, _), = estimate(positions, normals, offsets, [(samples, slice(None))], 0)
+            means[:, start:stop] = light[:, columns]
+            yield stop, source.size
+        return means
     budget = Budget(samples, source.size)
     first_part = budget.first / samples
     for start, stop, positions, normals, offsets, columns in ray_chunks(source, budget.first):
-        escaped = _escaping(positions, normals, offsets, budget.first, reach, occlusion).sum(axis=0)
+        (_, escaped), = estimate(positions, normals, offsets, [(budget.first, slice(None))], FIRST_SEED)
         budget.observe(start, stop, positions, normals, columns, escaped)
         yield stop * first_part, source.size
     budget.fit()
-    means = np.zeros((1, source.size), np.float32)
-    for start, stop, positions, normals, offsets, columns in ray_chunks(source, 2 * samples):
-        escaped = _distinct(columns, budget.escaped[start:stop])
-        axis, facing = _axes(normals)
-        counts = np.where(facing, budget.counts(positions, normals, escaped), budget.first)
-        escaped += _later_escaping(positions, normals, offsets, axis, counts, budget.first, reach, occlusion)
-        means[0, start:stop] = (escaped / counts)[columns]
-        yield source.size * first_part + stop * (1.0 - first_part), source.size
-    return means
-
-
-def _uniform_visible_means(source, occlusion, samples, reach):
-    means = np.zeros((1, source.size), np.float32)
-    for start, stop, positions, normals, offsets, columns in ray_chunks(source, samples):
-        means[0, start:stop] = _escaping(positions, normals, offsets, samples, reach, occlusion).mean(axis=0)[columns]
-        yield stop, source.size
-    return means
-
-
-def _escaping(positions, normals, offsets, samples, reach, occlusion):
-    """1 where each of an element's first ``samples`` rays escapes, (S, k) float32; 0 where
-    it hits and for an element that faces nothing."""
-    directions, facing = cosine_directions(positions, normals, samples)
-    cast = np.broadcast_to(facing.astype(np.float32), directions.shape[1:])
-    lengths = np.full(cast.shape, reach, np.float32)
-    return escaping_rays(positions, normals, offsets, directions, lengths, cast, occlusion) * cast
-
-
-def _distinct(columns, values):
-    """Per source element values (..., k) of a chunk as its distinct elements' (..., d), float64."""
-    if isinstance(columns, slice):
-        return np.array(values, np.float64)
-    distinct = np.zeros(np.shape(values)[:-1] + (int(columns.max()) + 1,))
-    distinct[..., columns] = values   # repeats of an element have its values
-    return distinct
-
-
-def _later_escaping(positions, normals, offsets, axis, counts, first, reach, occlusion):
-    """The escaping rays (k,) among each element's samples ``first .. counts - 1``: elements
-    with one count together, their rays as a uniform bake's of that count."""
-    escaped = np.zeros(len(counts))
-    frame = _frame(axis)
-    shifts = element_shifts(positions)
-    points = unit_square_points(int(counts.max())).astype(np.float32)[:, :, None]
-    for bundle in later_bundles(counts.astype(np.int64), first):
-        rays = [(members, _hemisphere(shifted(points[:, first:count], shifts[:, None, members]),
-                                      *(vector[:, None, members] for vector in frame)).astype(positions.dtype))
-                for count, members in bundle]
-        escaped += escaping_counts(positions, normals, offsets, rays, reach, occlusion)
-    return escaped
-
-
-def _image_means(source, world, occlusion, samples, reach, adaptive):
-    """Per element, the image world's light (3, N) float32 (see the module): ``samples`` rays
-    each, or ``adaptive``, that many on average, an element given more cast again at its count
-    (its light then a uniform bake's of that count: the weights depend on the count)."""
-    sky = Sky.of(world)
-    means = np.zeros((3, source.size), np.float32)
-    budget = Budget(samples, source.size, again=True) if adaptive and is_adaptive(samples) else None
-    first = budget.first if budget else samples
-    first_part = 1.0 if budget is None else budget.first / samples
-    for start, stop, positions, normals, offsets, columns in ray_chunks(source, first):
-        (light, escaped), = _image_light(world, sky, positions, normals, offsets, [(first, slice(None))], reach,
-                                         occlusion)
-        means[:, start:stop] = light[:, columns]
-        if budget is not None:
-            budget.observe(start, stop, positions, normals, columns, escaped)
-        yield stop * first_part, source.size
-    if budget is None:
-        return means
-    budget.fit()
     for start, stop, positions, normals, offsets, columns in ray_chunks(source, 2 * samples):
         counts = budget.counts(positions, normals, _distinct(columns, budget.escaped[start:stop]))
-        light = _distinct(columns, means[:, start:stop])
-        for bundle in later_bundles(np.where(counts > budget.first, counts, 0), 0):
-            lights = _image_light(world, sky, positions, normals, offsets, bundle, reach, occlusion)
-            for (_, members), (part, _) in zip(bundle, lights):
+        light = np.zeros((channels, len(counts)), np.float32)
+        for bundle in bundles(counts):
+            for (_, members), (part, _) in zip(bundle, estimate(positions, normals, offsets, bundle, 0)):
                 light[:, members] = part
         means[:, start:stop] = light[:, columns]
         yield source.size * first_part + stop * (1.0 - first_part), source.size
     return means
 
 
-def _image_light(world, sky, positions, normals, offsets, bundle, reach, occlusion):
-    """Per ``(count, members)`` of ``bundle``: the light (3, g) of the members (elements of the
-    chunk) from ``count`` rays each, and how many of their rays escaped (g,); one cast."""
-    rays = [_image_rays(sky, positions[:, members], normals[:, members], count) for count, members in bundle]
-    escaping = escaping_bundles(positions, normals, offsets,
-                                [(members, directions, cast) for (_, members), (_, directions, _, cast, _) in
-                                 zip(bundle, rays)], reach, occlusion)
-    return [(_image_sum(world, sky, *ray, escaped, count), escaped.sum(axis=0))
-            for (count, _), ray, escaped in zip(bundle, rays, escaping)]
+def _distinct(columns, values):
+    """Per source element values (k,) of a chunk as its distinct elements' (d,), float64."""
+    if isinstance(columns, slice):
+        return np.array(values, np.float64)
+    distinct = np.zeros(int(columns.max()) + 1)
+    distinct[columns] = values   # repeats of an element have its values
+    return distinct
 
 
-def _image_rays(sky, positions, normals, count):
+def _visible_means(source, occlusion, samples, reach, adaptive):
+    """Per element, the mean of V over cosine-weighted rays ``reach`` long, (1, N) float32."""
+    def estimate(positions, normals, offsets, bundle, seed):
+        rays = []
+        for count, members in bundle:
+            directions, facing = cosine_directions(positions[:, members], normals[:, members], count, seed)
+            rays.append((members, directions, None if facing.all() else np.broadcast_to(facing, directions.shape[1:])))
+        escaping = escaping_bundles(positions, normals, offsets, rays, reach, occlusion)
+        return [(escaped.mean(axis=0)[None], escaped.sum(axis=0)) for escaped in escaping]
+    return (yield from _means(source, samples, 1, estimate, adaptive and occlusion is not None))
+
+
+def _image_means(source, world, occlusion, samples, reach):
+    """Per element, the image world's light (3, N) float32 (see the module): ``samples`` rays
+    each (spread by the image's light instead: ``Sky``)."""
+    sky = Sky.of(world)
+
+    def estimate(positions, normals, offsets, bundle, seed):
+        rays = [_image_rays(sky, positions[:, members], normals[:, members], count, seed) for count, members in bundle]
+        escaping = escaping_bundles(positions, normals, offsets, [
+            (members, directions, cast) for (_, members), (_, directions, _, cast, _) in zip(bundle, rays)],
+            reach, occlusion)
+        return [(_image_sum(world, sky, *ray, escaped, count), None)
+                for (count, _), ray, escaped in zip(bundle, rays, escaping)]
+    return (yield from _means(source, samples, 3, estimate, False))
+
+
+def _image_rays(sky, positions, normals, count, seed):
     """An element's ``count`` rays (3, S, k): the first cosine-drawn, the rest from the sky;
     with their axis (3, k), cosines (S, k), which are cast (S, k) and how many cosine-drawn."""
     drawn = count - int(count * SKY_SHARE * sky.concentration) if sky is not None else count
     axis, facing = _axes(normals)
-    points = rotated_points(count, positions)
+    points = rotated_points(count, positions, seed)
     directions = _hemisphere(points[:, :drawn], *(vector[:, None] for vector in _frame(axis)))
     if drawn < count:
         directions = np.concatenate([directions, sky.sample(*points[:, drawn:])], axis=1)
@@ -206,8 +166,8 @@ def _image_rays(sky, positions, normals, count):
 
 
 def _image_sum(world, sky, axis, directions, cosines, cast, drawn, escaping, count):
-    """The light (3, k) the rays bring.  An open element sums its blocked rays' light, any
-    other its escaping rays': only those rays are looked up."""
+    """The light (3, k) the rays bring.  An open element sums its blocked rays' light, any other its escaping
+    rays': only those rays are looked up."""
     open_ = escaping[:drawn].mean(axis=0) >= 0.5 if sky is not None else np.zeros(axis.shape[1], bool)
     counted = np.where(open_, cast - escaping, escaping) > 0.0
     sample, element = np.nonzero(counted)
@@ -248,18 +208,19 @@ def world_term_steps(source, world, occlusion, samples, adaptive=True):
             means = yield from _visible_means(source, occlusion, samples, occlusion.reach, adaptive)
         return WorldTerm(unit, means.astype(FACTOR_DTYPE))
     means = yield from _image_means(source, world, occlusion, samples,
-                                    math.inf if occlusion is None else occlusion.reach, adaptive and occlusion is not None)
+                                    math.inf if occlusion is None else occlusion.reach)
     peak = means.max(axis=1, keepdims=True)
     peak = np.where(peak > 0.0, peak, 1.0).astype(np.float32)
     return WorldTerm(unit * peak, (means / peak).astype(FACTOR_DTYPE))
 
 
-def ambient_occlusion(source, occlusion, samples, distance, adaptive=True):
+def ambient_occlusion(source, occlusion, samples, distance):
     """Per element, the share of its cosine-weighted rays that travel ``distance`` (frame
-    units) without a hit, (N,) float32: Cycles' AO bake (``samples`` on average, ``adaptive``)."""
-    return finished(ambient_occlusion_steps(source, occlusion, samples, distance, adaptive))
+    units) without a hit, (N,) float32: Cycles' AO bake.  Its rays are spent evenly: spread
+    by a first pass they gave no less error on the Sponza (docs/performance.md)."""
+    return finished(ambient_occlusion_steps(source, occlusion, samples, distance))
 
 
-def ambient_occlusion_steps(source, occlusion, samples, distance, adaptive=True):
+def ambient_occlusion_steps(source, occlusion, samples, distance):
     """``ambient_occlusion`` as steps: yields ``(done, total)`` elements after each batch of rays."""
-    return (yield from _visible_means(source, occlusion, samples, min(distance, occlusion.reach), adaptive))[0]
+    return (yield from _visible_means(source, occlusion, samples, min(distance, occlusion.reach), False))[0]

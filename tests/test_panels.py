@@ -160,7 +160,8 @@ def test_bake_options_grey_out_what_does_not_apply(scene, method, color_type, ba
     lighting = bake_type == 'LIGHTING'
     assert drawn['table_size'] == drawn['rounding'] == (lighting and method in ('SQRT_TABLE', 'INTEGRATED'))
     assert drawn['method'] == drawn['intensity'] == drawn['shadows'] == drawn['world'] == lighting
-    assert drawn['ao_distance'] == (not lighting) and drawn['world_samples'] and drawn['adaptive_sampling']
+    assert drawn['ao_distance'] == (not lighting) and drawn['world_samples']
+    assert drawn['adaptive_sampling'] == lighting
     assert drawn['domain']
     assert drawn['blend_mode'] and drawn['channel'] and drawn['normalize'] and drawn['topology_modifiers']
     assert any("sRGB" in text for text in layout.names('label')) == (color_type == 'BYTE_COLOR')

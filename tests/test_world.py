@@ -84,11 +84,8 @@ def test_the_ao_bake_as_cycles_ao_bake(stage):
     assert np.array_equal(got[:, 0], got[:, 1]) and np.array_equal(got[:, 0], got[:, 2])   # grey
     expected = cycles_bake_world(floor, CONVERGED, 'AO')
     assert_as_converged_cycles(got, expected)
-    # With the same rays everywhere (adaptive sampling spends them by what each bake sees), a
-    # farther distance hides more, never less.
-    near = ours(floor, "Near", bake_type='AO', adaptive_sampling=False)
-    farther = ours(floor, "Farther", bake_type='AO', ao_distance=5.0, adaptive_sampling=False)
-    assert (farther <= near + 1e-6).all() and farther.mean() < near.mean() - 0.01
+    farther = ours(floor, "Farther", bake_type='AO', ao_distance=5.0)
+    assert (farther <= got + 1e-6).all() and farther.mean() < got.mean() - 0.01
 
 
 def room_corner(welded, cuts=8, size=2.0):

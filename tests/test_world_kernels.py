@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from lambert_bake.kernels.adaptive import FIRST_SHARE
 from lambert_bake.kernels.geometry import IDENTITY, MeshPiece, MeshPieces, WorldArrays
 from lambert_bake.kernels.lights import Light
 from lambert_bake.kernels.light_shapes import unit_square_points
@@ -91,7 +92,8 @@ def test_an_unoccluded_uniform_world_reaches_every_facing_element_whole():
 
 @pytest.mark.parametrize('samples, mean_error', [(64, 0.02), (1024, 0.002)])
 def test_the_sky_under_a_roof_against_its_closed_form(samples, mean_error):
-    term = world_term(floor(), World("sky", (1.0, 1.0, 1.0)), roof(), samples)
+    # The sampler's convergence, its rays spent evenly (a budget's spread: the test below).
+    term = world_term(floor(), World("sky", (1.0, 1.0, 1.0)), roof(), samples, adaptive=False)
     got = term.factors[0, :-1].astype(np.float64)
     expected = sky_seen(FLOOR_X.astype(np.float32).astype(np.float64))
     assert np.abs(got - expected).mean() < mean_error
@@ -214,7 +216,7 @@ def test_corners_of_one_vertex_and_normal_share_their_rays_and_get_the_same_ligh
     alone = floor_corners()
     alone.may_repeat = False   # every corner cast on its own
     each, each_rays = baked(alone)
-    if bake in ('uniform', 'image', 'ao'):
+    if bake in ('uniform', 'ao'):
         # Their budget is spread over the elements that cast: declared without repeats, each
         # corner is one, and the rays go elsewhere; the light is the same to the noise.
         assert np.abs(shared - each).mean() < 0.02 and np.abs(shared - each).max() < 0.1
@@ -238,7 +240,7 @@ def spread_and_even(x, world, samples):
 def assert_each_as_a_uniform_bake_at_some_count(x, world, samples, spread):
     """Each point's light is a uniform bake's at one of the budget's counts (to the two-byte
     factors' rounding, 2^-11 of each bake's brightest), not all the most."""
-    first = samples // 4
+    first = samples // FIRST_SHARE
     at_counts = []
     for count in range(first, 4 * samples + 1, first):
         term = world_term(floor(x), world, roof(), count, False)
@@ -259,19 +261,5 @@ def test_a_budget_of_rays_goes_where_the_sky_is_uncertain_and_beats_the_same_ray
     (spread, spread_rays), (even, even_rays) = spread_and_even(x, world, 32)
     assert spread_rays <= even_rays
     spread_error, even_error = (np.abs(values[0] - expected).mean() for values in (spread, even))
-    assert spread_error < 0.9 * even_error
-    assert_each_as_a_uniform_bake_at_some_count(x, world, 32, spread)
-
-
-def test_an_image_worlds_budget_beats_the_same_rays_spent_evenly():
-    """The roof's floor under a sky image with a sun 1000 times its sky, against a quadrature:
-    an element given more rays casts them all again, at its count."""
-    x = np.linspace(-10.0, 10.0, 201)
-    world = World("sky", (1.0, 1.0, 1.0), sky_image(sun=1000.0))
-    expected = np.stack([quadrature(world, (0.0, 0.0, 1.0), under_roof(point), steps=200)
-                         for point in x.astype(np.float32).astype(np.float64)], axis=1)
-    (spread, spread_rays), (even, even_rays) = spread_and_even(x, world, 32)
-    assert spread_rays <= 1.05 * even_rays   # the budget counts the rays below a horizon, never cast
-    spread_error, even_error = (np.abs(values - expected).mean() / expected.mean() for values in (spread, even))
     assert spread_error < 0.9 * even_error
     assert_each_as_a_uniform_bake_at_some_count(x, world, 32, spread)

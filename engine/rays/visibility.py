@@ -140,8 +140,7 @@ def occlusion_steps(settings, sources, distance, engines):
     yielding ``(what, fraction of its rays done)``."""
     blocking = engines.blocking(sources) if sources else None
     (values,) = yield from cast_passes([("Ambient occlusion", lambda source: ambient_occlusion_steps(
-        source, blocking, settings.world_samples, distance * source.frame.scale, settings.adaptive_sampling))],
-        sources)
+        source, blocking, settings.world_samples, distance * source.frame.scale))], sources)
     return values
 
 
