@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Adaptive sampling of a uniform world's light: ``samples`` rays per element are a budget.  A first pass casts an eighth of it at every element, with sample points of
+"""Adaptive sampling of the world's light: ``samples`` rays per element are a budget.  A first pass casts an eighth of it at every element, with sample points of
 their own; the rest goes where the light is uncertain, judged with the element's neighbours
 (its cell of space, facing the same way, at two sizes), since an element that saw no sky in
 a few rays may still see some that its neighbours saw.  The light is then each element's
@@ -17,10 +17,11 @@ FIRST_SEED = 1       # the first pass's sample points: independent of the counte
 LEAST = 2            # every element gets at least this many times the first pass's rays
 
 MOST = 4             # an element gets at most this many times the budget
-# Cells' sizes in frame units (its largest extent is in [0.5, 1)) and bins (cells that share
-# one pool their rays); the larger finds sky a few lit neighbours see: no more dark spots than
-# uniform rays leave.
+# Cells' sizes in frame units (its largest extent is in [0.5, 1)) and most bins (cells that
+# share one pool their rays); the larger finds sky a few lit neighbours see: no more dark
+# spots than uniform rays leave.
 CELLS = ((1.0 / 64.0, 1 << 20), (1.0 / 8.0, 1 << 14))
+LEAST_BINS = 1 << 10
 PRIOR_RAYS = 16      # the neighbours' estimate weighs as this many of the element's own rays
 FITTED = 1 << 20     # elements the budget is fitted on (every k-th beyond): memory stays bounded
 
@@ -32,41 +33,51 @@ def is_adaptive(samples):
 
 class Budget:
     """How many rays each element of a source gets: ``observe`` the first pass chunk by
-    chunk, ``fit`` once, then ``counts`` chunk by chunk.  An element's uncertainty is the
-    deviation of its rays' escaping, mixed with its neighbours'.  Kept per element: how many
-    of its first rays escaped (4 bytes); cells are found again from the positions."""
+    chunk, ``fit`` once, then ``counts`` chunk by chunk.  Each ray has a value (1 where it
+    escapes, for the sky; its light, for an image); an element's uncertainty is their
+    deviation, mixed with its neighbours'.  Kept per element: the sums of its first rays'
+    values (4 bytes) and, unless the values are 0 or 1, of their squares; cells are found
+    again from the positions."""
 
-    def __init__(self, samples, size):
+    def __init__(self, samples, size, squares=False):
         self.samples, self.size = samples, size
         self.first = samples // FIRST_SHARE
         self.most = MOST * samples
-        self.escaped = np.zeros(size, np.float32)   # of the first rays
-        self._pooled = [np.zeros((2, bins)) for _, bins in CELLS]   # per bin: escaping rays, rays
+        self.escaped = np.zeros(size, np.float32)   # the sums of the first rays' values
+        self.squares = np.zeros(size, np.float32) if squares else None
+        # Per bin: values, squares, rays; about four bins an element, so small sources stay small.
+        self._bins = [min(bins, max(LEAST_BINS, 1 << (4 * size).bit_length())) for _, bins in CELLS]
+        self._pooled = [np.zeros((3, bins)) for bins in self._bins]
         self._step = max(1, size // FITTED)   # the budget is fitted on every step-th element
         self._fitted = []
         self._scale = 0.0
         self._least = LEAST * self.first   # rays every element gets: the dim are not starved
 
-    def observe(self, start, stop, positions, normals, columns, escaped):
-        """How many of the first rays (d,) of a chunk's distinct elements (3, d each)
-        escaped: repeats of an element (``columns``) share its rays, so only its first is fitted."""
+    def observe(self, start, stop, positions, normals, columns, escaped, squares=None):
+        """The sums (d,) of the first rays' values, and of their squares (None: the values are
+        0 or 1), of a chunk's distinct elements (3, d each): repeats of an element
+        (``columns``) share its rays, so only its first is fitted."""
+        squares = escaped if squares is None else squares
         self.escaped[start:stop] = escaped[columns]
+        if self.squares is not None:
+            self.squares[start:stop] = squares[columns]
         keys = self._keys(positions, normals)
         for pooled, cells in zip(self._pooled, keys):
-            pooled[0] += np.bincount(cells, escaped, pooled.shape[1])
-            pooled[1] += np.bincount(cells, minlength=pooled.shape[1]) * float(self.first)
+            for row, values in enumerate((escaped, squares)):
+                pooled[row] += np.bincount(cells, values, pooled.shape[1])
+            pooled[2] += np.bincount(cells, minlength=pooled.shape[1]) * float(self.first)
         chosen = np.arange(-start % self._step, stop - start, self._step)   # every step-th of the source
         if isinstance(columns, slice):
             distinct = chosen
         else:   # the chosen that are their element's first repeat
             distinct = columns[np.intersect1d(chosen, np.unique(columns, return_index=True)[1])]
-        self._fitted.append((keys[:, distinct], escaped[distinct]))
+        self._fitted.append((keys[:, distinct], escaped[distinct], squares[distinct]))
 
     def fit(self):
         """Find the scale that spends the budget, the first pass's rays included: ``samples``
         rays per element that casts (repeats apart) on average."""
-        keys, escaped = (np.concatenate(part, axis=-1) for part in zip(*self._fitted))
-        weights = self._weights(keys, escaped).astype(np.float64)
+        keys, escaped, squares = (np.concatenate(part, axis=-1) for part in zip(*self._fitted))
+        weights = self._weights(keys, escaped, squares).astype(np.float64)
         target = (self.samples - self.first) * len(weights)
         low, high = 0.0, 1.0
         while self._spent(weights, high) < target and high < 1e12:
@@ -81,23 +92,25 @@ class Budget:
             self._least += self.first
         self._fitted = []
 
-    def counts(self, positions, normals, escaped):
-        """Rays (d,) int64 for distinct elements (3, d each) whose first rays escaped ``escaped``
-        (d,) times."""
-        return self._rays(self._weights(self._keys(positions, normals), escaped), self._scale)
+    def counts(self, positions, normals, escaped, squares=None):
+        """Rays (d,) int64 for distinct elements (3, d each) with those first passes' sums (d,)."""
+        squares = escaped if squares is None else squares
+        return self._rays(self._weights(self._keys(positions, normals), escaped, squares), self._scale)
 
     def _keys(self, positions, normals):
-        return np.stack([cell_keys(positions, normals, size, bins) for size, bins in CELLS])
+        return np.stack([cell_keys(positions, normals, size, bins) for (size, _), bins in zip(CELLS, self._bins)])
 
-    def _weights(self, keys, escaped):
+    def _weights(self, keys, escaped, squares):
         """sigma^(2/3) of each element's estimate: the spread of rays that minimises the summed
-        absolute error (sigma the deviation of its rays' escaping, the largest its neighbours in
+        absolute error (sigma the deviation of its rays' values, the largest its neighbours in
         either cell make it)."""
         weight = np.float32(1.0 / (self.first + PRIOR_RAYS))
         variance = np.zeros(np.shape(escaped), np.float32)
-        for (escaping, rays), cells in zip(self._pooled, keys):
-            share = (escaped + PRIOR_RAYS * escaping[cells] / np.maximum(rays[cells], 1.0)) * weight
-            np.maximum(variance, share * (1.0 - share), out=variance, casting='unsafe')
+        for pooled, cells in zip(self._pooled, keys):
+            values, squared, rays = pooled[:, cells] / np.maximum(pooled[2, cells], 1.0)
+            mean = (escaped + PRIOR_RAYS * values) * weight
+            square = (squares + PRIOR_RAYS * squared) * weight
+            np.maximum(variance, square - mean * mean, out=variance, casting='unsafe')
         return np.cbrt(variance)
 
     def _rays(self, weights, scale, least=None):

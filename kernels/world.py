@@ -11,6 +11,7 @@ from .adaptive import FIRST_SEED, Budget, bundles, is_adaptive
 from .light_shapes import concentric_disk, perpendicular_frame, rotated_points
 from .rays import FACTOR_DTYPE, escaping_bundles, finished, ray_chunks
 from .sky import Sky, equirectangular, look_up
+from .vectors import LUMINANCE
 
 SKY_SHARE = 0.5   # of an image world's rays, those drawn from its light, for a light all in a sun
 
@@ -88,28 +89,30 @@ def _hemisphere(points, first, second, axis):
 def _means(source, samples, channels, estimate, adaptive):
     """Per element, its light (C, N) float32 from ``estimate(positions, normals, offsets,
     bundle, seed)``: per ``(count, members)`` of the bundle, the members' light (C, g) from
-    ``count`` rays each and how many of them escaped (g,), cast at once.  ``samples`` rays
-    each, or ``adaptive``, that many on average, as kernels/adaptive.py spreads them: each
-    element's light is then its uniform bake's at its count."""
+    ``count`` rays each and the sums (g,) of their rays' values and of the squares (None:
+    values 0 or 1), cast at once.  ``samples`` rays each, or ``adaptive``, that many on
+    average, as kernels/adaptive.py spreads them: each element's light is then its uniform
+    bake's at its count."""
     means = np.zeros((channels, source.size), np.float32)
     if not (adaptive and is_adaptive(samples)):
         for start, stop, positions, normals, offsets, columns in ray_chunks(source, samples):
-            (light, _), = estimate(positions, normals, offsets, [(samples, slice(None))], 0)
+            (light, *_), = estimate(positions, normals, offsets, [(samples, slice(None))], 0)
             means[:, start:stop] = light[:, columns]
             yield stop, source.size
         return means
-    budget = Budget(samples, source.size)
+    budget = Budget(samples, source.size, squares=channels == 3)
     first_part = budget.first / samples
     for start, stop, positions, normals, offsets, columns in ray_chunks(source, budget.first):
-        (_, escaped), = estimate(positions, normals, offsets, [(budget.first, slice(None))], FIRST_SEED)
-        budget.observe(start, stop, positions, normals, columns, escaped)
+        (_, values, squares), = estimate(positions, normals, offsets, [(budget.first, slice(None))], FIRST_SEED)
+        budget.observe(start, stop, positions, normals, columns, values, squares)
         yield stop * first_part, source.size
     budget.fit()
     for start, stop, positions, normals, offsets, columns in ray_chunks(source, 2 * samples):
-        counts = budget.counts(positions, normals, _distinct(columns, budget.escaped[start:stop]))
+        counts = budget.counts(positions, normals, *(None if sums is None else _distinct(columns, sums[start:stop])
+                                                     for sums in (budget.escaped, budget.squares)))
         light = np.zeros((channels, len(counts)), np.float32)
         for bundle in bundles(counts):
-            for (_, members), (part, _) in zip(bundle, estimate(positions, normals, offsets, bundle, 0)):
+            for (_, members), (part, *_) in zip(bundle, estimate(positions, normals, offsets, bundle, 0)):
                 light[:, members] = part
         means[:, start:stop] = light[:, columns]
         yield source.size * first_part + stop * (1.0 - first_part), source.size
@@ -133,23 +136,22 @@ def _visible_means(source, occlusion, samples, reach, adaptive):
             directions, facing = cosine_directions(positions[:, members], normals[:, members], count, seed)
             rays.append((members, directions, None if facing.all() else np.broadcast_to(facing, directions.shape[1:])))
         escaping = escaping_bundles(positions, normals, offsets, rays, reach, occlusion)
-        return [(escaped.mean(axis=0)[None], escaped.sum(axis=0)) for escaped in escaping]
+        return [(escaped.mean(axis=0)[None], escaped.sum(axis=0), None) for escaped in escaping]
     return (yield from _means(source, samples, 1, estimate, adaptive and occlusion is not None))
 
 
-def _image_means(source, world, occlusion, samples, reach):
-    """Per element, the image world's light (3, N) float32 (see the module): ``samples`` rays
-    each (spread by the image's light instead: ``Sky``)."""
+def _image_means(source, world, occlusion, samples, reach, adaptive):
+    """Per element, the image world's light (3, N) float32 (see the module)."""
     sky = Sky.of(world)
 
     def estimate(positions, normals, offsets, bundle, seed):
+        """Each ray's value: its light's luminance as an estimate alone."""
         rays = [_image_rays(sky, positions[:, members], normals[:, members], count, seed) for count, members in bundle]
         escaping = escaping_bundles(positions, normals, offsets, [
             (members, directions, cast) for (_, members), (_, directions, _, cast, _) in zip(bundle, rays)],
             reach, occlusion)
-        return [(_image_sum(world, sky, *ray, escaped, count), None)
-                for (count, _), ray, escaped in zip(bundle, rays, escaping)]
-    return (yield from _means(source, samples, 3, estimate, False))
+        return [_image_sum(world, sky, *ray, escaped, count) for (count, _), ray, escaped in zip(bundle, rays, escaping)]
+    return (yield from _means(source, samples, 3, estimate, adaptive and occlusion is not None))
 
 
 def _image_rays(sky, positions, normals, count, seed):
@@ -166,7 +168,8 @@ def _image_rays(sky, positions, normals, count, seed):
 
 
 def _image_sum(world, sky, axis, directions, cosines, cast, drawn, escaping, count):
-    """The light (3, k) the rays bring.  An open element sums its blocked rays' light, any other its escaping
+    """The light (3, k) the rays bring, and the sums (k,) of the rays' values and of their
+    squares (``_image_means``).  An open element sums its blocked rays' light, any other its escaping
     rays': only those rays are looked up."""
     open_ = escaping[:drawn].mean(axis=0) >= 0.5 if sky is not None else np.zeros(axis.shape[1], bool)
     counted = np.where(open_, cast - escaping, escaping) > 0.0
@@ -178,7 +181,8 @@ def _image_sum(world, sky, axis, directions, cosines, cast, drawn, escaping, cou
     summed = light.sum(axis=1)
     if open_.any():
         summed[:, open_] = np.maximum(sky.unoccluded(axis[:, open_]) - summed[:, open_], 0.0)
-    return summed
+    values = np.einsum('i,isk->sk', LUMINANCE.astype(np.float32), light) * np.float32(count)
+    return summed, values.sum(axis=0), (values * values).sum(axis=0)
 
 
 def _weights(cosines, directions, sky, drawn, samples):
@@ -208,7 +212,7 @@ def world_term_steps(source, world, occlusion, samples, adaptive=True):
             means = yield from _visible_means(source, occlusion, samples, occlusion.reach, adaptive)
         return WorldTerm(unit, means.astype(FACTOR_DTYPE))
     means = yield from _image_means(source, world, occlusion, samples,
-                                    math.inf if occlusion is None else occlusion.reach)
+                                    math.inf if occlusion is None else occlusion.reach, adaptive)
     peak = means.max(axis=1, keepdims=True)
     peak = np.where(peak > 0.0, peak, 1.0).astype(np.float32)
     return WorldTerm(unit * peak, (means / peak).astype(FACTOR_DTYPE))

@@ -65,10 +65,12 @@ def test_a_uniform_world_under_a_cube_as_converged_cycles(stage):
     assert_as_converged_cycles(got, expected)
 
 
-@pytest.mark.parametrize('rotation', [(0.0, 0.0, 0.0), (0.3, 0.0, 1.2)])
-def test_an_equirectangular_world_as_converged_cycles(stage, rotation):
+@pytest.mark.parametrize('rotation, sun', [((0.0, 0.0, 0.0), 20.0), ((0.3, 0.0, 1.2), 20.0),
+                                           ((0.3, 0.0, 1.2), 1000.0)])
+def test_an_equirectangular_world_as_converged_cycles(stage, rotation, sun):
+    """Its sun 20 or 1000 times its sky (found by the rays drawn from the image's light)."""
     floor, cube = stage
-    image_world(bpy.context.scene, rotation)
+    image_world(bpy.context.scene, rotation, sun=sun)
     bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(1.2, 1.2, 0.8))
     ball = bpy.context.active_object
     for obj in (floor, ball):   # a floor faces the zenith; the ball every way

@@ -112,7 +112,10 @@ def test_a_pixel_that_is_not_finite_is_black_as_in_cycles(stage, tmp_path, flaw)
 
     def black():   # Cycles 4.2 bakes NaN from a NaN pixel: its reference has the pixel black
         texture.image = saved_image(tmp_path, "Black", np.where(np.isfinite(pixels), pixels, 0.0), 'OPEN_EXR')
-    assert_as_converged_cycles(stage, reference=black if flaw == 'NaN' and bpy.app.version < (5, 0, 0) else None)
+    # Cycles' importance map puts this sun 1.5-2 % low: the floor's median is 1.018 times its at 256
+    # rays spent evenly, so 2 % would leave the rays' own noise 0.2 %.
+    assert_as_converged_cycles(stage, median=0.025,
+                               reference=black if flaw == 'NaN' and bpy.app.version < (5, 0, 0) else None)
 
 
 def spot_sky():

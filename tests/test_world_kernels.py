@@ -216,7 +216,7 @@ def test_corners_of_one_vertex_and_normal_share_their_rays_and_get_the_same_ligh
     alone = floor_corners()
     alone.may_repeat = False   # every corner cast on its own
     each, each_rays = baked(alone)
-    if bake in ('uniform', 'ao'):
+    if bake in ('uniform', 'image'):
         # Their budget is spread over the elements that cast: declared without repeats, each
         # corner is one, and the rays go elsewhere; the light is the same to the noise.
         assert np.abs(shared - each).mean() < 0.02 and np.abs(shared - each).max() < 0.1
