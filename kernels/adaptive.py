@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Adaptive sampling of the world's light: ``samples`` rays per element are a budget.  A first pass casts an eighth of it at every element, with sample points of
-their own; the rest goes where the light is uncertain, judged with the element's neighbours
+"""Adaptive sampling of the world's light: ``samples`` rays per element are a budget.  A
+first pass casts an eighth of it at every element, with sample points of their own; the rest
+goes where the light is uncertain, judged with the element's neighbours
 (its cell of space, facing the same way, at two sizes), since an element that saw no sky in
 a few rays may still see some that its neighbours saw.  The light is then each element's
 uniform bake at its count: the first pass only chooses the count, so the choice biases
@@ -15,7 +16,6 @@ from .rays import RAY_BATCH
 FIRST_SHARE = 8      # the first pass casts the budget over this at every element; counts are its multiples
 FIRST_SEED = 1       # the first pass's sample points: independent of the counted rays'
 LEAST = 2            # every element gets at least this many times the first pass's rays
-
 MOST = 4             # an element gets at most this many times the budget
 # Cells' sizes in frame units (its largest extent is in [0.5, 1)) and most bins (cells that
 # share one pool their rays); the larger finds sky a few lit neighbours see: no more dark
@@ -43,7 +43,7 @@ class Budget:
         self.samples, self.size = samples, size
         self.first = samples // FIRST_SHARE
         self.most = MOST * samples
-        self.escaped = np.zeros(size, np.float32)   # the sums of the first rays' values
+        self.sums = np.zeros(size, np.float32)   # of the first rays' values
         self.squares = np.zeros(size, np.float32) if squares else None
         # Per bin: values, squares, rays; about four bins an element, so small sources stay small.
         self._bins = [min(bins, max(LEAST_BINS, 1 << (4 * size).bit_length())) for _, bins in CELLS]
@@ -53,17 +53,17 @@ class Budget:
         self._scale = 0.0
         self._least = LEAST * self.first   # rays every element gets: the dim are not starved
 
-    def observe(self, start, stop, positions, normals, columns, escaped, squares=None):
+    def observe(self, start, stop, positions, normals, columns, sums, squares=None):
         """The sums (d,) of the first rays' values, and of their squares (None: the values are
         0 or 1), of a chunk's distinct elements (3, d each): repeats of an element
         (``columns``) share its rays, so only its first is fitted."""
-        squares = escaped if squares is None else squares
-        self.escaped[start:stop] = escaped[columns]
+        squares = sums if squares is None else squares
+        self.sums[start:stop] = sums[columns]
         if self.squares is not None:
             self.squares[start:stop] = squares[columns]
         keys = self._keys(positions, normals)
         for pooled, cells in zip(self._pooled, keys):
-            for row, values in enumerate((escaped, squares)):
+            for row, values in enumerate((sums, squares)):
                 pooled[row] += np.bincount(cells, values, pooled.shape[1])
             pooled[2] += np.bincount(cells, minlength=pooled.shape[1]) * float(self.first)
         chosen = np.arange(-start % self._step, stop - start, self._step)   # every step-th of the source
@@ -71,13 +71,13 @@ class Budget:
             distinct = chosen
         else:   # the chosen that are their element's first repeat
             distinct = columns[np.intersect1d(chosen, np.unique(columns, return_index=True)[1])]
-        self._fitted.append((keys[:, distinct], escaped[distinct], squares[distinct]))
+        self._fitted.append((keys[:, distinct], sums[distinct], squares[distinct]))
 
     def fit(self):
         """Find the scale that spends the budget, the first pass's rays included: ``samples``
         rays per element that casts (repeats apart) on average."""
-        keys, escaped, squares = (np.concatenate(part, axis=-1) for part in zip(*self._fitted))
-        weights = self._weights(keys, escaped, squares).astype(np.float64)
+        keys, sums, squares = (np.concatenate(part, axis=-1) for part in zip(*self._fitted))
+        weights = self._weights(keys, sums, squares)   # float32, as ``counts`` finds them
         target = (self.samples - self.first) * len(weights)
         low, high = 0.0, 1.0
         while self._spent(weights, high) < target and high < 1e12:
@@ -92,23 +92,23 @@ class Budget:
             self._least += self.first
         self._fitted = []
 
-    def counts(self, positions, normals, escaped, squares=None):
+    def counts(self, positions, normals, sums, squares=None):
         """Rays (d,) int64 for distinct elements (3, d each) with those first passes' sums (d,)."""
-        squares = escaped if squares is None else squares
-        return self._rays(self._weights(self._keys(positions, normals), escaped, squares), self._scale)
+        squares = sums if squares is None else squares
+        return self._rays(self._weights(self._keys(positions, normals), sums, squares), self._scale)
 
     def _keys(self, positions, normals):
         return np.stack([cell_keys(positions, normals, size, bins) for (size, _), bins in zip(CELLS, self._bins)])
 
-    def _weights(self, keys, escaped, squares):
+    def _weights(self, keys, sums, squares):
         """sigma^(2/3) of each element's estimate: the spread of rays that minimises the summed
         absolute error (sigma the deviation of its rays' values, the largest its neighbours in
         either cell make it)."""
         weight = np.float32(1.0 / (self.first + PRIOR_RAYS))
-        variance = np.zeros(np.shape(escaped), np.float32)
+        variance = np.zeros(np.shape(sums), np.float32)
         for pooled, cells in zip(self._pooled, keys):
-            values, squared, rays = pooled[:, cells] / np.maximum(pooled[2, cells], 1.0)
-            mean = (escaped + PRIOR_RAYS * values) * weight
+            values, squared = pooled[:2, cells] / np.maximum(pooled[2, cells], 1.0)
+            mean = (sums + PRIOR_RAYS * values) * weight
             square = (squares + PRIOR_RAYS * squared) * weight
             np.maximum(variance, square - mean * mean, out=variance, casting='unsafe')
         return np.cbrt(variance)
@@ -122,8 +122,8 @@ class Budget:
 
 
 def cell_keys(positions, normals, size, bins):
-    """Each element's cell's bin (d,) uint32 below ``bins`` (a power of two): its position's cube of ``size`` and the
-    axis its normal is nearest, with its sign."""
+    """Each element's cell's bin (d,) uint32 below ``bins`` (a power of two): its position's
+    cube of ``size`` and the axis its normal is nearest, with its sign."""
     cube = np.floor(positions / np.float32(size)).astype(np.int64).astype(np.uint32)
     axis = np.argmax(np.abs(normals), axis=0)
     facing = np.take_along_axis(normals, axis[None], axis=0)[0] > 0.0

@@ -107,15 +107,18 @@ def _means(source, samples, channels, estimate, adaptive):
         budget.observe(start, stop, positions, normals, columns, values, squares)
         yield stop * first_part, source.size
     budget.fit()
-    for start, stop, positions, normals, offsets, columns in ray_chunks(source, 2 * samples):
+    # Chunks of several batches of rays: each count of a chunk is cast together, a batch at a time.
+    for start, stop, positions, normals, offsets, columns in ray_chunks(source, max(1, samples // 4)):
         counts = budget.counts(positions, normals, *(None if sums is None else _distinct(columns, sums[start:stop])
-                                                     for sums in (budget.escaped, budget.squares)))
+                                                     for sums in (budget.sums, budget.squares)))
         light = np.zeros((channels, len(counts)), np.float32)
-        for bundle in bundles(counts):
+        batches = list(bundles(counts))
+        for number, bundle in enumerate(batches, 1):   # a step a batch: Esc is seen between
             for (_, members), (part, *_) in zip(bundle, estimate(positions, normals, offsets, bundle, 0)):
                 light[:, members] = part
+            done = start + (stop - start) * number / len(batches)
+            yield source.size * first_part + done * (1.0 - first_part), source.size
         means[:, start:stop] = light[:, columns]
-        yield source.size * first_part + stop * (1.0 - first_part), source.size
     return means
 
 
