@@ -23,7 +23,7 @@ MOST = 4             # an element gets at most this many times the budget
 CELLS = ((1.0 / 64.0, 1 << 20), (1.0 / 8.0, 1 << 14))
 LEAST_BINS = 1 << 10
 PRIOR_RAYS = 16      # the neighbours' estimate weighs as this many of the element's own rays
-FITTED = 1 << 20     # elements the budget is fitted on (every k-th beyond): memory stays bounded
+FITTED = 1 << 18     # elements the budget is fitted on (every k-th beyond): memory stays bounded
 
 
 def is_adaptive(samples):
@@ -47,7 +47,7 @@ class Budget:
         self.squares = np.zeros(size, np.float32) if squares else None
         # Per bin: values, squares, rays; about four bins an element, so small sources stay small.
         self._bins = [min(bins, max(LEAST_BINS, 1 << (4 * size).bit_length())) for _, bins in CELLS]
-        self._pooled = [np.zeros((3, bins)) for bins in self._bins]
+        self._pooled = [np.zeros((3, bins), np.float32) for bins in self._bins]
         self._step = max(1, size // FITTED)   # the budget is fitted on every step-th element
         self._fitted = []
         self._scale = 0.0

@@ -129,19 +129,25 @@ def escaping_bundles(positions, normals, offsets, bundles, reach, occlusion):
         origins.append(start)
         rays.append(ray)
         widths.append(width)
-    rays = np.concatenate(rays, axis=1)
-    hits = _cast(occlusion, np.concatenate(origins, axis=1).T, rays.T, np.full(rays.shape[1], reach, np.float32),
-                 np.concatenate(widths))
+    sizes = [len(width) for width in widths]
+    rays, origins, widths = (_joined(arrays) for arrays in (rays, origins, widths))
+    escaped = ~_cast(occlusion, origins.T, rays.T, np.full(rays.shape[1], reach, np.float32), widths)
     escaping, done = [], 0
-    for (_, directions, _), picked, ray in zip(bundles, chosen, (len(width) for width in widths)):
+    for (_, directions, _), picked, size in zip(bundles, chosen, sizes):
         if picked is None:
-            escaping.append(np.where(hits[done:done + ray], 0.0, 1.0).astype(np.float32).reshape(directions.shape[1:]))
+            escaping.append(escaped[done:done + size].astype(np.float32).reshape(directions.shape[1:]))
         else:
             result = np.zeros(directions.shape[1:], np.float32)
-            result[picked] = np.where(hits[done:done + ray], 0.0, 1.0)
+            result[picked] = escaped[done:done + size]
             escaping.append(result)
-        done += ray
+        done += size
     return escaping
+
+
+def _joined(arrays):
+    """Arrays (..., n_i) end to end: a lone one as it is (a copy of a batch of rays is
+    12 bytes a ray)."""
+    return arrays[0] if len(arrays) == 1 else np.concatenate(arrays, axis=-1)
 
 
 def _origins(positions, normals, offsets, rays):

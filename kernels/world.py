@@ -59,7 +59,7 @@ def cosine_directions(positions, normals, count, seed=0):
     which elements face anything (a zero normal, a flattened face, faces nothing), (k,)."""
     axis, facing = _axes(normals)
     frame = (vector[:, None] for vector in _frame(axis))
-    return _hemisphere(rotated_points(count, positions, seed), *frame).astype(positions.dtype), facing
+    return _hemisphere(rotated_points(count, positions, seed), *frame).astype(positions.dtype, copy=False), facing
 
 
 def _axes(normals):
