@@ -94,6 +94,7 @@ def cycles_setup(samples):
     scene = bpy.context.scene
     scene.render.engine, scene.world = 'CYCLES', None
     scene.cycles.device, scene.cycles.samples = 'CPU', samples
+    scene.cycles.use_adaptive_sampling = False   # every sample taken: a reference's noise is its count's
 
 
 def fresh_cycles_attribute(objects, domain):

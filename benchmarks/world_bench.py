@@ -80,6 +80,7 @@ def cycles_world(objects, samples, bake_type, domain='CORNER', seed=None):
     "Cycles" on ``domain``, and its red channel."""
     scene = bpy.context.scene
     scene.cycles.samples = samples
+    scene.cycles.use_adaptive_sampling = False   # every sample taken: a reference's noise is its count's
     scene.cycles.seed = samples if seed is None else seed   # each count its own noise, not a prefix of another's
     fresh_cycles_attribute(objects, domain)
     options = {'pass_filter': {'DIRECT'}} if bake_type == 'DIFFUSE' else {}

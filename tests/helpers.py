@@ -157,6 +157,9 @@ def cycles_bake_world(obj, samples, bake_type='DIFFUSE', domain='POINT'):
 
 
 def _cycles_colors(obj, samples, domain, **bake_options):
+    # Every sample taken: with adaptive sampling (Cycles' default) a bake stops early where
+    # it guesses it has converged, and a reference at 1,024 samples has the noise of 64-300.
+    bpy.context.scene.cycles.use_adaptive_sampling = False
     if samples is not None:
         bpy.context.scene.cycles.samples = samples
     mesh = obj.data
