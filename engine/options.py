@@ -110,12 +110,12 @@ OPTIONS = (   # in the order the panels draw them
     _option('world', 'BOOL', True, "World", "Light with the scene's world, as Cycles does (any world shader Cycles "
            "renders), stopped by every mesh that casts shadows", bake_types=LIGHTING_ONLY, section='WORLD',
            header=True),
-    _option('world_samples', 'INT', 64, "World Samples", "Rays per element towards the world, and for ambient "
-           "occlusion, on average with Adaptive Sampling (a uniform world): cosine-weighted and stratified, the same every bake",
+    _option('world_samples', 'INT', 64, "World Samples", "Rays per element towards the world (on average, with "
+           "Adaptive Sampling), and for ambient occlusion: cosine-weighted and stratified, the same every bake",
            minimum=1, maximum=SHADOW_SAMPLES_MAX, soft_maximum=1024, section='WORLD'),
-    _option('adaptive_sampling', 'BOOL', True, "Adaptive Sampling", "Spend a uniform world's samples where its "
-           "light is uncertain: a few rays at every element first, then each gets a quarter to four times the "
-           "samples by how much its and its neighbours' rays disagree; off, every element gets the same rays",
+    _option('adaptive_sampling', 'BOOL', True, "Adaptive Sampling", "Spend the world's samples where its light is "
+           "uncertain: a few rays at every element first, then each gets a quarter to four times the samples by "
+           "how much its and its neighbours' rays disagree; off, every element gets the same rays",
            bake_types=LIGHTING_ONLY, section='WORLD'),
     _option('ao_distance', 'FLOAT', 0.0, "AO Distance", "How far a mesh occludes in an Ambient Occlusion bake; 0 "
            "takes the world's AO distance, as Cycles' AO bake does", minimum=0.0, soft_maximum=100.0,

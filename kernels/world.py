@@ -153,7 +153,8 @@ def _image_means(source, world, occlusion, samples, reach, adaptive):
         escaping = escaping_bundles(positions, normals, offsets, [
             (members, directions, cast) for (_, members), (_, directions, _, cast, _) in zip(bundle, rays)],
             reach, occlusion)
-        return [_image_sum(world, sky, *ray, escaped, count) for (count, _), ray, escaped in zip(bundle, rays, escaping)]
+        return [_image_sum(world, sky, *ray, escaped, count)
+                for (count, _), ray, escaped in zip(bundle, rays, escaping)]
     return (yield from _means(source, samples, 3, estimate, adaptive and occlusion is not None))
 
 
@@ -172,8 +173,8 @@ def _image_rays(sky, positions, normals, count, seed):
 
 def _image_sum(world, sky, axis, directions, cosines, cast, drawn, escaping, count):
     """The light (3, k) the rays bring, and the sums (k,) of the rays' values and of their
-    squares (``_image_means``).  An open element sums its blocked rays' light, any other its escaping
-    rays': only those rays are looked up."""
+    squares (``_image_means``).  An open element sums its blocked rays' light, any other its
+    escaping rays': only those rays are looked up."""
     open_ = escaping[:drawn].mean(axis=0) >= 0.5 if sky is not None else np.zeros(axis.shape[1], bool)
     counted = np.where(open_, cast - escaping, escaping) > 0.0
     sample, element = np.nonzero(counted)
@@ -201,7 +202,7 @@ def _weights(cosines, directions, sky, drawn, samples):
 def world_term(source, world, occlusion, samples, adaptive=True):
     """The world's light at every element of ``source``, before ``world.rgb`` (a WorldTerm to
     take ``times(world.rgb)``), cast with ``occlusion`` (None: nothing in the way) at
-    ``samples`` rays per element (on average, ``adaptive``: a uniform world's)."""
+    ``samples`` rays per element (on average, ``adaptive``: kernels/adaptive.py)."""
     return finished(world_term_steps(source, world, occlusion, samples, adaptive))
 
 
