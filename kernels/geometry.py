@@ -123,15 +123,18 @@ class MeshPiece:
     one per element (vertex or face corner), and its object matrix.
 
     ``element_vertices`` maps each element to its vertex (face corners); None when the
-    elements are the vertices.  ``start_directions`` (E, 3) and ``spacing`` (V,) or None: the
+    elements are the vertices.  ``faces`` (E, 3): the normal of each element's face where it
+    leans from the element's (a smooth face corner), light from below it reaching nothing,
+    as in Cycles; None: the normals.  ``start_directions`` (E, 3) and ``spacing`` (V,) or None: the
     unit directions its elements' rays start off along (``ray_start_directions``) and its
     vertices' spacing (``vertex_spacing``), set once rays are to be cast from it.
     """
 
-    def __init__(self, positions, normals, matrix, element_vertices=None):
+    def __init__(self, positions, normals, matrix, element_vertices=None, faces=None):
         self.positions = np.ascontiguousarray(positions, np.float32)
         self.normals = np.ascontiguousarray(normals, np.float32)
         self.element_vertices = element_vertices
+        self.faces = None if faces is None else np.ascontiguousarray(faces, np.float32)
         self.start_directions = None
         self.spacing = None
         self.size = len(self.normals)
@@ -177,6 +180,10 @@ class MeshPiece:
         _transform_rows(linear, rows, positions_out)
         np.add(positions_out, translation, out=positions_out)
         _transform_rows(normal_linear, self.normals[start:stop], normals_out)
+
+    def fill_faces(self, start, stop, out, frame):
+        """Elements [start, stop)'s face normals (not yet unit) in ``frame``, (3, k)."""
+        _transform_rows(self.transform(frame)[2], (self.normals if self.faces is None else self.faces)[start:stop], out)
 
     def fill_start_directions(self, start, stop, directions_out, scratch, frame):
         """The unit directions (3, k) rays start off elements [start, stop) along, in ``frame``
@@ -412,6 +419,7 @@ class MeshPieces:
         self.frame = frame or pieces_frame(self.pieces)
         # Face corners: several elements at one position, often with one normal.
         self.may_repeat = any(piece.element_vertices is not None for piece in self.pieces)
+        self.leaning = any(piece.faces is not None for piece in self.pieces)
 
     def fill(self, start, stop, buffers):
         """(positions, normals) of elements [start, stop), (3, k) float32, in ``buffers``."""
@@ -421,6 +429,17 @@ class MeshPieces:
             piece.fill(low, high, positions[:, columns], normals[:, columns], buffers.rows, self.frame)
         normalize_columns(normals, buffers.scratch[:count])
         return positions, normals
+
+    def faces(self, start, stop, buffers):
+        """Unit face normals (3, k) of elements [start, stop) in ``buffers`` (``MeshPiece``'s
+        ``faces``), or None when no element leans from its face."""
+        if not self.leaning:
+            return None
+        faces = buffers.f[:, :stop - start]
+        for piece, low, high, columns in self._spans(start, stop):
+            piece.fill_faces(low, high, faces[:, columns], self.frame)
+        normalize_columns(faces, buffers.scratch[:stop - start])
+        return faces
 
     def start_offsets(self, start, stop, buffers, positions):
         """The ray start offsets of elements [start, stop): where their rays start, relative to
@@ -466,16 +485,22 @@ def pieces_frame(pieces):
 
 class WorldArrays:
     """Positions in ``frame`` (world space by default) and normals, (3, N) each, used as they
-    are; ``spacing``: the size of the faces around them (``vertex_spacing``)."""
+    are; ``spacing``: the size of the faces around them (``vertex_spacing``); ``faces``: unit
+    face normals (3, N) as ``MeshPieces.faces`` gives them, or None."""
 
-    def __init__(self, positions, normals, frame=IDENTITY, spacing=0.0):
+    def __init__(self, positions, normals, frame=IDENTITY, spacing=0.0, faces=None):
         if positions.ndim != 2 or positions.shape[0] != 3 or positions.shape != normals.shape:
             raise ValueError(f"positions and normals must both be (3, N), not {positions.shape} and {normals.shape}")
         self.positions, self.normals, self.frame, self.spacing = positions, normals, frame, spacing
         self.size = positions.shape[1]
+        self.face_normals = faces
+        self.leaning = faces is not None
 
     def fill(self, start, stop, buffers):
         return self.positions[:, start:stop], self.normals[:, start:stop]
+
+    def faces(self, start, stop, buffers):
+        return None if self.face_normals is None else self.face_normals[:, start:stop]
 
     def start_offsets(self, start, stop, buffers, positions):
         """Off along the unit normals, ``ray_offsets`` of ``spacing`` (arrays have no faces to step into)."""

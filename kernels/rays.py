@@ -45,25 +45,36 @@ class Occlusion:
 
 
 def ray_chunks(source, count):
-    """(start, stop, positions, normals, offsets, columns) of consecutive chunks of ``source``,
-    each small enough that ``count`` rays per element stay within ``RAY_BATCH``: the chunk's
-    distinct elements (3, d) with where their rays start from them (3, d; ``_origins``),
-    and each element's column among them (an index array (k,), or a whole slice when the
-    source's elements never repeat).  Face corners of one vertex with one normal (on a flat
-    face, or a smooth surface) draw the same rays, so they are one element to the rays when
-    each has several: a flat-shaded mesh's corners then cost about its vertices' rays."""
+    """(start, stop, positions, normals, offsets, faces, columns) of consecutive chunks of
+    ``source``, each small enough that ``count`` rays per element stay within ``RAY_BATCH``:
+    the chunk's distinct elements (3, d) with where their rays start from them (3, d;
+    ``_origins``) and their faces' normals (3, d; None where no element leans from its face:
+    ``MeshPieces.faces``), and each element's column among them (an index array (k,), or a
+    whole slice when the source's elements never repeat).  Face corners of one vertex with one
+    normal (on a flat face, or a smooth surface) draw the same rays, so they are one element
+    to the rays when each has several: a flat-shaded mesh's corners then cost about its
+    vertices' rays (smooth corners' faces differ: ``escaping_bundles`` casts their rays once)."""
     chunk = max(1, min(RAY_BATCH // count, source.size))
     buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
                               directions=np.empty((3, chunk), np.float32), rows=np.empty((chunk, 3), np.float32),
-                              scratch=np.empty(chunk, np.float32), spacing=np.empty(chunk, np.float32))
+                              scratch=np.empty(chunk, np.float32), spacing=np.empty(chunk, np.float32),
+                              f=np.empty((3, chunk), np.float32) if getattr(source, 'leaning', False) else None)
     for start in range(0, source.size, chunk):
         stop = min(start + chunk, source.size)
         positions, normals = source.fill(start, stop, buffers)
         offsets = source.start_offsets(start, stop, buffers, positions)
+        faces = source.faces(start, stop, buffers) if buffers.f is not None else None
         if count > 1 and getattr(source, 'may_repeat', False):   # one ray costs about what finding repeats does
-            yield (start, stop, *distinct_elements(positions, normals, offsets))
+            arrays = (positions, normals, offsets) + (() if faces is None else (faces,))
+            *distinct, columns = distinct_elements(*arrays)
+            yield (start, stop, *distinct[:3], distinct[3] if faces is not None else None, columns)
         else:
-            yield start, stop, positions, normals, offsets, slice(None)
+            yield start, stop, positions, normals, offsets, faces, slice(None)
+
+
+def above_faces(faces, directions):
+    """Which rays (3, S, k) leave above their element's face (S, k) bool; None for no faces."""
+    return None if faces is None else np.einsum('ik,isk->sk', faces, directions) > 0.0
 
 
 def distinct_elements(*arrays):
@@ -103,17 +114,25 @@ def escaping_rays(positions, normals, offsets, directions, lengths, shares, occl
     return visible
 
 
-def escaping_bundles(positions, normals, offsets, bundles, reach, occlusion):
+def escaping_bundles(positions, normals, offsets, bundles, reach, occlusion, faces=None):
     """Per bundle ``(members, directions, cast)`` (elements (g,), their rays (3, m, g) and which
     are cast (m, g) bool, or None: all), 1 where a ray escapes, 0 where it hits or is not
-    cast, (m, g) float32; every ray ``reach`` long, all the bundles' cast at once."""
+    cast, (m, g) float32; every ray ``reach`` long, all the bundles' cast at once.  With
+    ``faces`` (3, k), members that differ by their faces alone (a smooth vertex's corners)
+    have the same rays: each is cast once, for every member that casts it."""
     if occlusion is None:
         return [np.ones(directions.shape[1:], np.float32) * (1.0 if cast is None else cast)
                 for _, directions, cast in bundles]
     margins = np.sqrt(np.einsum('ij,ij->j', offsets, offsets))
-    origins, rays, widths, chosen = [], [], [], []
+    groups = None if faces is None else distinct_elements(positions, normals, offsets)[-1]
+    origins, rays, widths, chosen, shares = [], [], [], [], []
     for members, directions, cast in bundles:
         member = np.arange(positions.shape[1])[members]
+        shared = _shared_rays(groups, member, cast)
+        shares.append((shared, cast))
+        if shared is not None:
+            first, inverse, cast = shared
+            member, directions = member[first], directions[:, :, first]
         if cast is None:   # every ray: no gathering
             chosen.append(None)
             ray = directions.reshape(3, -1)
@@ -133,15 +152,33 @@ def escaping_bundles(positions, normals, offsets, bundles, reach, occlusion):
     rays, origins, widths = (_joined(arrays) for arrays in (rays, origins, widths))
     escaped = ~_cast(occlusion, origins.T, rays.T, np.full(rays.shape[1], reach, np.float32), widths)
     escaping, done = [], 0
-    for (_, directions, _), picked, size in zip(bundles, chosen, sizes):
-        if picked is None:
-            escaping.append(escaped[done:done + size].astype(np.float32).reshape(directions.shape[1:]))
-        else:
-            result = np.zeros(directions.shape[1:], np.float32)
-            result[picked] = escaped[done:done + size]
-            escaping.append(result)
+    for (_, directions, _), picked, size, (shared, cast) in zip(bundles, chosen, sizes, shares):
+        shape = directions.shape[1:] if shared is None else (directions.shape[1], len(shared[0]))
+        result = np.zeros(shape, np.float32)
+        result[picked if picked is not None else ...] = escaped[done:done + size].reshape(
+            -1 if picked is not None else shape)
+        if shared is not None:   # back to every member, each with its own rays cast
+            result = result[:, shared[1]] * (1.0 if cast is None else cast)
+        escaping.append(result)
         done += size
     return escaping
+
+
+def _shared_rays(groups, members, cast):
+    """For members (g,) of ray ``groups`` (k,) (or None), None where no two share rays, else
+    (each group's first member among them, each member's group, the rays any member of a
+    group casts (m, groups) or None: all)."""
+    if groups is None:
+        return None
+    _, first, inverse = np.unique(groups[members], return_index=True, return_inverse=True)
+    if len(first) == len(members):
+        return None
+    inverse = inverse.reshape(-1)
+    if cast is None:
+        return first, inverse, None
+    union = np.zeros((len(first), cast.shape[0]), np.uint32)
+    np.add.at(union, inverse, cast.T)
+    return first, inverse, (union > 0).T
 
 
 def _joined(arrays):

@@ -18,7 +18,7 @@ DEFAULT_CHUNK_SIZE = 131072
 # Buffer name -> rows; 0 means a flat buffer.  Each group also has ``index``, for table
 # indices.  The fill buffers are float32 whatever the kernel's dtype: they hold the
 # world-space geometry, which a float64 kernel reads through its cast buffers.
-_FILL_BUFFERS = {'p': 3, 'n': 3, 'scratch': 0}
+_FILL_BUFFERS = {'p': 3, 'n': 3, 'f': 3, 'scratch': 0}
 _CAST_BUFFERS = {'p': 3, 'n': 3}
 _VERTEX_BUFFERS = {'n_unit': 3, 'acc': 3, 'weighted': 3,
                    'len_n': 0, 'key_n': 0, 'root_n': 0, 'value': 0, 'tmp': 0}
@@ -38,13 +38,17 @@ def world_arrays(source, chunk_size=DEFAULT_CHUNK_SIZE):
     geometry many times (a comparison), paying the transform once."""
     positions = np.empty((3, source.size), np.float32)
     normals = np.empty((3, source.size), np.float32)
+    faces = np.empty((3, source.size), np.float32) if getattr(source, 'leaning', False) else None
     size = max(1, min(chunk_size, source.size))
     buffers = SimpleNamespace(rows=np.empty((size, 3), np.float32), scratch=np.empty(size, np.float32))
     for start in range(0, source.size, chunk_size):
         stop = min(start + chunk_size, source.size)
         buffers.p, buffers.n = positions[:, start:stop], normals[:, start:stop]
         source.fill(start, stop, buffers)
-    return WorldArrays(positions, normals, source.frame)
+        if faces is not None:
+            buffers.f = faces[:, start:stop]
+            source.faces(start, stop, buffers)
+    return WorldArrays(positions, normals, source.frame, faces=faces)
 
 
 class _Buffers:
@@ -212,20 +216,24 @@ class Shader:
         return NotRepresentable("Light {light!r}: together they exceed the largest float32 colour (3.4e+38)",
                                 int(np.argmin(finite)), light=", ".join(light.name for light in self.lights))
 
-    def _chunk_geometry(self, source, start, stop, workspace):
-        """Positions and normals of elements [start, stop), (3, k) in the kernel's dtype."""
+    def _chunk_geometry(self, source, start, stop, workspace, with_faces=False):
+        """Positions and normals of elements [start, stop), (3, k) in the kernel's dtype, and
+        with ``with_faces`` their face normals (float32) or None (``MeshPieces.faces``)."""
         count = stop - start
-        positions, normals = source.fill(start, stop, workspace.fill_buffers(count))
+        buffers = workspace.fill_buffers(count)
+        positions, normals = source.fill(start, stop, buffers)
         if positions.dtype != self.dtype:
             cast = workspace.cast.head(count)
             positions = _cast(positions, cast.p)
             normals = _cast(normals, cast.n)
-        return positions, normals
+        if not with_faces:
+            return positions, normals
+        return positions, normals, source.faces(start, stop, buffers) if getattr(source, 'leaning', False) else None
 
     def _shade_chunk(self, source, start, stop, workspace, out, lit):
         """Shade elements [start, stop) with ``lit``, (light, factor, soft value) triples."""
         count = stop - start
-        positions, normals = self._chunk_geometry(source, start, stop, workspace)
+        positions, normals, faces = self._chunk_geometry(source, start, stop, workspace, with_faces=True)
         vw = workspace.vertex.head(count)
         kernel = self.kernel
         kernel.prepare(normals, vw)
@@ -243,6 +251,8 @@ class Shader:
                 falloff = light.falloff(rr, lw)
                 value = kernel.lambert(normals, r, rr, falloff, vw, lw, vw.value)
                 light.mask(value, r, falloff, lw)
+                if faces is not None:   # light from below an element's face reaches nothing, as in Cycles
+                    np.multiply(value, np.einsum('ij,ij->j', faces, np.broadcast_to(r, faces.shape)) > 0.0, out=value)
             if light is not _WORLD:
                 scale = light.scale
                 if factor is not None:

@@ -30,7 +30,7 @@ def light_fraction_steps(source, light, occlusion=None, samples=16):
 
 def _fractions(source, light, occlusion, count):
     out = np.empty(source.size, FACTOR_DTYPE)
-    for start, stop, positions, normals, offsets, columns in ray_chunks(source, count):
+    for start, stop, positions, normals, offsets, _, columns in ray_chunks(source, count):
         fraction, mixed = _sampled_fraction(light, positions, normals, offsets, occlusion, count)
         if light.shape is not None and occlusion is not None and mixed.any():
             refined = np.flatnonzero(mixed)

@@ -9,7 +9,7 @@ import numpy as np
 
 from .adaptive import FIRST_SEED, Budget, bundles, is_adaptive
 from .light_shapes import concentric_disk, perpendicular_frame, rotated_points
-from .rays import FACTOR_DTYPE, escaping_bundles, finished, ray_chunks
+from .rays import FACTOR_DTYPE, above_faces, escaping_bundles, finished, ray_chunks
 from .sky import Sky, equirectangular, look_up
 from .vectors import LUMINANCE
 
@@ -88,33 +88,34 @@ def _hemisphere(points, first, second, axis):
 
 def _means(source, samples, channels, estimate, adaptive):
     """Per element, its light (C, N) float32 from ``estimate(positions, normals, offsets,
-    bundle, seed)``: per ``(count, members)`` of the bundle, the members' light (C, g) from
+    faces, bundle, seed)``: per ``(count, members)`` of the bundle, the members' light (C, g) from
     ``count`` rays each and the sums (g,) of their rays' values and of the squares (None:
     values 0 or 1), cast at once.  ``samples`` rays each, or ``adaptive``, that many on
     average, as kernels/adaptive.py spreads them: each element's light is then its uniform
     bake's at its count."""
     means = np.zeros((channels, source.size), np.float32)
     if not (adaptive and is_adaptive(samples)):
-        for start, stop, positions, normals, offsets, columns in ray_chunks(source, samples):
-            (light, *_), = estimate(positions, normals, offsets, [(samples, slice(None))], 0)
+        for start, stop, positions, normals, offsets, faces, columns in ray_chunks(source, samples):
+            (light, *_), = estimate(positions, normals, offsets, faces, [(samples, slice(None))], 0)
             means[:, start:stop] = light[:, columns]
             yield stop, source.size
         return means
     budget = Budget(samples, source.size, squares=channels == 3)
     first_part = budget.first / samples
-    for start, stop, positions, normals, offsets, columns in ray_chunks(source, budget.first):
-        (_, values, squares), = estimate(positions, normals, offsets, [(budget.first, slice(None))], FIRST_SEED)
+    for start, stop, positions, normals, offsets, faces, columns in ray_chunks(source, budget.first):
+        (_, values, squares), = estimate(positions, normals, offsets, faces, [(budget.first, slice(None))],
+                                         FIRST_SEED)
         budget.observe(start, stop, positions, normals, columns, values, squares)
         yield stop * first_part, source.size
     budget.fit()
     # Chunks of several batches of rays: each count of a chunk is cast together, a batch at a time.
-    for start, stop, positions, normals, offsets, columns in ray_chunks(source, max(1, samples // 4)):
+    for start, stop, positions, normals, offsets, faces, columns in ray_chunks(source, max(1, samples // 4)):
         counts = budget.counts(positions, normals, *(None if sums is None else _distinct(columns, sums[start:stop])
                                                      for sums in (budget.sums, budget.squares)))
         light = np.zeros((channels, len(counts)), np.float32)
         batches = list(bundles(counts))
         for number, bundle in enumerate(batches, 1):   # a step a batch: Esc is seen between
-            for (_, members), (part, *_) in zip(bundle, estimate(positions, normals, offsets, bundle, 0)):
+            for (_, members), (part, *_) in zip(bundle, estimate(positions, normals, offsets, faces, bundle, 0)):
                 light[:, members] = part
             done = start + (stop - start) * number / len(batches)
             yield source.size * first_part + done * (1.0 - first_part), source.size
@@ -131,28 +132,42 @@ def _distinct(columns, values):
     return distinct
 
 
-def _visible_means(source, occlusion, samples, reach, adaptive):
-    """Per element, the mean of V over cosine-weighted rays ``reach`` long, (1, N) float32."""
-    def estimate(positions, normals, offsets, bundle, seed):
+def _visible_means(source, occlusion, samples, reach, adaptive, below_faces=False):
+    """Per element, the mean of V over cosine-weighted rays ``reach`` long, (1, N) float32;
+    a ray below the element's face is 0 unless ``below_faces`` (AO's, as Cycles' AO bake)."""
+    def estimate(positions, normals, offsets, faces, bundle, seed):
+        faces = None if below_faces else faces
         rays = []
         for count, members in bundle:
             directions, facing = cosine_directions(positions[:, members], normals[:, members], count, seed)
-            rays.append((members, directions, None if facing.all() else np.broadcast_to(facing, directions.shape[1:])))
-        escaping = escaping_bundles(positions, normals, offsets, rays, reach, occlusion)
+            cast = _cast_rays(facing, faces, members, directions)
+            rays.append((members, directions, cast))
+        escaping = escaping_bundles(positions, normals, offsets, rays, reach, occlusion, faces)
         return [(escaped.mean(axis=0)[None], escaped.sum(axis=0), None) for escaped in escaping]
     return (yield from _means(source, samples, 1, estimate, adaptive and occlusion is not None))
+
+
+def _cast_rays(facing, faces, members, directions):
+    """Which rays (3, S, g) are cast, (S, g) or None (all): of elements that face anything
+    (``facing`` (g,), or (S, g) per ray), those that leave above their face (``faces``)."""
+    above = above_faces(None if faces is None else faces[:, members], directions)
+    if facing.ndim == 1:
+        if facing.all():
+            return above
+        facing = np.broadcast_to(facing, directions.shape[1:])
+    return facing if above is None else facing & above
 
 
 def _image_means(source, world, occlusion, samples, reach, adaptive):
     """Per element, the image world's light (3, N) float32 (see the module)."""
     sky = Sky.of(world)
 
-    def estimate(positions, normals, offsets, bundle, seed):
+    def estimate(positions, normals, offsets, faces, bundle, seed):
         """Each ray's value: its light's luminance as an estimate alone."""
         rays = [_image_rays(sky, positions[:, members], normals[:, members], count, seed) for count, members in bundle]
         escaping = escaping_bundles(positions, normals, offsets, [
-            (members, directions, cast) for (_, members), (_, directions, _, cast, _) in zip(bundle, rays)],
-            reach, occlusion)
+            (members, directions, _cast_rays(cast, faces, members, directions))
+            for (_, members), (_, directions, _, cast, _) in zip(bundle, rays)], reach, occlusion, faces)
         return [_image_sum(world, sky, *ray, escaped, count)
                 for (count, _), ray, escaped in zip(bundle, rays, escaping)]
     return (yield from _means(source, samples, 3, estimate, adaptive and occlusion is not None))
@@ -199,6 +214,19 @@ def _weights(cosines, directions, sky, drawn, samples):
     return np.where(total > 0.0, cosine_density / np.where(total > 0.0, total, 1.0), 0.0).astype(np.float32)
 
 
+def _open_sky(source):
+    """Per element, the share (1, N) float32 of a uniform world that reaches it with nothing in
+    the way: 1 where it faces anything, ``(1 + cos)/2`` where its normal leans from its face
+    by that cosine (the sky above a plane seen from a surface tilted to it), else 0."""
+    means = np.zeros((1, source.size), np.float32)
+    for start, stop, positions, normals, offsets, faces, columns in ray_chunks(source, 1):
+        facing = normals.any(axis=0)
+        share = 1.0 if faces is None else (1.0 + np.einsum('ij,ij->j', normals, faces)) * 0.5
+        means[0, start:stop] = np.where(facing, share, 0.0)
+        yield stop, source.size
+    return means
+
+
 def world_term(source, world, occlusion, samples, adaptive=True):
     """The world's light at every element of ``source``, before ``world.rgb`` (a WorldTerm to
     take ``times(world.rgb)``), cast with ``occlusion`` (None: nothing in the way) at
@@ -210,8 +238,8 @@ def world_term_steps(source, world, occlusion, samples, adaptive=True):
     """``world_term`` as steps: yields ``(done, total)`` elements after each batch of rays."""
     unit = np.ones((3, 1), np.float32)
     if world.uniform:
-        if occlusion is None:   # all of it reaches every element that faces anything
-            means = yield from _visible_means(source, None, 1, 0.0, False)
+        if occlusion is None:   # all of it reaches every element that faces anything, above its face
+            means = yield from _open_sky(source)
         else:
             means = yield from _visible_means(source, occlusion, samples, occlusion.reach, adaptive)
         return WorldTerm(unit, means.astype(FACTOR_DTYPE))
@@ -231,4 +259,4 @@ def ambient_occlusion(source, occlusion, samples, distance):
 
 def ambient_occlusion_steps(source, occlusion, samples, distance):
     """``ambient_occlusion`` as steps: yields ``(done, total)`` elements after each batch of rays."""
-    return (yield from _visible_means(source, occlusion, samples, min(distance, occlusion.reach), False))[0]
+    return (yield from _visible_means(source, occlusion, samples, min(distance, occlusion.reach), False, True))[0]

@@ -55,10 +55,11 @@ def _read(collection, field, count, width, dtype=np.float32):
     return values.reshape(count, width) if width > 1 else values
 
 
-def world_elements(obj, domain='POINT'):
+def world_elements(obj, domain='POINT', with_faces=False):
     """World positions (E, 3) and unit normals of the evaluated mesh's elements, float64, and
     each position's float32 rounding scale: the sizes of the terms that make it (|M co| and
-    the translation), relative to a world origin at 0."""
+    the translation), relative to a world origin at 0; ``with_faces``: and each element's
+    face normal (a vertex's: its own), below which Cycles takes no hard light."""
     evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
     mesh = evaluated.data
     matrix = np.array(evaluated.matrix_world, np.float64)
@@ -69,6 +70,10 @@ def world_elements(obj, domain='POINT'):
         corners = _read(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
         positions = positions[corners]
         normals = _read(mesh.corner_normals, 'vector', len(mesh.loops), 3).astype(np.float64)
+    faces = normals
+    if domain != 'POINT' and len(mesh.polygons):
+        sizes = _read(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
+        faces = np.repeat(_read(mesh.polygon_normals, 'vector', len(mesh.polygons), 3).astype(np.float64), sizes, axis=0)
     linear = matrix[:3, :3]
     rotated = positions @ linear.T
     world = rotated + matrix[:3, 3]
@@ -77,10 +82,14 @@ def world_elements(obj, domain='POINT'):
     cofactors = np.array([np.cross(linear[:, (i + 1) % 3], linear[:, (i + 2) % 3]) for i in range(3)]).T
     with np.errstate(invalid='ignore'):   # Blender's own matrix may hold NaN: the test looks for it
         cofactors *= np.sign(np.linalg.det(linear)) or 1.0
-    normals = normals @ cofactors.T
-    length = np.linalg.norm(normals, axis=1)
-    normals = np.divide(normals, length[:, None], out=np.zeros_like(normals), where=length[:, None] > 0)
-    return world, normals, np.linalg.norm(terms, axis=1), matrix[:3, 3]
+    normals, faces = (_unit_rows(rows @ cofactors.T) for rows in (normals, faces))
+    elements = world, normals, np.linalg.norm(terms, axis=1), matrix[:3, 3]
+    return (*elements, faces) if with_faces else elements
+
+
+def _unit_rows(rows):
+    length = np.linalg.norm(rows, axis=1)
+    return np.divide(rows, length[:, None], out=np.zeros_like(rows), where=length[:, None] > 0)
 
 
 def light_power(light):
@@ -308,6 +317,12 @@ def light_terms(light, positions, normals):
     return value, scale[:, None] * np.abs(rgb), distance, steepness
 
 
+def light_direction(light, positions):
+    """Directions (E, 3), not unit, from each position towards a hard light."""
+    matrix = np.array(light.matrix_world, np.float64)
+    return matrix[:3, 2][None, :] if light.data.type == 'SUN' else matrix[:3, 3] - positions
+
+
 def frame_origin(objects, domain='POINT'):
     """The documented origin of the bake's float32 coordinates: the world's, or the baked
     meshes' centre when they lie more than 4096 of their sizes from it."""
@@ -322,7 +337,7 @@ def bake_oracle(obj, lights, domain='POINT', intensity=1.0, ambient=(0.0, 0.0, 0
     """The oracle's bake of ``obj`` (baked together with ``baked``, default itself), an
     element-wise bound on the honest error of a float32 bake, and the sum of the lights'
     magnitudes (a method's relative error applies to each light, whatever its sign)."""
-    positions, normals, terms, translation = world_elements(obj, domain)
+    positions, normals, terms, translation, faces = world_elements(obj, domain, with_faces=True)
     origin = frame_origin(baked or [obj], domain)
     # float32 roundings of the position: of its products, its translation from the origin.
     position_error = 4.0 * EPS32 * (terms + np.linalg.norm(translation - origin) + np.linalg.norm(positions - origin, axis=1))
@@ -331,6 +346,8 @@ def bake_oracle(obj, lights, domain='POINT', intensity=1.0, ambient=(0.0, 0.0, 0
     magnitude = np.zeros((len(positions), 3))
     for light in lights:
         term, unmasked, distance, steepness = light_terms(light, positions, normals)
+        if not is_soft(light):   # no hard light from below an element's face (a smooth corner's), as in Cycles
+            term = term * (np.sum(faces * light_direction(light, positions), axis=1) > 0.0)[:, None]
         value += term
         magnitude += np.abs(term)
         light_error = 2.0 * EPS32 * np.linalg.norm(np.array(light.matrix_world.translation) - origin) \

@@ -8,7 +8,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, cycles_bake_world, cycles_stage, live_session, read_colors, relight, select_only, world_vertices
+from helpers import add_light, cycles_bake, cycles_bake_world, cycles_stage, live_session, read_colors, relight, select_only, world_vertices
 from lambert_bake.engine import LIVE
 from lambert_bake.engine.scene.world import image_pixels, srgb_to_linear
 from procedural_sky import image_world, uniform_world
@@ -88,6 +88,48 @@ def test_the_ao_bake_as_cycles_ao_bake(stage):
     assert_as_converged_cycles(got, expected)
     farther = ours(floor, "Farther", bake_type='AO', ao_distance=5.0)
     assert (farther <= got + 1e-6).all() and farther.mean() < got.mean() - 0.01
+
+
+def smooth_tent(slope=np.radians(30.0), rows=5):
+    """Two faces 2 wide meeting at a ridge along y at z 1, each sloping down by ``slope``,
+    smooth-shaded: at the ridge a corner's normal is straight up, ``slope`` from its face's."""
+    run, drop = 2.0 * np.cos(slope), 1.0 - 2.0 * np.sin(slope)
+    vertices = [point for y in np.linspace(-1.0, 1.0, rows) for point in ((-run, y, drop), (0.0, y, 1.0), (run, y, drop))]
+    faces = [square for j in range(0, 3 * (rows - 1), 3) for square in ((j + 1, j + 4, j + 3, j), (j + 2, j + 5, j + 4, j + 1))]
+    mesh = bpy.data.meshes.new("Tent")
+    mesh.from_pydata(vertices, [], faces)
+    mesh.shade_smooth()
+    tent = bpy.data.objects.new("Tent", mesh)
+    bpy.context.scene.collection.objects.link(tent)
+    bpy.context.view_layer.update()
+    corner_vertices = np.array([loop.vertex_index for loop in mesh.loops])
+    face_x = np.repeat([polygon.normal.x for polygon in mesh.polygons], [polygon.loop_total for polygon in mesh.polygons])
+    ridge = np.array(vertices)[corner_vertices, 0] == 0.0
+    return tent, ridge & (face_x < 0.0), ridge & (face_x > 0.0)
+
+
+def test_light_from_below_a_smooth_corners_face_reaches_nothing_as_in_cycles(scene):
+    """A smooth corner is lit by its normal, but Cycles takes no light from below its face:
+    at a ridge whose faces slope 30 degrees, an open sky gives each corner the sky above its
+    face, (1 + cos 30) / 2 of it, and a low sun that lights one face lights none of the other
+    face's corners, whose normals still face it."""
+    cycles_stage(scene, scene.world)
+    uniform_world(scene, (1.0, 1.0, 1.0), 1.0)
+    tent, away, facing = smooth_tent()
+    got = ours(tent, domain='CORNER', world_samples=256)[:, 0]
+    expected = cycles_bake_world(tent, CONVERGED, domain='CORNER')[:, 0]
+    above_face = (1.0 + np.cos(np.radians(30.0))) / 2.0
+    for ridge in (away, facing):
+        np.testing.assert_allclose(got[ridge].mean(), above_face, rtol=0.01)
+        np.testing.assert_allclose(expected[ridge].mean(), above_face, rtol=0.01)   # Cycles' value
+    assert np.all(got[~(away | facing)] == 1.0)   # a corner whose normal is its face's sees all of the sky
+    uniform_world(scene, (1.0, 1.0, 1.0), 0.0)
+    sun = add_light('SUN', location=(5.0, 0.0, 2.0), target=(0.0, 0.0, 1.0), energy=3.0)
+    got = ours(tent, "Sun", domain='CORNER')[:, 0]
+    expected = cycles_bake(tent, [sun], 16, domain='CORNER')[:, 0]
+    assert np.all(got[away] == 0.0) and np.all(expected[away] == 0.0)
+    np.testing.assert_allclose(got[facing], expected[facing], rtol=0.01)
+    assert got[facing].min() > 0.1
 
 
 def room_corner(welded, cuts=8, size=2.0):

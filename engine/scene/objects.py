@@ -220,6 +220,9 @@ def topology(mesh):
     return len(mesh.vertices), len(mesh.edges), len(mesh.polygons), len(mesh.loops)
 
 
+AGREEING = 1.0 - 1e-6   # the cosine above which a corner's normal is its face's
+
+
 def read_piece(evaluated, mesh, domain, positions):
     """The mesh's POINT or CORNER normals as Blender stores them, with its ``positions``
     (already read), in a MeshPiece.
@@ -232,7 +235,23 @@ def read_piece(evaluated, mesh, domain, positions):
         return MeshPiece(positions, normals, np.array(evaluated.matrix_world))
     normals = read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
     corner_vertices = read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
-    return MeshPiece(positions, normals, np.array(evaluated.matrix_world), corner_vertices)
+    return MeshPiece(positions, normals, np.array(evaluated.matrix_world), corner_vertices,
+                     leaning_faces(mesh, normals))
+
+
+def leaning_faces(mesh, corner_normals):
+    """Each face corner's face normal (C, 3), its own normal where the two agree to float32's
+    noise, or None where all do (a flat-shaded mesh): Cycles takes no light from below a face
+    (docs/accuracy.md), which only changes a smooth corner's light."""
+    if not len(mesh.polygons):
+        return None
+    sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
+    faces = np.repeat(read_array(mesh.polygon_normals, 'vector', len(mesh.polygons), 3, np.float32), sizes, axis=0)
+    agree = (np.einsum('ij,ij->i', faces, corner_normals) > AGREEING) | ~faces.any(axis=1)   # or no face: no area
+    if agree.all():
+        return None
+    faces[agree] = corner_normals[agree]
+    return faces
 
 
 def read_topology(mesh, piece):
