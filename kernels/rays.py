@@ -176,9 +176,9 @@ def _shared_rays(groups, members, cast):
     inverse = inverse.reshape(-1)
     if cast is None:
         return first, inverse, None
-    union = np.zeros((len(first), cast.shape[0]), np.uint32)
-    np.add.at(union, inverse, cast.T)
-    return first, inverse, (union > 0).T
+    order = np.argsort(inverse, kind='stable')   # each group's members together, from its first
+    return first, inverse, np.logical_or.reduceat(cast[:, order], np.searchsorted(inverse[order], np.arange(len(first))),
+                                                  axis=1)
 
 
 def _joined(arrays):
