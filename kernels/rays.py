@@ -45,15 +45,16 @@ class Occlusion:
 
 
 def ray_chunks(source, count):
-    """(start, stop, positions, normals, offsets, faces, columns) of consecutive chunks of
+    """(start, stop, positions, normals, offsets, leaning, columns) of consecutive chunks of
     ``source``, each small enough that ``count`` rays per element stay within ``RAY_BATCH``:
     the chunk's distinct elements (3, d) with where their rays start from them (3, d;
-    ``_origins``) and their faces' normals (3, d; None where no element leans from its face:
-    ``MeshPieces.faces``), and each element's column among them (an index array (k,), or a
-    whole slice when the source's elements never repeat).  Face corners of one vertex with one
-    normal (on a flat face, or a smooth surface) draw the same rays, so they are one element
-    to the rays when each has several: a flat-shaded mesh's corners then cost about its
-    vertices' rays (smooth corners' faces differ: ``escaping_bundles`` casts their rays once)."""
+    ``_origins``), the chunk's elements that lean from their faces and those faces' normals
+    (``_leaning``, or None: ``MeshPieces.faces``), and each element's column among the
+    distinct ones (an index array (k,), or a whole slice when the source's elements never
+    repeat).  Face corners of one vertex with one normal (on a flat face, or a smooth surface)
+    draw the same rays, so they are one element to the rays when each has several: a
+    flat-shaded mesh's corners then cost about its vertices' rays, a smooth one's too (each
+    corner's face is applied to the shared rays after: ``world``)."""
     chunk = max(1, min(RAY_BATCH // count, source.size))
     buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
                               directions=np.empty((3, chunk), np.float32), rows=np.empty((chunk, 3), np.float32),
@@ -65,11 +66,19 @@ def ray_chunks(source, count):
         offsets = source.start_offsets(start, stop, buffers, positions)
         faces = source.faces(start, stop, buffers) if buffers.f is not None else None
         if count > 1 and getattr(source, 'may_repeat', False):   # one ray costs about what finding repeats does
-            arrays = (positions, normals, offsets) + (() if faces is None else (faces,))
-            *distinct, columns = distinct_elements(*arrays)
-            yield (start, stop, *distinct[:3], distinct[3] if faces is not None else None, columns)
+            *distinct, columns = distinct_elements(positions, normals, offsets)
+            yield (start, stop, *distinct, _leaning(faces, normals), columns)
         else:
-            yield start, stop, positions, normals, offsets, faces, slice(None)
+            yield start, stop, positions, normals, offsets, _leaning(faces, normals), slice(None)
+
+
+def _leaning(faces, normals):
+    """(which elements (3, k each) lean from their face (k,) bool, those faces' normals (3, l)),
+    or None where none does."""
+    if faces is None:
+        return None
+    leaning = np.any(faces != normals, axis=0)
+    return (leaning, faces[:, leaning]) if leaning.any() else None
 
 
 def above_faces(faces, directions):
@@ -114,25 +123,17 @@ def escaping_rays(positions, normals, offsets, directions, lengths, shares, occl
     return visible
 
 
-def escaping_bundles(positions, normals, offsets, bundles, reach, occlusion, faces=None):
+def escaping_bundles(positions, normals, offsets, bundles, reach, occlusion):
     """Per bundle ``(members, directions, cast)`` (elements (g,), their rays (3, m, g) and which
     are cast (m, g) bool, or None: all), 1 where a ray escapes, 0 where it hits or is not
-    cast, (m, g) float32; every ray ``reach`` long, all the bundles' cast at once.  With
-    ``faces`` (3, k), members that differ by their faces alone (a smooth vertex's corners)
-    have the same rays: each is cast once, for every member that casts it."""
+    cast, (m, g) float32; every ray ``reach`` long, all the bundles' cast at once."""
     if occlusion is None:
         return [np.ones(directions.shape[1:], np.float32) * (1.0 if cast is None else cast)
                 for _, directions, cast in bundles]
     margins = np.sqrt(np.einsum('ij,ij->j', offsets, offsets))
-    groups = None if faces is None else distinct_elements(positions, normals, offsets)[-1]
-    origins, rays, widths, chosen, shares = [], [], [], [], []
+    origins, rays, widths, chosen = [], [], [], []
     for members, directions, cast in bundles:
         member = np.arange(positions.shape[1])[members]
-        shared = _shared_rays(groups, member, cast)
-        shares.append((shared, cast))
-        if shared is not None:
-            first, inverse, cast = shared
-            member, directions = member[first], directions[:, :, first]
         if cast is None:   # every ray: no gathering
             chosen.append(None)
             ray = directions.reshape(3, -1)
@@ -152,33 +153,15 @@ def escaping_bundles(positions, normals, offsets, bundles, reach, occlusion, fac
     rays, origins, widths = (_joined(arrays) for arrays in (rays, origins, widths))
     escaped = ~_cast(occlusion, origins.T, rays.T, np.full(rays.shape[1], reach, np.float32), widths)
     escaping, done = [], 0
-    for (_, directions, _), picked, size, (shared, cast) in zip(bundles, chosen, sizes, shares):
-        shape = directions.shape[1:] if shared is None else (directions.shape[1], len(shared[0]))
-        result = np.zeros(shape, np.float32)
-        result[picked if picked is not None else ...] = escaped[done:done + size].reshape(
-            -1 if picked is not None else shape)
-        if shared is not None:   # back to every member, each with its own rays cast
-            result = result[:, shared[1]] * (1.0 if cast is None else cast)
-        escaping.append(result)
+    for (_, directions, _), picked, size in zip(bundles, chosen, sizes):
+        if picked is None:
+            escaping.append(escaped[done:done + size].astype(np.float32).reshape(directions.shape[1:]))
+        else:
+            result = np.zeros(directions.shape[1:], np.float32)
+            result[picked] = escaped[done:done + size]
+            escaping.append(result)
         done += size
     return escaping
-
-
-def _shared_rays(groups, members, cast):
-    """For members (g,) of ray ``groups`` (k,) (or None), None where no two share rays, else
-    (each group's first member among them, each member's group, the rays any member of a
-    group casts (m, groups) or None: all)."""
-    if groups is None:
-        return None
-    _, first, inverse = np.unique(groups[members], return_index=True, return_inverse=True)
-    if len(first) == len(members):
-        return None
-    inverse = inverse.reshape(-1)
-    if cast is None:
-        return first, inverse, None
-    order = np.argsort(inverse, kind='stable')   # each group's members together, from its first
-    return first, inverse, np.logical_or.reduceat(cast[:, order], np.searchsorted(inverse[order], np.arange(len(first))),
-                                                  axis=1)
 
 
 def _joined(arrays):

@@ -9,7 +9,7 @@ import numpy as np
 
 from .adaptive import FIRST_SEED, Budget, bundles, is_adaptive
 from .light_shapes import concentric_disk, perpendicular_frame, rotated_points
-from .rays import FACTOR_DTYPE, above_faces, escaping_bundles, finished, ray_chunks
+from .rays import FACTOR_DTYPE, escaping_bundles, finished, ray_chunks
 from .sky import Sky, equirectangular, look_up
 from .vectors import LUMINANCE
 
@@ -88,39 +88,76 @@ def _hemisphere(points, first, second, axis):
 
 def _means(source, samples, channels, estimate, adaptive):
     """Per element, its light (C, N) float32 from ``estimate(positions, normals, offsets,
-    faces, bundle, seed)``: per ``(count, members)`` of the bundle, the members' light (C, g) from
-    ``count`` rays each and the sums (g,) of their rays' values and of the squares (None:
-    values 0 or 1), cast at once.  ``samples`` rays each, or ``adaptive``, that many on
-    average, as kernels/adaptive.py spreads them: each element's light is then its uniform
-    bake's at its count."""
+    bundle, seed, keep)``: per ``(count, members)`` of the bundle, the members' light (C, g)
+    from ``count`` rays each, the sums (g,) of their rays' values and of the squares (None:
+    values 0 or 1), cast at once, and with ``keep`` what ``_lean`` needs (else None).
+    ``samples`` rays each, or ``adaptive``, that many on average, as kernels/adaptive.py
+    spreads them: each element's light is then its uniform bake's at its count."""
     means = np.zeros((channels, source.size), np.float32)
     if not (adaptive and is_adaptive(samples)):
-        for start, stop, positions, normals, offsets, faces, columns in ray_chunks(source, samples):
-            (light, *_), = estimate(positions, normals, offsets, faces, [(samples, slice(None))], 0)
+        for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, samples):
+            (light, _, _, kept), = estimate(positions, normals, offsets, [(samples, slice(None))], 0,
+                                            leaning is not None)
             means[:, start:stop] = light[:, columns]
+            _lean(means[:, start:stop], leaning, columns, slice(None), kept)
             yield stop, source.size
         return means
     budget = Budget(samples, source.size, squares=channels == 3)
     first_part = budget.first / samples
-    for start, stop, positions, normals, offsets, faces, columns in ray_chunks(source, budget.first):
-        (_, values, squares), = estimate(positions, normals, offsets, faces, [(budget.first, slice(None))],
-                                         FIRST_SEED)
+    for start, stop, positions, normals, offsets, _, columns in ray_chunks(source, budget.first):
+        (_, values, squares, _), = estimate(positions, normals, offsets, [(budget.first, slice(None))], FIRST_SEED,
+                                            False)
         budget.observe(start, stop, positions, normals, columns, values, squares)
         yield stop * first_part, source.size
     budget.fit()
     # Chunks of several batches of rays: each count of a chunk is cast together, a batch at a time.
-    for start, stop, positions, normals, offsets, faces, columns in ray_chunks(source, max(1, samples // 4)):
+    for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, max(1, samples // 4)):
         counts = budget.counts(positions, normals, *(None if sums is None else _distinct(columns, sums[start:stop])
                                                      for sums in (budget.sums, budget.squares)))
         light = np.zeros((channels, len(counts)), np.float32)
         batches = list(bundles(counts))
+        leaned = []
         for number, bundle in enumerate(batches, 1):   # a step a batch: Esc is seen between
-            for (_, members), (part, *_) in zip(bundle, estimate(positions, normals, offsets, faces, bundle, 0)):
+            for (_, members), (part, _, _, kept) in zip(bundle, estimate(positions, normals, offsets, bundle, 0,
+                                                                         leaning is not None)):
                 light[:, members] = part
+                leaned.append(_leaned(leaning, columns, members, kept))
             done = start + (stop - start) * number / len(batches)
             yield source.size * first_part + done * (1.0 - first_part), source.size
         means[:, start:stop] = light[:, columns]
+        for corners, value in filter(None, leaned):
+            means[:, start + corners] = value
     return means
+
+
+def _lean(means, leaning, columns, members, kept):
+    """Write into a chunk's ``means`` (C, k) the light of its corners that lean from their
+    faces (``rays._leaning``), from the rays they share with their vertex (``_leaned``)."""
+    leaned = _leaned(leaning, columns, members, kept)
+    if leaned is not None:
+        means[:, leaned[0]] = leaned[1]
+
+
+def _leaned(leaning, columns, members, kept):
+    """(the chunk's leaning corners whose rays are among ``members``' (l,), their light (C, l)):
+    each ray of their vertex's that leaves above the corner's face, the others bring nothing.
+    ``kept``: the members' rays (3, m, g), each ray's light where it escapes (C, m, g), and
+    what the light starts from (C, g)."""
+    if leaning is None or kept is None:
+        return None
+    lean, faces = leaning
+    corners = np.flatnonzero(lean)
+    column = corners if isinstance(columns, slice) else columns[corners]
+    if not isinstance(members, slice):   # where each corner's vertex is among the members, or -1
+        where = np.full(int(max(column.max(), members.max())) + 1, -1)
+        where[members] = np.arange(len(members))
+        column = where[column]
+        chosen = column >= 0
+        corners, column, faces = corners[chosen], column[chosen], faces[:, chosen]
+    directions, brought, base = kept
+    above = np.einsum('il,iml->ml', faces, directions[:, :, column]) > 0.0
+    value = base[:, column] + np.einsum('cml,ml->cl', brought[:, :, column], above.astype(np.float32))
+    return corners, np.maximum(value, 0.0)
 
 
 def _distinct(columns, values):
@@ -134,41 +171,32 @@ def _distinct(columns, values):
 
 def _visible_means(source, occlusion, samples, reach, adaptive, below_faces=False):
     """Per element, the mean of V over cosine-weighted rays ``reach`` long, (1, N) float32;
-    a ray below the element's face is 0 unless ``below_faces`` (AO's, as Cycles' AO bake)."""
-    def estimate(positions, normals, offsets, faces, bundle, seed):
-        faces = None if below_faces else faces
+    a ray below a face corner's face is 0 unless ``below_faces`` (AO's, as Cycles' AO bake)."""
+    def estimate(positions, normals, offsets, bundle, seed, keep):
         rays = []
         for count, members in bundle:
             directions, facing = cosine_directions(positions[:, members], normals[:, members], count, seed)
-            cast = _cast_rays(facing, faces, members, directions)
-            rays.append((members, directions, cast))
-        escaping = escaping_bundles(positions, normals, offsets, rays, reach, occlusion, faces)
-        return [(escaped.mean(axis=0)[None], escaped.sum(axis=0), None) for escaped in escaping]
+            rays.append((members, directions, None if facing.all() else np.broadcast_to(facing, directions.shape[1:])))
+        escaping = escaping_bundles(positions, normals, offsets, rays, reach, occlusion)
+        keep = keep and not below_faces
+        return [(escaped.mean(axis=0)[None], escaped.sum(axis=0), None,
+                 (directions, escaped[None] / np.float32(count), np.zeros((1, escaped.shape[1]), np.float32))
+                 if keep else None)
+                for (count, _), (_, directions, _), escaped in zip(bundle, rays, escaping)]
     return (yield from _means(source, samples, 1, estimate, adaptive and occlusion is not None))
-
-
-def _cast_rays(facing, faces, members, directions):
-    """Which rays (3, S, g) are cast, (S, g) or None (all): of elements that face anything
-    (``facing`` (g,), or (S, g) per ray), those that leave above their face (``faces``)."""
-    above = above_faces(None if faces is None else faces[:, members], directions)
-    if facing.ndim == 1:
-        if facing.all():
-            return above
-        facing = np.broadcast_to(facing, directions.shape[1:])
-    return facing if above is None else facing & above
 
 
 def _image_means(source, world, occlusion, samples, reach, adaptive):
     """Per element, the image world's light (3, N) float32 (see the module)."""
     sky = Sky.of(world)
 
-    def estimate(positions, normals, offsets, faces, bundle, seed):
+    def estimate(positions, normals, offsets, bundle, seed, keep):
         """Each ray's value: its light's luminance as an estimate alone."""
         rays = [_image_rays(sky, positions[:, members], normals[:, members], count, seed) for count, members in bundle]
         escaping = escaping_bundles(positions, normals, offsets, [
-            (members, directions, _cast_rays(cast, faces, members, directions))
-            for (_, members), (_, directions, _, cast, _) in zip(bundle, rays)], reach, occlusion, faces)
-        return [_image_sum(world, sky, *ray, escaped, count)
+            (members, directions, cast) for (_, members), (_, directions, _, cast, _) in zip(bundle, rays)],
+            reach, occlusion)
+        return [_image_sum(world, sky, *ray, escaped, count, keep)
                 for (count, _), ray, escaped in zip(bundle, rays, escaping)]
     return (yield from _means(source, samples, 3, estimate, adaptive and occlusion is not None))
 
@@ -186,22 +214,29 @@ def _image_rays(sky, positions, normals, count, seed):
     return axis, directions, cosines, (cosines > 0.0) & facing, drawn
 
 
-def _image_sum(world, sky, axis, directions, cosines, cast, drawn, escaping, count):
-    """The light (3, k) the rays bring, and the sums (k,) of the rays' values and of their
-    squares (``_image_means``).  An open element sums its blocked rays' light, any other its
-    escaping rays': only those rays are looked up."""
+def _image_sum(world, sky, axis, directions, cosines, cast, drawn, escaping, count, keep=False):
+    """The light (3, k) the rays bring, the sums (k,) of the rays' values and of their squares
+    (``_image_means``), and with ``keep`` what ``_leaned`` needs.  An open element sums its
+    blocked rays' light, any other its escaping rays': only those rays are looked up (every
+    cast one with ``keep``)."""
     open_ = escaping[:drawn].mean(axis=0) >= 0.5 if sky is not None else np.zeros(axis.shape[1], bool)
-    counted = np.where(open_, cast - escaping, escaping) > 0.0
+    counted = (cast > 0.0) if keep else np.where(open_, cast - escaping, escaping) > 0.0
     sample, element = np.nonzero(counted)
     light = np.zeros((3,) + counted.shape, np.float32)
     light[:, sample, element] = (world.radiance(directions[:, sample, element])
                                  * _weights(cosines[sample, element], directions[:, sample, element], sky, drawn,
                                             count))
+    if keep:   # every cast ray looked up: the blocked ones' light, and what escapes
+        brought = light * escaping
+        base = np.zeros_like(light[:, 0])
+        if open_.any():
+            base[:, open_] = sky.unoccluded(axis[:, open_]) - light[:, :, open_].sum(axis=1)
+        light = np.where(open_, light - brought, brought)
     summed = light.sum(axis=1)
     if open_.any():
         summed[:, open_] = np.maximum(sky.unoccluded(axis[:, open_]) - summed[:, open_], 0.0)
     values = np.einsum('i,isk->sk', LUMINANCE.astype(np.float32), light) * np.float32(count)
-    return summed, values.sum(axis=0), (values * values).sum(axis=0)
+    return summed, values.sum(axis=0), (values * values).sum(axis=0), (directions, brought, base) if keep else None
 
 
 def _weights(cosines, directions, sky, drawn, samples):
@@ -219,10 +254,12 @@ def _open_sky(source):
     the way: 1 where it faces anything, ``(1 + cos)/2`` where its normal leans from its face
     by that cosine (the sky above a plane seen from a surface tilted to it), else 0."""
     means = np.zeros((1, source.size), np.float32)
-    for start, stop, positions, normals, offsets, faces, columns in ray_chunks(source, 1):
-        facing = normals.any(axis=0)
-        share = 1.0 if faces is None else (1.0 + np.einsum('ij,ij->j', normals, faces)) * 0.5
-        means[0, start:stop] = np.where(facing, share, 0.0)
+    for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, 1):
+        share = means[0, start:stop]
+        share[normals.any(axis=0)] = 1.0
+        if leaning is not None:
+            lean, faces = leaning
+            share[lean] = (1.0 + np.einsum('ij,ij->j', normals[:, lean], faces)) * 0.5
         yield stop, source.size
     return means
 

@@ -73,7 +73,7 @@ def world_elements(obj, domain='POINT', with_faces=False):
     faces = normals
     if domain != 'POINT' and len(mesh.polygons):
         sizes = _read(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
-        faces = np.repeat(_read(mesh.polygon_normals, 'vector', len(mesh.polygons), 3).astype(np.float64), sizes, axis=0)
+        faces = np.repeat(_read(mesh.polygons, 'normal', len(mesh.polygons), 3).astype(np.float64), sizes, axis=0)
     linear = matrix[:3, :3]
     rotated = positions @ linear.T
     world = rotated + matrix[:3, 3]

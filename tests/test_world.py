@@ -90,15 +90,18 @@ def test_the_ao_bake_as_cycles_ao_bake(stage):
     assert (farther <= got + 1e-6).all() and farther.mean() < got.mean() - 0.01
 
 
-def smooth_tent(slope=np.radians(30.0), rows=5):
+def smooth_tent(slope=np.radians(30.0), rows=5, custom_normals=False):
     """Two faces 2 wide meeting at a ridge along y at z 1, each sloping down by ``slope``,
-    smooth-shaded: at the ridge a corner's normal is straight up, ``slope`` from its face's."""
+    smooth-shaded: at the ridge a corner's normal is straight up, ``slope`` from its face's;
+    ``custom_normals``: the same normals set as custom normals (as an imported mesh has)."""
     run, drop = 2.0 * np.cos(slope), 1.0 - 2.0 * np.sin(slope)
     vertices = [point for y in np.linspace(-1.0, 1.0, rows) for point in ((-run, y, drop), (0.0, y, 1.0), (run, y, drop))]
     faces = [square for j in range(0, 3 * (rows - 1), 3) for square in ((j + 1, j + 4, j + 3, j), (j + 2, j + 5, j + 4, j + 1))]
     mesh = bpy.data.meshes.new("Tent")
     mesh.from_pydata(vertices, [], faces)
     mesh.shade_smooth()
+    if custom_normals:   # Blender 5.3's Mesh.polygon_normals then holds no face's normal
+        mesh.normals_split_custom_set_from_vertices([tuple(normal.vector) for normal in mesh.vertex_normals])
     tent = bpy.data.objects.new("Tent", mesh)
     bpy.context.scene.collection.objects.link(tent)
     bpy.context.view_layer.update()
@@ -108,14 +111,15 @@ def smooth_tent(slope=np.radians(30.0), rows=5):
     return tent, ridge & (face_x < 0.0), ridge & (face_x > 0.0)
 
 
-def test_light_from_below_a_smooth_corners_face_reaches_nothing_as_in_cycles(scene):
+@pytest.mark.parametrize('custom_normals', [False, True])
+def test_light_from_below_a_smooth_corners_face_reaches_nothing_as_in_cycles(scene, custom_normals):
     """A smooth corner is lit by its normal, but Cycles takes no light from below its face:
     at a ridge whose faces slope 30 degrees, an open sky gives each corner the sky above its
     face, (1 + cos 30) / 2 of it, and a low sun that lights one face lights none of the other
     face's corners, whose normals still face it."""
     cycles_stage(scene, scene.world)
     uniform_world(scene, (1.0, 1.0, 1.0), 1.0)
-    tent, away, facing = smooth_tent()
+    tent, away, facing = smooth_tent(custom_normals=custom_normals)
     got = ours(tent, domain='CORNER', world_samples=256)[:, 0]
     expected = cycles_bake_world(tent, CONVERGED, domain='CORNER')[:, 0]
     above_face = (1.0 + np.cos(np.radians(30.0))) / 2.0
@@ -123,6 +127,13 @@ def test_light_from_below_a_smooth_corners_face_reaches_nothing_as_in_cycles(sce
         np.testing.assert_allclose(got[ridge].mean(), above_face, rtol=0.01)
         np.testing.assert_allclose(expected[ridge].mean(), above_face, rtol=0.01)   # Cycles' value
     assert np.all(got[~(away | facing)] == 1.0)   # a corner whose normal is its face's sees all of the sky
+    image_world(scene, (0.3, 0.0, 1.2), sun=20.0)   # an image's light, from the same shared rays
+    got = ours(tent, "Image", domain="CORNER", world_samples=1024)   # a sun in the image: its noise
+    expected = cycles_bake_world(tent, CONVERGED, domain='CORNER')
+    for ridge in (away, facing):
+        # 2.6-2.8 % under Cycles here at 1,024 and 2,048 rays, with the rule or casting each corner apart
+        np.testing.assert_allclose(got[ridge].mean(axis=0), expected[ridge].mean(axis=0), rtol=0.04)
+    assert_as_converged_cycles(got, expected)
     uniform_world(scene, (1.0, 1.0, 1.0), 0.0)
     sun = add_light('SUN', location=(5.0, 0.0, 2.0), target=(0.0, 0.0, 1.0), energy=3.0)
     got = ours(tent, "Sun", domain='CORNER')[:, 0]
