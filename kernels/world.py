@@ -196,7 +196,9 @@ def _image_means(source, world, occlusion, samples, reach, adaptive):
         escaping = escaping_bundles(positions, normals, offsets, [
             (members, directions, cast) for (_, members), (_, directions, _, cast, _) in zip(bundle, rays)],
             reach, occlusion)
-        return [_image_sum(world, sky, *ray, escaped, count, keep)
+        # Every ray counts, below a corner's face too: Cycles takes part of that light from an
+        # image (docs/accuracy.md).
+        return [(*_image_sum(world, sky, *ray, escaped, count), None)
                 for (count, _), ray, escaped in zip(bundle, rays, escaping)]
     return (yield from _means(source, samples, 3, estimate, adaptive and occlusion is not None))
 
@@ -214,29 +216,22 @@ def _image_rays(sky, positions, normals, count, seed):
     return axis, directions, cosines, (cosines > 0.0) & facing, drawn
 
 
-def _image_sum(world, sky, axis, directions, cosines, cast, drawn, escaping, count, keep=False):
-    """The light (3, k) the rays bring, the sums (k,) of the rays' values and of their squares
-    (``_image_means``), and with ``keep`` what ``_leaned`` needs.  An open element sums its
-    blocked rays' light, any other its escaping rays': only those rays are looked up (every
-    cast one with ``keep``)."""
+def _image_sum(world, sky, axis, directions, cosines, cast, drawn, escaping, count):
+    """The light (3, k) the rays bring, and the sums (k,) of the rays' values and of their
+    squares (``_image_means``).  An open element sums its blocked rays' light, any other its
+    escaping rays': only those rays are looked up."""
     open_ = escaping[:drawn].mean(axis=0) >= 0.5 if sky is not None else np.zeros(axis.shape[1], bool)
-    counted = (cast > 0.0) if keep else np.where(open_, cast - escaping, escaping) > 0.0
+    counted = np.where(open_, cast - escaping, escaping) > 0.0
     sample, element = np.nonzero(counted)
     light = np.zeros((3,) + counted.shape, np.float32)
     light[:, sample, element] = (world.radiance(directions[:, sample, element])
                                  * _weights(cosines[sample, element], directions[:, sample, element], sky, drawn,
                                             count))
-    if keep:   # every cast ray looked up: the blocked ones' light, and what escapes
-        brought = light * escaping
-        base = np.zeros_like(light[:, 0])
-        if open_.any():
-            base[:, open_] = sky.unoccluded(axis[:, open_]) - light[:, :, open_].sum(axis=1)
-        light = np.where(open_, light - brought, brought)
     summed = light.sum(axis=1)
     if open_.any():
         summed[:, open_] = np.maximum(sky.unoccluded(axis[:, open_]) - summed[:, open_], 0.0)
     values = np.einsum('i,isk->sk', LUMINANCE.astype(np.float32), light) * np.float32(count)
-    return summed, values.sum(axis=0), (values * values).sum(axis=0), (directions, brought, base) if keep else None
+    return summed, values.sum(axis=0), (values * values).sum(axis=0)
 
 
 def _weights(cosines, directions, sky, drawn, samples):
@@ -267,7 +262,9 @@ def _open_sky(source):
 def world_term(source, world, occlusion, samples, adaptive=True):
     """The world's light at every element of ``source``, before ``world.rgb`` (a WorldTerm to
     take ``times(world.rgb)``), cast with ``occlusion`` (None: nothing in the way) at
-    ``samples`` rays per element (on average, ``adaptive``: kernels/adaptive.py)."""
+    ``samples`` rays per element (on average, ``adaptive``: kernels/adaptive.py).  A uniform
+    world's light from below a smooth face corner's face reaches nothing, as in Cycles; an
+    image world's does, as Cycles lets much of it through (docs/accuracy.md)."""
     return finished(world_term_steps(source, world, occlusion, samples, adaptive))
 
 

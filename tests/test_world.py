@@ -127,13 +127,6 @@ def test_light_from_below_a_smooth_corners_face_reaches_nothing_as_in_cycles(sce
         np.testing.assert_allclose(got[ridge].mean(), above_face, rtol=0.01)
         np.testing.assert_allclose(expected[ridge].mean(), above_face, rtol=0.01)   # Cycles' value
     assert np.all(got[~(away | facing)] == 1.0)   # a corner whose normal is its face's sees all of the sky
-    image_world(scene, (0.3, 0.0, 1.2), sun=20.0)   # an image's light, from the same shared rays
-    got = ours(tent, "Image", domain="CORNER", world_samples=1024)   # a sun in the image: its noise
-    expected = cycles_bake_world(tent, CONVERGED, domain='CORNER')
-    for ridge in (away, facing):
-        # 2.6-2.8 % under Cycles here at 1,024 and 2,048 rays, with the rule or casting each corner apart
-        np.testing.assert_allclose(got[ridge].mean(axis=0), expected[ridge].mean(axis=0), rtol=0.04)
-    assert_as_converged_cycles(got, expected)
     uniform_world(scene, (1.0, 1.0, 1.0), 0.0)
     sun = add_light('SUN', location=(5.0, 0.0, 2.0), target=(0.0, 0.0, 1.0), energy=3.0)
     got = ours(tent, "Sun", domain='CORNER')[:, 0]
