@@ -139,10 +139,9 @@ def _lean(means, leaning, columns, members, kept):
 
 
 def _leaned(leaning, columns, members, kept):
-    """(the chunk's leaning corners whose rays are among ``members``' (l,), their light (C, l)):
+    """(the chunk's leaning corners whose rays are among ``members``' (l,), their light (1, l)):
     each ray of their vertex's that leaves above the corner's face, the others bring nothing.
-    ``kept``: the members' rays (3, m, g), each ray's light where it escapes (C, m, g), and
-    what the light starts from (C, g)."""
+    ``kept``: the members' rays (3, m, g) and each ray's light where it escapes (m, g)."""
     if leaning is None or kept is None:
         return None
     lean, faces = leaning
@@ -154,10 +153,9 @@ def _leaned(leaning, columns, members, kept):
         column = where[column]
         chosen = column >= 0
         corners, column, faces = corners[chosen], column[chosen], faces[:, chosen]
-    directions, brought, base = kept
+    directions, brought = kept
     above = np.einsum('il,iml->ml', faces, directions[:, :, column]) > 0.0
-    value = base[:, column] + np.einsum('cml,ml->cl', brought[:, :, column], above.astype(np.float32))
-    return corners, np.maximum(value, 0.0)
+    return corners, np.einsum('ml,ml->l', brought[:, column], above.astype(np.float32))[None]
 
 
 def _distinct(columns, values):
@@ -180,8 +178,7 @@ def _visible_means(source, occlusion, samples, reach, adaptive, below_faces=Fals
         escaping = escaping_bundles(positions, normals, offsets, rays, reach, occlusion)
         keep = keep and not below_faces
         return [(escaped.mean(axis=0)[None], escaped.sum(axis=0), None,
-                 (directions, escaped[None] / np.float32(count), np.zeros((1, escaped.shape[1]), np.float32))
-                 if keep else None)
+                 (directions, escaped / np.float32(count)) if keep else None)
                 for (count, _), (_, directions, _), escaped in zip(bundle, rays, escaping)]
     return (yield from _means(source, samples, 1, estimate, adaptive and occlusion is not None))
 
