@@ -81,11 +81,6 @@ def _leaning(faces, normals):
     return (leaning, faces[:, leaning]) if leaning.any() else None
 
 
-def above_faces(faces, directions):
-    """Which rays (3, S, k) leave above their element's face (S, k) bool; None for no faces."""
-    return None if faces is None else np.einsum('ik,isk->sk', faces, directions) > 0.0
-
-
 def distinct_elements(*arrays):
     """The distinct columns of ``arrays`` (3, k each) together, bit for bit, each array's,
     and each column's index among them (k,).  Sorted by a 64-bit hash of the values' bits
