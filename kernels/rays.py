@@ -44,7 +44,7 @@ class Occlusion:
     reach: float
 
 
-def ray_chunks(source, count):
+def ray_chunks(source, count, faces=False):
     """(start, stop, positions, normals, offsets, leaning, columns) of consecutive chunks of
     ``source``, each small enough that ``count`` rays per element stay within ``RAY_BATCH``:
     the chunk's distinct elements (3, d) with where their rays start from them (3, d;
@@ -54,29 +54,29 @@ def ray_chunks(source, count):
     repeat).  Face corners of one vertex with one normal (on a flat face, or a smooth surface)
     draw the same rays, so they are one element to the rays when each has several: a
     flat-shaded mesh's corners then cost about its vertices' rays, a smooth one's too (each
-    corner's face is applied to the shared rays after: ``world``)."""
+    corner's face is applied to the shared rays after: ``world``).  ``faces``: whether to find
+    the leaning elements at all (else None)."""
     chunk = max(1, min(RAY_BATCH // count, source.size))
     buffers = SimpleNamespace(p=np.empty((3, chunk), np.float32), n=np.empty((3, chunk), np.float32),
                               directions=np.empty((3, chunk), np.float32), rows=np.empty((chunk, 3), np.float32),
                               scratch=np.empty(chunk, np.float32), spacing=np.empty(chunk, np.float32),
-                              f=np.empty((3, chunk), np.float32) if getattr(source, 'leaning', False) else None)
+                              f=np.empty((3, chunk), np.float32) if faces and getattr(source, 'leaning', False)
+                              else None)
     for start in range(0, source.size, chunk):
         stop = min(start + chunk, source.size)
         positions, normals = source.fill(start, stop, buffers)
         offsets = source.start_offsets(start, stop, buffers, positions)
-        faces = source.faces(start, stop, buffers) if buffers.f is not None else None
+        leaning = None if buffers.f is None else _leaning(source.faces(start, stop, buffers), normals)
         if count > 1 and getattr(source, 'may_repeat', False):   # one ray costs about what finding repeats does
             *distinct, columns = distinct_elements(positions, normals, offsets)
-            yield (start, stop, *distinct, _leaning(faces, normals), columns)
+            yield (start, stop, *distinct, leaning, columns)
         else:
-            yield start, stop, positions, normals, offsets, _leaning(faces, normals), slice(None)
+            yield start, stop, positions, normals, offsets, leaning, slice(None)
 
 
 def _leaning(faces, normals):
     """(which elements (3, k each) lean from their face (k,) bool, those faces' normals (3, l)),
     or None where none does."""
-    if faces is None:
-        return None
     leaning = np.any(faces != normals, axis=0)
     return (leaning, faces[:, leaning]) if leaning.any() else None
 

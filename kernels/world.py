@@ -95,7 +95,7 @@ def _means(source, samples, channels, estimate, adaptive):
     spreads them: each element's light is then its uniform bake's at its count."""
     means = np.zeros((channels, source.size), np.float32)
     if not (adaptive and is_adaptive(samples)):
-        for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, samples):
+        for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, samples, True):
             (light, _, _, kept), = estimate(positions, normals, offsets, [(samples, slice(None))], 0,
                                             leaning is not None)
             means[:, start:stop] = light[:, columns]
@@ -111,7 +111,7 @@ def _means(source, samples, channels, estimate, adaptive):
         yield stop * first_part, source.size
     budget.fit()
     # Chunks of several batches of rays: each count of a chunk is cast together, a batch at a time.
-    for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, max(1, samples // 4)):
+    for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, max(1, samples // 4), True):
         counts = budget.counts(positions, normals, *(None if sums is None else _distinct(columns, sums[start:stop])
                                                      for sums in (budget.sums, budget.squares)))
         light = np.zeros((channels, len(counts)), np.float32)
@@ -246,7 +246,7 @@ def _open_sky(source):
     the way: 1 where it faces anything, ``(1 + cos)/2`` where its normal leans from its face
     by that cosine (the sky above a plane seen from a surface tilted to it), else 0."""
     means = np.zeros((1, source.size), np.float32)
-    for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, 1):
+    for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, 1, faces=True):
         share = means[0, start:stop]
         share[normals.any(axis=0)] = 1.0
         if leaning is not None:
