@@ -6,10 +6,9 @@
 - Cycles bakes the Sponza joined into one object (it prepares the scene again per baked
   object, so separate objects flatter us), in face corners: a reference at
   ``REFERENCE_SAMPLES``, and a ladder of sample counts, each timed and compared with the
-  reference.  Face corners, because the model's normals are the file's, split at its creases:
-  Cycles lights a corner by its own normal (and no light from below its face), a vertex bake
-  lights a vertex by its averaged normal, and the sky (unlike a point light) does not forgive
-  the difference at creases (18 % apart, measured).  Cycles takes about 1.5 s a sample here, so the reference
+  reference.  Face corners, as every figure since the model's normals, split at its creases,
+  made a vertex bake by the averaged normal 18 % apart from Cycles' under a sky (a vertex is
+  now its corners' mean, as Cycles bakes it: ``vertex_domain.py``).  Cycles takes about 1.5 s a sample here, so the reference
   is what this machine affords, not converged: its noise is estimated (below) and taken
   out of the errors in quadrature as well.  Its time on the 393 separate objects at 1
   sample is stated too.  The reference's own

@@ -125,19 +125,24 @@ class MeshPiece:
     ``element_vertices`` maps each element to its vertex (face corners); None when the
     elements are the vertices.  ``faces`` (E, 3): the normal of each element's face where it
     leans from the element's (a smooth face corner), light from below it reaching nothing,
-    as in Cycles; None: the normals.  ``start_directions`` (E, 3) and ``spacing`` (V,) or None: the
-    unit directions its elements' rays start off along (``ray_start_directions``) and its
-    vertices' spacing (``vertex_spacing``), set once rays are to be cast from it.
+    as in Cycles; None: the normals.  ``groups``: a vertex bake's ``CornerGroups`` when its
+    elements are groups of its vertices' face corners (``corner_groups``), else None.
+    ``start_directions`` (E, 3) and ``spacing`` (V,) or None: the unit directions its
+    elements' rays start off along (``ray_start_directions``) and its vertices' spacing
+    (``vertex_spacing``), set once rays are to be cast from it.  ``output_size``: the
+    elements a bake writes (its vertices, for groups).
     """
 
-    def __init__(self, positions, normals, matrix, element_vertices=None, faces=None):
+    def __init__(self, positions, normals, matrix, element_vertices=None, faces=None, groups=None):
         self.positions = np.ascontiguousarray(positions, np.float32)
         self.normals = np.ascontiguousarray(normals, np.float32)
         self.element_vertices = element_vertices
         self.faces = None if faces is None else np.ascontiguousarray(faces, np.float32)
+        self.groups = groups
         self.start_directions = None
         self.spacing = None
         self.size = len(self.normals)
+        self.output_size = len(self.positions) if groups is not None else self.size
         # The bounding box's corners, float64: the frame is made from them.
         self._corners = (np.where(_BOX_CORNERS, self.positions.max(axis=0), self.positions.min(axis=0))
                          .astype(np.float64) if len(self.positions) else None)
@@ -146,6 +151,13 @@ class MeshPiece:
     def set_matrix(self, matrix):
         self.matrix = np.array(matrix, dtype=np.float64)
         self._framed = self._bounds = None
+
+    def outputs(self, rows):
+        """The values a bake writes from its elements' ``rows``: for corner groups, each
+        vertex's (``vertex_means``)."""
+        if self.groups is None:
+            return rows
+        return vertex_means(rows, self.element_vertices, self.groups.shares, self.output_size)
 
     def world_bounds(self):
         """(low, high) of the positions' bounding box moved to world space, float64."""
@@ -204,6 +216,69 @@ class MeshPiece:
         np.multiply(rows[start:stop], self.stretch(frame), out=out)
 
 
+AGREEING = 1.0 - 1e-6   # the cosine above which two unit normals are one (float32's noise)
+
+
+@dataclass
+class CornerGroups:
+    """A vertex bake's elements where a mesh's face corners differ at a vertex (flat faces,
+    sharp edges, custom normals, or a smooth corner's face leaning from its normal): Cycles
+    bakes each corner and gives a vertex their mean, so each element is one vertex's corners
+    of one normal and face, ``shares`` (E,) float64 their part of the vertex's corners.
+    ``corner_vertices`` (C,), ``corner_normals`` (C, 3) and ``first_corners`` (E,; -1 for a
+    loose vertex) find the rays' start directions as a corner bake's, then are dropped."""
+    shares: np.ndarray
+    corner_vertices: np.ndarray = None
+    corner_normals: np.ndarray = None
+    first_corners: np.ndarray = None
+
+
+def corner_groups(vertex_normals, corner_vertices, corner_normals, faces, chunk=1 << 20):
+    """A vertex bake's elements from its (C,) face corners' vertices, normals and faces (C, 3;
+    a corner's normal where its face agrees): (element vertices (E,), normals (E, 3), faces
+    (E, 3), CornerGroups), sorted by vertex; None where every corner has its vertex's normal
+    and face, the vertices then being the elements.  A vertex without corners (loose) is an
+    element of its own."""
+    if not len(corner_vertices) or _all_agree(vertex_normals, corner_vertices, corner_normals, faces, chunk):
+        return None
+    keys = np.empty(len(corner_vertices), np.uint64)
+    for rows in range(0, len(keys), chunk):
+        keys[rows:rows + chunk] = row_hashes(np.concatenate(
+            [corner_vertices[rows:rows + chunk, None].view(np.float32), corner_normals[rows:rows + chunk],
+             faces[rows:rows + chunk]], axis=1))
+    _, first, members = np.unique(keys, return_index=True, return_counts=True)
+    loose = np.flatnonzero(np.bincount(corner_vertices, minlength=len(vertex_normals)) == 0)
+    first = np.concatenate([first, np.full(len(loose), -1)])
+    vertices = np.concatenate([corner_vertices[first[:len(first) - len(loose)]], loose]).astype(np.int32)
+    members = np.concatenate([members, np.ones(len(loose), np.int64)])
+    order = np.lexsort((first, vertices))   # a vertex's groups together: they share its rays
+    first, vertices, members = first[order], vertices[order], members[order]
+    shares = members / np.bincount(vertices, weights=members, minlength=len(vertex_normals))[vertices]
+    normals = np.where((first < 0)[:, None], vertex_normals[vertices], corner_normals[first])
+    group_faces = np.where((first < 0)[:, None], normals, faces[first])
+    return vertices, normals, group_faces, CornerGroups(shares, corner_vertices, corner_normals, first)
+
+
+def _all_agree(vertex_normals, corner_vertices, corner_normals, faces, chunk):
+    """Whether every corner's normal and face are its vertex's normal (to float32's noise)."""
+    for rows in range(0, len(corner_vertices), chunk):
+        own = vertex_normals[corner_vertices[rows:rows + chunk]]
+        if not ((np.einsum('ij,ij->i', own, corner_normals[rows:rows + chunk]) > AGREEING).all()
+                and (np.einsum('ij,ij->i', own, faces[rows:rows + chunk]) > AGREEING).all()):
+            return False
+    return True
+
+
+def vertex_means(rows, element_vertices, shares, vertex_count):
+    """Each vertex's value (V,) or (V, k) from its groups' ``rows`` (E,) or (E, k) and
+    ``shares`` (``CornerGroups``): the mean of its corners', float64 sums back in ``rows``' type."""
+    flat = rows.reshape(len(rows), -1)
+    out = np.empty((vertex_count, flat.shape[1]), rows.dtype)
+    for column in range(flat.shape[1]):
+        out[:, column] = np.bincount(element_vertices, weights=flat[:, column] * shares, minlength=vertex_count)
+    return out.reshape((vertex_count,) + rows.shape[1:])
+
+
 # How far rays start from their element: enough float32 steps of its coordinates, and a
 # share of the faces around it (the size of the numbers its ray meets first); its own, never
 # the scene's, so that a far object or a vast ground takes no contact shadow away.
@@ -257,45 +332,69 @@ def ray_start_directions(positions, normals, topology, corners, chunk=1 << 20):
 
 
 def start_direction_steps(pieces, topologies, batch=1 << 20):
-    """Find the start directions of ``pieces`` (MeshPieces of one domain, ``ray_start_directions``) from their
-    ``topologies`` (each piece's edges, or its faces' sizes for face corners), several small
-    pieces at once (per call, numpy's fixed cost is most of a small mesh's), about ``batch``
-    elements at a time.  A generator yielding ``(done, total)`` elements before each part of
-    the work (a batch's directions, then its vertices' spacing): a long bake's steps."""
+    """Find the start directions of ``pieces`` (MeshPieces, ``ray_start_directions``) from their
+    ``topologies`` (each piece's edges, or its faces' sizes for face corners and corner groups),
+    several small pieces of one kind at once (per call, numpy's fixed cost is most of a small
+    mesh's), about ``batch`` elements at a time.  A generator yielding ``(done, total)``
+    elements before each part of the work (a batch's directions, then its vertices' spacing):
+    a long bake's steps."""
     total = sum(piece.size for piece in pieces)
-    start, done = 0, 0
-    while start < len(pieces):
-        stop, size = start, 0
-        while stop < len(pieces) and (stop == start or size + pieces[stop].size <= batch):
-            size += pieces[stop].size
-            stop += 1
-        yield from _start_directions_together(pieces[start:stop], topologies[start:stop], done, total)
-        start, done = stop, done + size
+    done = 0
+    for by_corners in (False, True):
+        kind = [(piece, topology) for piece, topology in zip(pieces, topologies)
+                if (piece.element_vertices is not None) == by_corners]
+        start = 0
+        while start < len(kind):
+            stop, size = start, 0
+            while stop < len(kind) and (stop == start or size + kind[stop][0].size <= batch):
+                size += kind[stop][0].size
+                stop += 1
+            yield from _start_directions_together(*zip(*kind[start:stop]), by_corners, done, total)
+            start, done = stop, done + size
 
 
-def _start_directions_together(pieces, topologies, done, total):
+def _direction_inputs(piece):
+    """(normals, their vertices or None) a piece's start directions are found from: for
+    corner groups, their corners'."""
+    if piece.groups is not None:
+        return piece.groups.corner_normals, piece.groups.corner_vertices
+    return piece.normals, piece.element_vertices
+
+
+def _start_directions_together(pieces, topologies, corners, done, total):
     yield done, total
-    corners = pieces[0].element_vertices is not None
+    inputs = [_direction_inputs(piece) for piece in pieces]
     vertex_starts = np.cumsum([0] + [len(piece.positions) for piece in pieces])
     if len(pieces) == 1:   # a big mesh alone: no copies
-        positions, normals = pieces[0].positions, pieces[0].normals
-        topology = (pieces[0].element_vertices, topologies[0]) if corners else topologies[0]
+        positions, (normals, element_vertices) = pieces[0].positions, inputs[0]
+        topology = (element_vertices, topologies[0]) if corners else topologies[0]
     else:
         positions = np.concatenate([piece.positions for piece in pieces])
-        normals = np.concatenate([piece.normals for piece in pieces])
+        normals = np.concatenate([rows for rows, _ in inputs])
         if corners:
-            topology = (np.concatenate([piece.element_vertices + first for piece, first in zip(pieces, vertex_starts)]),
+            topology = (np.concatenate([vertices + first for (_, vertices), first in zip(inputs, vertex_starts)]),
                         np.concatenate(topologies))
         else:
             topology = np.concatenate([edges + first for edges, first in zip(topologies, vertex_starts)])
     directions = ray_start_directions(positions, normals, topology, corners)
-    element_starts = np.cumsum([0] + [piece.size for piece in pieces])
+    element_starts = np.cumsum([0] + [len(rows) for rows, _ in inputs])
     for piece, first, last in zip(pieces, element_starts, element_starts[1:]):
-        piece.start_directions = directions[first:last]
+        piece.start_directions = _own_directions(piece, directions[first:last])
     yield done, total
     spacing = vertex_spacing(positions, topology, corners)
     for piece, first, last in zip(pieces, vertex_starts, vertex_starts[1:]):
         piece.spacing = spacing[first:last]
+
+
+def _own_directions(piece, directions):
+    """A piece's start directions from those found for ``_direction_inputs``: each corner
+    group's first corner's (a loose vertex's normal); the groups' corners are dropped."""
+    groups = piece.groups
+    if groups is None:
+        return directions
+    own = np.where((groups.first_corners < 0)[:, None], piece.normals, directions[groups.first_corners])
+    piece.groups = CornerGroups(groups.shares)
+    return own
 
 
 def vertex_spacing(positions, topology, corners, chunk=1 << 20):
@@ -416,6 +515,10 @@ class MeshPieces:
         self.pieces = list(pieces)
         self.offsets = np.concatenate(([0], np.cumsum([piece.size for piece in self.pieces]))).astype(np.int64)
         self.size = int(self.offsets[-1])
+        # What a bake writes: the elements, or for corner groups their vertices.
+        self.output_offsets = np.concatenate(([0], np.cumsum([piece.output_size for piece in self.pieces])))
+        self.output_size = int(self.output_offsets[-1])
+        self.grouped = any(piece.groups is not None for piece in self.pieces)
         self.frame = frame or pieces_frame(self.pieces)
         # Face corners: several elements at one position, often with one normal.
         self.may_repeat = any(piece.element_vertices is not None for piece in self.pieces)
@@ -429,6 +532,18 @@ class MeshPieces:
             piece.fill(low, high, positions[:, columns], normals[:, columns], buffers.rows, self.frame)
         normalize_columns(normals, buffers.scratch[:count])
         return positions, normals
+
+    def outputs(self, rows, out=None):
+        """The values a bake writes (output_size rows, into ``out`` when given) from the
+        elements' ``rows`` (``MeshPiece.outputs``): ``rows`` themselves when no piece has
+        corner groups and no ``out`` is given."""
+        if not self.grouped and out is None:
+            return rows
+        out = np.empty((self.output_size,) + rows.shape[1:], rows.dtype) if out is None else out
+        for piece, start, stop, first, last in zip(self.pieces, self.offsets, self.offsets[1:], self.output_offsets,
+                                                   self.output_offsets[1:]):
+            out[first:last] = piece.outputs(rows[start:stop])
+        return out
 
     def faces(self, start, stop, buffers):
         """Unit face normals (3, k) of elements [start, stop) in ``buffers`` (``MeshPiece``'s

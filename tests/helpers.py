@@ -76,8 +76,9 @@ def read_colors(mesh, name):
     return values.reshape(-1, 4)
 
 
-def world_vertices(obj, domain='POINT'):
-    """World positions and unit normals of the evaluated mesh, (N, 3) float64, from mathutils."""
+def world_vertices(obj, domain='POINT', with_faces=False):
+    """World positions and unit normals of the evaluated mesh, (N, 3) float64, from mathutils;
+    ``with_faces``: and each face corner's face normal."""
     depsgraph = bpy.context.evaluated_depsgraph_get()
     evaluated = obj.evaluated_get(depsgraph)
     mesh = evaluated.data
@@ -90,18 +91,37 @@ def world_vertices(obj, domain='POINT'):
                  for loop in mesh.loops]
     positions = np.array([tuple(matrix @ co) for co, _ in pairs])
     normals = np.array([tuple((normal_matrix @ n).normalized()) for _, n in pairs])
-    return positions, normals
+    if not with_faces:
+        return positions, normals
+    faces = np.array([tuple((normal_matrix @ polygon.normal).normalized()) for polygon in mesh.polygons
+                      for _ in range(polygon.loop_total)])
+    return positions, normals, faces
 
 
-def analytic_point(positions, normals, location, power, color=(1.0, 1.0, 1.0)):
-    """power * cos / (4 pi^2 d^2): a point light of radius 0 in Cycles' units."""
+def cycles_vertices(obj, light):
+    """A vertex bake as Cycles bakes it: ``light(positions, normals, faces)`` (world space, (E, 3)
+    each, E elements' light (E, 3) back) at each face corner by its own normal, ``faces`` its
+    face's normal (no hard light from below it), averaged at each vertex."""
+    positions, normals, faces = world_vertices(obj, 'CORNER', with_faces=True)
+    values = light(positions, normals, faces)
+    corners = [loop.vertex_index for loop in obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data.loops]
+    count = len(obj.data.vertices)
+    sums = np.stack([np.bincount(corners, weights=values[:, axis], minlength=count) for axis in range(3)], axis=1)
+    return sums / np.bincount(corners, minlength=count)[:, None]
+
+
+def analytic_point(positions, normals, location, power, color=(1.0, 1.0, 1.0), faces=None):
+    """power * cos / (4 pi^2 d^2): a point light of radius 0 in Cycles' units; none from
+    below ``faces`` (the elements' face normals) when given."""
     r = np.asarray(location, dtype=np.float64) - positions
     d2 = np.sum(r * r, axis=1)
     cos = np.maximum(np.sum(normals * r, axis=1) / np.sqrt(d2), 0.0)
+    if faces is not None:
+        cos = cos * (np.sum(faces * r, axis=1) > 0.0)
     return (power * cos / (4.0 * math.pi ** 2 * d2))[:, None] * np.asarray(color)
 
 
-def analytic_spot(positions, normals, spot, color=(1.0, 1.0, 1.0)):
+def analytic_spot(positions, normals, spot, color=(1.0, 1.0, 1.0), faces=None):
     """A point light's value times Cycles' smoothstep cone, for a spot object of unit scale."""
     location = np.array(spot.matrix_world.translation)
     beam = -np.array(spot.matrix_world.to_3x3().col[2])
@@ -110,13 +130,15 @@ def analytic_spot(positions, normals, spot, color=(1.0, 1.0, 1.0)):
     cos_cone = -(r @ beam) / np.linalg.norm(r, axis=1)
     cos_half = math.cos(spot.data.spot_size / 2.0)
     t = np.clip((cos_cone - cos_half) / ((1.0 - cos_half) * spot.data.spot_blend), 0.0, 1.0)
-    return analytic_point(positions, normals, location, spot.data.energy, color) * (t * t * (3.0 - 2.0 * t))[:, None]
+    return analytic_point(positions, normals, location, spot.data.energy, color, faces) * \
+        (t * t * (3.0 - 2.0 * t))[:, None]
 
 
-def analytic_sun(normals, direction_to_light, strength, color=(1.0, 1.0, 1.0)):
+def analytic_sun(normals, direction_to_light, strength, color=(1.0, 1.0, 1.0), faces=None):
     d = np.asarray(direction_to_light, dtype=np.float64)
     d = d / np.linalg.norm(d)
-    return (strength * np.maximum(normals @ d, 0.0) / math.pi)[:, None] * np.asarray(color)
+    cos = np.maximum(normals @ d, 0.0) * (1.0 if faces is None else faces @ d > 0.0)
+    return (strength * cos / math.pi)[:, None] * np.asarray(color)
 
 
 def set_method_list(scene, entries):

@@ -336,7 +336,28 @@ def frame_origin(objects, domain='POINT'):
 def bake_oracle(obj, lights, domain='POINT', intensity=1.0, ambient=(0.0, 0.0, 0.0), baked=None):
     """The oracle's bake of ``obj`` (baked together with ``baked``, default itself), an
     element-wise bound on the honest error of a float32 bake, and the sum of the lights'
-    magnitudes (a method's relative error applies to each light, whatever its sign)."""
+    magnitudes (a method's relative error applies to each light, whatever its sign).  A
+    vertex's values are the mean of its face corners' (a vertex without any: its own), as
+    Cycles bakes a vertex."""
+    if domain == 'POINT' and len(obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data.polygons):
+        corners = bake_oracle(obj, lights, 'CORNER', intensity, ambient, baked)
+        own = bake_oracle_elements(obj, lights, 'POINT', intensity, ambient, baked)
+        return tuple(_vertex_means(obj, corner, vertex) for corner, vertex in zip(corners, own))
+    return bake_oracle_elements(obj, lights, domain, intensity, ambient, baked)
+
+
+def _vertex_means(obj, corner_values, vertex_values):
+    """Each vertex's mean of its corners' values (N, 3); its own where it has no corner."""
+    mesh = obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+    corners = _read(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
+    counts = np.bincount(corners, minlength=len(mesh.vertices))
+    sums = np.stack([np.bincount(corners, weights=corner_values[:, axis], minlength=len(mesh.vertices))
+                     for axis in range(3)], axis=1)
+    return np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None], vertex_values)
+
+
+def bake_oracle_elements(obj, lights, domain, intensity, ambient, baked):
+    """``bake_oracle`` of each element by its own normal (a vertex: by the vertex's normal)."""
     positions, normals, terms, translation, faces = world_elements(obj, domain, with_faces=True)
     origin = frame_origin(baked or [obj], domain)
     # float32 roundings of the position: of its products, its translation from the origin.

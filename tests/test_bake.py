@@ -7,7 +7,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import (add_light, add_sphere, analytic_point, analytic_sun, read_colors, select_only,
+from helpers import (add_light, add_sphere, analytic_point, analytic_sun, cycles_vertices, read_colors, select_only,
                      world_vertices)
 from lambert_bake.engine import BakeSettings, Job, bake, bake_steps
 
@@ -18,9 +18,10 @@ def test_sun_bake_matches_analytic(scene):
     select_only(sphere)
     assert bpy.ops.lambert_bake.bake() == {'FINISHED'}
     colors = read_colors(sphere.data, "LambertBake")
-    _, normals = world_vertices(sphere)
     direction = np.array(sun.matrix_world.to_3x3().col[2])
-    np.testing.assert_allclose(colors[:, :3], analytic_sun(normals, direction, 3.0, (1.0, 0.5, 0.25)), atol=2e-6)
+    expected = cycles_vertices(sphere, lambda _, normals, faces: analytic_sun(normals, direction, 3.0, (1.0, 0.5, 0.25),
+                                                                              faces))
+    np.testing.assert_allclose(colors[:, :3], expected, atol=2e-6)
     np.testing.assert_array_equal(colors[:, 3], 1.0)
 
 
@@ -31,8 +32,8 @@ def test_world_space_with_rotation_and_non_uniform_scale(scene):
     add_light('POINT', location=(4.0, 3.0, 2.0), energy=800.0)
     select_only(sphere)
     bpy.ops.lambert_bake.bake()
-    positions, normals = world_vertices(sphere)
-    expected = analytic_point(positions, normals, (4.0, 3.0, 2.0), 800.0)
+    expected = cycles_vertices(sphere, lambda positions, normals, faces: analytic_point(
+        positions, normals, (4.0, 3.0, 2.0), 800.0, faces=faces))
     np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-6)
 
 
@@ -138,9 +139,9 @@ def test_the_lights_are_those_a_render_uses(scene):
     assert result.lights == 3 and sorted(result.objects) == ["A", "B"]
     assert result.elements == len(a.data.vertices) + len(b.data.vertices)
     for obj in (a, b):
-        positions, normals = world_vertices(obj)
-        expected = sum(analytic_point(positions, normals, location, energy) for location, energy in
-                       (((0.0, 0.0, 4.0), 400.0), ((0.0, 4.0, 0.0), 300.0), ((0.0, -4.0, 1.0), 200.0)))
+        expected = cycles_vertices(obj, lambda positions, normals, faces: sum(
+            analytic_point(positions, normals, location, energy, faces=faces) for location, energy in
+            (((0.0, 0.0, 4.0), 400.0), ((0.0, 4.0, 0.0), 300.0), ((0.0, -4.0, 1.0), 200.0))))
         np.testing.assert_allclose(read_colors(obj.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-7)
 
 
@@ -161,9 +162,9 @@ def test_lights_that_collection_instances_bring(scene):
     select_only(sphere)
     result = bake(bpy.context, BakeSettings(shadows=False))
     assert result.lights == 2
-    positions, normals = world_vertices(sphere)
-    expected = analytic_point(positions, normals, (-2.0, 0.0, 3.0), 250.0) + \
-        analytic_point(positions, normals, (2.0, 1.0, 3.5), 250.0)
+    expected = cycles_vertices(sphere, lambda positions, normals, faces: analytic_point(
+        positions, normals, (-2.0, 0.0, 3.0), 250.0, faces=faces) + analytic_point(
+        positions, normals, (2.0, 1.0, 3.5), 250.0, faces=faces))
     np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-7)
     bpy.data.objects["Right"].hide_render = True
     assert bake(bpy.context, BakeSettings(shadows=False)).lights == 1
@@ -175,8 +176,8 @@ def test_every_method_through_the_operator(scene, method, size):
     add_light('POINT', location=(2.0, 2.0, 2.0), energy=300.0)
     select_only(sphere)
     bpy.ops.lambert_bake.bake(method=method, table_size=size, intensity=2.0, ambient=(0.1, 0.2, 0.3))
-    positions, normals = world_vertices(sphere)
-    expected = 2.0 * analytic_point(positions, normals, (2.0, 2.0, 2.0), 300.0) + (0.1, 0.2, 0.3)
+    expected = 2.0 * cycles_vertices(sphere, lambda positions, normals, faces: analytic_point(
+        positions, normals, (2.0, 2.0, 2.0), 300.0, faces=faces)) + (0.1, 0.2, 0.3)
     tolerance = {'REFERENCE': 1e-5, 'SQRT_TABLE': 0.12, 'INTEGRATED': 0.006}[method]
     np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected, rtol=tolerance, atol=1e-6)
 

@@ -6,7 +6,7 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, add_sphere, analytic_point, read_colors, select_only, world_vertices
+from helpers import add_light, add_sphere, analytic_point, cycles_vertices, read_colors, select_only
 from test_conventions import refused
 
 LIGHT, POWER = (0.0, 0.0, 5.0), 500.0
@@ -14,7 +14,8 @@ LIGHT, POWER = (0.0, 0.0, 5.0), 500.0
 
 def assert_lit(obj, expected=None):
     if expected is None:
-        expected = analytic_point(*world_vertices(obj), LIGHT, POWER)
+        expected = cycles_vertices(obj, lambda positions, normals, faces: analytic_point(positions, normals, LIGHT, POWER,
+                                                                                         faces=faces))
     np.testing.assert_allclose(read_colors(obj.data, "LambertBake")[:, :3], expected, rtol=3e-5, atol=1e-7)
 
 

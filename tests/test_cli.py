@@ -2,7 +2,6 @@
 """The command line, run in subprocesses on saved .blend files through the PyPI-bpy runner."""
 
 import json
-import math
 import os
 import pathlib
 import signal
@@ -14,7 +13,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO
-from helpers import add_light, add_sphere, read_colors, select_only, world_vertices
+from helpers import add_light, add_sphere, analytic_sun, cycles_vertices, read_colors, select_only
 
 RUNNER = REPO / 'scripts' / 'lambert_bake.py'
 
@@ -71,8 +70,7 @@ def test_bake_saves_and_the_reopened_file_holds_the_values(shot):
     direction = np.array(sun.matrix_world.to_3x3().col[2])
     for name in ("Left", "Right"):
         obj = bpy.data.objects[name]
-        _, normals = world_vertices(obj)
-        expected = 2.0 * np.maximum(normals @ (direction / np.linalg.norm(direction)), 0.0) / math.pi
+        expected = cycles_vertices(obj, lambda _, normals, faces: analytic_sun(normals, direction, 2.0, faces=faces))[:, 0]
         np.testing.assert_allclose(read_colors(obj.data, "Baked")[:, 0], expected, rtol=0.004, atol=1e-6)
 
 

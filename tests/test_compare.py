@@ -174,7 +174,7 @@ def test_report_values_agree_with_a_recomputation(compared):
     """The scene facts from the scene, each method's vertex errors from its attribute read back
     against the analytic light (mathutils geometry, float64), the timings from their runs."""
     import statistics
-    from helpers import analytic_point, analytic_sun, read_colors, world_vertices
+    from helpers import analytic_point, analytic_sun, cycles_vertices, read_colors
     _, report, _, spheres = compared
     scene = report['scene']
     assert sorted(scene['objects']) == sorted(sphere.name for sphere in spheres)
@@ -184,9 +184,9 @@ def test_report_values_agree_with_a_recomputation(compared):
     point, sun = bpy.data.objects["Point"], bpy.data.objects["Sun"]
     expected = []
     for sphere in spheres:
-        positions, normals = world_vertices(sphere)
-        expected.append(analytic_point(positions, normals, tuple(point.location), 400.0, (1.0, 0.8, 0.6))
-                        + analytic_sun(normals, np.array(sun.matrix_world.to_3x3().col[2]), 1.5))
+        expected.append(cycles_vertices(sphere, lambda positions, normals, faces: analytic_point(
+            positions, normals, tuple(point.location), 400.0, (1.0, 0.8, 0.6), faces)
+            + analytic_sun(normals, np.array(sun.matrix_world.to_3x3().col[2]), 1.5, faces=faces)))
     expected = np.concatenate(expected)
     scale = expected.max()
     for entry in report['methods']:

@@ -112,3 +112,38 @@ def test_a_light_of_negative_power_subtracts_as_in_cycles(sphere):
     strong = np.abs(expected) > 0.2 * np.abs(expected).max()
     ratio = got[strong] / expected[strong]
     assert abs(np.median(ratio) - 1.0) < MEDIAN_TOLERANCE, np.median(ratio)
+
+
+@pytest.mark.parametrize('shading', ['FLAT', 'SHARP_EDGES'])
+def test_a_vertex_is_lit_as_the_mean_of_its_face_corners_as_in_cycles(scene, shading):
+    """Cycles bakes a vertex as the mean of its face corners, each lit by its own normal: at
+    a flat-shaded (or sharp-edged) cube's corner, the mean of three faces' cosines, where a
+    vertex's averaged normal gives up to 1.73 times that, and light on a face that does not
+    face the vertex's normal."""
+    scene.world = None
+    scene.render.engine = 'CYCLES'
+    scene.cycles.device = 'CPU'
+    bpy.ops.mesh.primitive_cube_add(size=2.0)
+    cube = bpy.context.active_object
+    if shading == 'SHARP_EDGES':   # smooth faces split by sharp edges: its corners are its faces'
+        cube.data.shade_smooth()
+        cube.data.attributes.new('sharp_edge', 'BOOLEAN', 'EDGE').data.foreach_set('value', [True] * 12)
+    sun = add_light('SUN', target=(-0.2, -0.3, -1.0), energy=3.0)
+    lamp = add_light('POINT', location=(-3.0, 2.0, -2.5), energy=900.0)
+    expected = cycles_bake(cube, [sun, lamp], 4)
+    select_only(cube)
+    bpy.ops.lambert_bake.bake(method='REFERENCE')
+    got = read_colors(cube.data, "LambertBake")[:, :3]
+    # The closed form: each vertex's three faces' light, by their normals, averaged.
+    positions = np.array([tuple(vertex.co) for vertex in cube.data.vertices])
+    to_sun = np.array(sun.matrix_world.to_3x3().col[2])
+    closed = np.zeros(len(positions))
+    for polygon in cube.data.polygons:
+        normal = np.array(polygon.normal)
+        for index in polygon.vertices:
+            towards = np.array(lamp.location) - positions[index]
+            distance = np.linalg.norm(towards)
+            closed[index] += (3.0 * max(normal @ to_sun, 0.0) / np.pi
+                              + 900.0 * max(normal @ towards / distance, 0.0) / (4.0 * np.pi ** 2 * distance ** 2)) / 3.0
+    np.testing.assert_allclose(expected[:, 0], closed, rtol=0.01, atol=1e-4)
+    np.testing.assert_allclose(got[:, 0], closed, rtol=1e-4, atol=1e-6)

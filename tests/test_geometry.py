@@ -4,8 +4,8 @@
 import numpy as np
 import pytest
 
-from lambert_bake.kernels.geometry import (MeshPiece, MeshPieces, corner_inwards, normal_matrix, ray_start_directions, start_direction_steps,
-                                         vertex_inwards)
+from lambert_bake.kernels.geometry import (MeshPiece, MeshPieces, corner_groups, corner_inwards, normal_matrix,
+                                           ray_start_directions, start_direction_steps, vertex_inwards, vertex_means)
 from lambert_bake.kernels.shading import Workspace, world_arrays
 from lambert_bake.kernels.rays import finished
 
@@ -214,3 +214,23 @@ def test_the_start_directions_of_pieces_found_together_are_each_pieces_own(corne
     for piece, expected in zip(pieces, alone):
         np.testing.assert_allclose(piece.start_directions, expected, atol=1e-6)
     assert not np.allclose(alone[1][:len(alone[0])], alone[0][:len(alone[1])])
+
+
+def test_a_vertex_bakes_as_the_mean_of_its_corners_groups():
+    """Corner groups: one element per vertex and corner normal and face, shares of a vertex
+    summing to 1, and a vertex's value the mean of its corners' (a loose vertex its own)."""
+    vertex_normals = np.array([[0, 0, 1], [0, 0, 1], [0, 1, 0]], np.float32)
+    corner_vertices = np.array([0, 0, 0, 1, 1], np.int32)   # vertex 2 is loose
+    up, side = [0, 0, 1], [1, 0, 0]
+    corner_normals = np.array([up, side, side, up, up], np.float32)
+    faces = np.array([up, side, side, up, side], np.float32)   # vertex 1's second corner leans
+    vertices, normals, group_faces, groups = corner_groups(vertex_normals, corner_vertices, corner_normals, faces)
+    assert vertices.tolist() == [0, 0, 1, 1, 2]
+    np.testing.assert_array_equal(normals, [up, side, up, up, [0, 1, 0]])
+    np.testing.assert_array_equal(group_faces, [up, side, up, side, [0, 1, 0]])
+    np.testing.assert_allclose(groups.shares, [1 / 3, 2 / 3, 0.5, 0.5, 1.0])
+    rows = np.array([[3.0, 1.0], [6.0, 1.0], [2.0, 1.0], [4.0, 1.0], [7.0, 1.0]], np.float32)
+    np.testing.assert_allclose(vertex_means(rows, vertices, groups.shares, 3), [[5.0, 1.0], [3.0, 1.0], [7.0, 1.0]])
+    # Every corner its vertex's normal and face: the vertices are the elements.
+    assert corner_groups(vertex_normals, corner_vertices, np.array([up] * 5, np.float32),
+                         np.array([up] * 5, np.float32)) is None

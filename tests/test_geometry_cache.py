@@ -9,7 +9,8 @@ import bpy
 import numpy as np
 import pytest
 
-from helpers import add_light, add_sphere, analytic_point, live_session, read_colors, select_only, world_vertices
+from helpers import (add_light, add_sphere, analytic_point, cycles_vertices, live_session, read_colors, select_only,
+                     world_vertices)
 from lambert_bake.engine.bake import live
 from lambert_bake.engine.scene.geometry_cache import CACHE
 
@@ -28,8 +29,12 @@ def baked(scene):
 
 
 def assert_matches_analytic(sphere, light, domain='POINT', name="LambertBake"):
-    positions, normals = world_vertices(sphere, domain)
-    expected = analytic_point(positions, normals, tuple(light.location), light.data.energy)
+    def lit(positions, normals, faces):
+        return analytic_point(positions, normals, tuple(light.location), light.data.energy, faces=faces)
+    if domain == 'POINT':
+        expected = cycles_vertices(sphere, lit)
+    else:
+        expected = lit(*world_vertices(sphere, domain, with_faces=True))
     np.testing.assert_allclose(read_colors(sphere.data, name)[:, :3], expected, rtol=2e-5, atol=1e-7)
 
 
@@ -174,15 +179,17 @@ def test_flipped_faces_with_the_same_counts(baked):
     assert_matches_analytic(sphere, light)
 
 
-def test_sharp_edges_change_the_corner_normals(baked):
+@pytest.mark.parametrize('domain', ['CORNER', 'POINT'])
+def test_sharp_edges_change_the_corner_normals(baked, domain):
+    """Flat faces change the corners' normals, and so a vertex's light (its corners' mean)."""
     sphere, light = baked
-    bpy.ops.lambert_bake.bake(domain='CORNER', attribute_name="Corners")
+    bpy.ops.lambert_bake.bake(domain=domain, attribute_name="Corners")
     sharp = sphere.data.attributes.new("sharp_face", 'BOOLEAN', 'FACE') if "sharp_face" not in sphere.data.attributes \
         else sphere.data.attributes["sharp_face"]
     sharp.data.foreach_set('value', np.ones(len(sphere.data.polygons), bool))
     sphere.data.update()
-    bpy.ops.lambert_bake.bake(domain='CORNER', attribute_name="Corners")
-    assert_matches_analytic(sphere, light, 'CORNER', "Corners")
+    bpy.ops.lambert_bake.bake(domain=domain, attribute_name="Corners")
+    assert_matches_analytic(sphere, light, domain, "Corners")
 
 
 def test_a_rebake_of_an_unchanged_mesh_does_not_even_check_it(baked):

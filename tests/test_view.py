@@ -6,8 +6,8 @@ from mathutils import Euler, Matrix, Vector
 import numpy as np
 import pytest
 
-from helpers import (add_light, add_sphere, analytic_point, analytic_spot, read_colors, select_only, set_method_list,
-                     world_vertices)
+from helpers import (add_light, add_sphere, analytic_point, analytic_spot, cycles_vertices, read_colors, select_only,
+                     set_method_list)
 from lambert_bake.engine.bake import live as live_module
 from lambert_bake.engine import LIVE
 
@@ -279,15 +279,17 @@ def settle():
 
 def expected_light(sphere, lights):
     """The analytic bake of ``sphere`` under its point and spot lights of radius 0."""
-    positions, normals = world_vertices(sphere)
-    total = 0.0
-    for light in lights:
-        color = tuple(light.data.color)
-        if light.data.type == 'SPOT':
-            total = total + analytic_spot(positions, normals, light, color)
-        else:
-            total = total + analytic_point(positions, normals, tuple(light.location), light.data.energy, color)
-    return total
+    def lit(positions, normals, faces):
+        total = 0.0
+        for light in lights:
+            color = tuple(light.data.color)
+            if light.data.type == 'SPOT':
+                total = total + analytic_spot(positions, normals, light, color, faces)
+            else:
+                total = total + analytic_point(positions, normals, tuple(light.location), light.data.energy, color,
+                                               faces)
+        return total
+    return cycles_vertices(sphere, lit)
 
 
 def assert_live_colors(sphere):
@@ -432,9 +434,8 @@ def test_deleting_or_hiding_a_light_rebakes(live, how):
     else:
         other.hide_render = True
     relight()
-    positions, normals = world_vertices(sphere)
-    expected = analytic_point(positions, normals, tuple(light.location), light.data.energy)
-    np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected, rtol=2e-5, atol=1e-7)
+    np.testing.assert_allclose(read_colors(sphere.data, "LambertBake")[:, :3], expected_light(sphere, [light]),
+                               rtol=2e-5, atol=1e-7)
 
 
 def test_edit_mode_pauses_relighting_and_leaving_it_resumes(live):

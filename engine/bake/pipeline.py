@@ -88,6 +88,12 @@ class Geometry:
     source: MeshPieces
 
     def slices(self):
+        """(target, first, last + 1) of each target's written values (``MeshPieces.outputs``)."""
+        offsets = self.source.output_offsets
+        return zip(self.targets, offsets, offsets[1:])
+
+    def element_slices(self):
+        """(target, first, last + 1) of each target's elements."""
         offsets = self.source.offsets
         return zip(self.targets, offsets, offsets[1:])
 
@@ -203,8 +209,8 @@ def bake_steps(context, settings, objects=None, light_names=None, kept=None, bas
     for geometry, rgba in zip(batches, colors):
         result.clamped += write(geometry, rgba(), settings, settings.attribute_name, divisor, bases)
         result.objects += [target.obj.name for target in geometry.targets]
-        result.elements += geometry.source.size
-        result.largest_batch = max(result.largest_batch, geometry.source.size)
+        result.elements += geometry.source.output_size
+        result.largest_batch = max(result.largest_batch, geometry.source.output_size)
     evaluate_own_writes(context)
     if result.clamped:
         result.warnings.append(Message("Byte colors stop at 1: {share:.1%} of the elements were brighter and are "
@@ -224,10 +230,10 @@ def _first_pass(colors, settings, batches):
             return colors, 1.0
         rgba = colors[0]()
         return [lambda out=None: rgba], _divisor([largest_magnitude(rgba, settings.channel)])
-    scratch = np.empty((max(geometry.source.size for geometry in batches), 4), np.float32)
+    scratch = np.empty((max(geometry.source.output_size for geometry in batches), 4), np.float32)
     peaks = []
     for geometry, rgba in zip(batches, colors):
-        shaded = rgba(scratch[:geometry.source.size])
+        shaded = rgba(scratch[:geometry.source.output_size])
         if settings.normalize:
             peaks.append(largest_magnitude(shaded, settings.channel))
     return colors, _divisor(peaks) if settings.normalize else 1.0
@@ -246,8 +252,17 @@ def plan_shader(settings, plan, kernel):
 def _lighting_colors(settings, shader, plan, batches, kept, engines):
     """As steps, per batch, a function that shades it (into ``out`` when given); its rays are cast now."""
     terms = yield from scaled(cast_light_steps(settings, plan, batches, shader, engines, kept), READ, SHADING)
-    return [lambda out=None, geometry=geometry, visible=visible: shade(
-        shader, geometry, out, factors=visible.factors, world=visible.world) for geometry, visible in zip(batches, terms)]
+    return [lambda out=None, geometry=geometry, visible=visible: shaded_outputs(
+        geometry, out, lambda into: shade(shader, geometry, into, factors=visible.factors, world=visible.world))
+        for geometry, visible in zip(batches, terms)]
+
+
+def shaded_outputs(geometry, out, shaded):
+    """The values written for ``geometry`` (into ``out`` when given) from ``shaded(into)``, its
+    elements' rows (into ``into`` when not None): corner groups' means at their vertices."""
+    if not geometry.source.grouped:
+        return shaded(out)
+    return geometry.source.outputs(shaded(None), out)
 
 
 def cast_light_steps(settings, plan, batches, shader, engines, kept=None):
@@ -275,7 +290,7 @@ def _received(visibilities, batches, lights):
             if light.receivers is None:
                 continue
             lit = np.ones(geometry.source.size, FACTOR_DTYPE)
-            for target, start, stop in geometry.slices():
+            for target, start, stop in geometry.element_slices():
                 if not light.receivers.links(target.obj.name_full):
                     lit[start:stop] = 0.0
             factors = visible.factors[index]
@@ -289,7 +304,8 @@ def _occlusion_colors(context, settings, batches, engines):
     distance = settings.occlusion_distance(context.scene)
     values = yield from scaled(occlusion_steps(settings, [geometry.source for geometry in batches], distance,
                                                 engines), READ, SHADING)
-    return [lambda out=None, value=value: grey(value, out) for value in values]
+    return [lambda out=None, value=value, geometry=geometry: grey(geometry.source.outputs(value), out)
+            for value, geometry in zip(values, batches)]
 
 
 def grey(values, out=None):

@@ -22,7 +22,7 @@ def scene_facts(plan, geometry, settings, resolution, anti_aliasing, camera):
         'file': bpy.data.filepath or None,
         'objects': [target.obj.name for target in plan.targets],
         'object_count': len(plan.targets),
-        'vertices': geometry.source.size,
+        'vertices': geometry.source.output_size,
         'domain': settings.domain,
         'shadows': settings.shadows,
         'shadow_samples': settings.shadow_samples,

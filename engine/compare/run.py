@@ -111,7 +111,8 @@ def _run(context, settings, plan, geometry, engines, specs, folder, timing):
     (visible,) = yield from pipeline.scaled(light, 0.05, LIGHT_CAST)
     terms = {'factors': visible.factors, 'world': visible.world, 'soft_values': shaders[0].soft_values(source)}
     visibility_ms = (time.perf_counter() - start) * 1000.0
-    truth = pipeline.shade(truth_shader, geometry, source=source, factors=visible.factors, world=visible.world)
+    truth = geometry.source.outputs(pipeline.shade(truth_shader, geometry, source=source, factors=visible.factors,
+                                                   world=visible.world))
     for shader in shaders:   # every value checked before the first is timed or written
         pipeline.shade(shader, geometry, source=source, **terms)
     kernel_ms = _kernel_times(shaders, source, terms, runs * KERNEL_ROUNDS_PER_RUN)
@@ -151,9 +152,10 @@ def _measure(spec, shader, kernel_ms, source, terms, geometry, truth, settings, 
     for _ in range(runs):
         start = time.perf_counter()
         shader.shade(source, rgba, **terms)
-        pipeline.write(geometry, rgba, settings, attribute_name(spec))
+        written = geometry.source.outputs(rgba)
+        pipeline.write(geometry, written, settings, attribute_name(spec))
         end_to_end_ms.append(read_ms + (time.perf_counter() - start) * 1000.0)
-    error = np.abs(rgba[:, :3].astype(np.float64) - truth[:, :3])
+    error = np.abs(written[:, :3].astype(np.float64) - truth[:, :3])
     return MethodRun(spec, attribute_name(spec), kernel_ms, end_to_end_ms, float(error.mean()),
                      float(error.max()))
 

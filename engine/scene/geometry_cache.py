@@ -18,18 +18,17 @@ _FIELDS = {'BOOLEAN': ('value', 1, bool), 'INT16_2D': ('value', 2, np.int32),
            'FLOAT_VECTOR': ('vector', 3, np.float32)}
 
 
-def topology_digest(mesh, domain):
-    """What the normals depend on besides the positions, as a digest; None when a part of it
-    cannot be read (custom normals in Blender 4.2)."""
-    if domain == 'CORNER' and mesh.has_custom_normals and 'custom_normal' not in mesh.attributes:
+def topology_digest(mesh):
+    """What the normals depend on besides the positions (a vertex bake's too: its light is its
+    corners'), as a digest; None when a part of it cannot be read (custom normals in Blender 4.2)."""
+    if mesh.has_custom_normals and 'custom_normal' not in mesh.attributes:
         return None
     digest = hashlib.sha1(repr((len(mesh.vertices), len(mesh.edges), len(mesh.polygons), len(mesh.loops)))
                           .encode())
     parts = [('.corner_vert', 'value', 1, np.int32), ('.corner_edge', 'value', 1, np.int32),
              ('.edge_verts', 'value', 2, np.int32)]
-    if domain == 'CORNER':
-        parts += [(name, *_FIELDS[mesh.attributes[name].data_type]) for name in _CORNER_NORMAL_INPUTS
-                  if name in mesh.attributes]
+    parts += [(name, *_FIELDS[mesh.attributes[name].data_type]) for name in _CORNER_NORMAL_INPUTS
+              if name in mesh.attributes]
     for name, field, width, dtype in parts:
         attribute = mesh.attributes.get(name)
         digest.update(name.encode())
@@ -70,7 +69,7 @@ class GeometryCache:
     def _checked(self, key, entry, obj, evaluated_object, evaluated_mesh, domain):
         positions = read_array(evaluated_mesh.attributes['position'].data, 'vector', len(evaluated_mesh.vertices),
                                3, np.float32)
-        digest = topology_digest(evaluated_mesh, domain)
+        digest = topology_digest(evaluated_mesh)
         self.checks += 1
         if (entry is None or digest is None or entry.digest != digest
                 or not np.array_equal(entry.piece.positions, positions)):
@@ -125,7 +124,8 @@ class GeometryCache:
         """Memory the kept geometry holds."""
         return sum(array.nbytes for entry in self._entries.values()
                    for array in (entry.piece.positions, entry.piece.normals, entry.piece.element_vertices,
-                                 entry.piece.start_directions, entry.piece.spacing)
+                                 entry.piece.faces, entry.piece.start_directions, entry.piece.spacing,
+                                 entry.piece.groups and entry.piece.groups.shares)
                    if array is not None)
 
     def clear(self):

@@ -7,7 +7,7 @@ import bpy
 import numpy as np
 
 from ...kernels.errors import InputError
-from ...kernels.geometry import MeshPiece
+from ...kernels.geometry import AGREEING, MeshPiece, corner_groups
 from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
 from ..errors import BakeError, Message
 
@@ -220,23 +220,49 @@ def topology(mesh):
     return len(mesh.vertices), len(mesh.edges), len(mesh.polygons), len(mesh.loops)
 
 
-AGREEING = 1.0 - 1e-6   # the cosine above which a corner's normal is its face's
-
-
 def read_piece(evaluated, mesh, domain, positions):
-    """The mesh's POINT or CORNER normals as Blender stores them, with its ``positions``
-    (already read), in a MeshPiece.
+    """The mesh's elements (vertices or face corners) with their normals as Blender stores
+    them, and its ``positions`` (already read), in a MeshPiece.  A vertex bake's elements are
+    groups of its corners where those differ at a vertex (``corner_groups``): its light is
+    the mean of its corners', as Cycles bakes it.
 
     Each array is read once: reading normals makes Blender compute them when they are
     not cached, and writing a color attribute drops that cache.
     """
+    matrix = np.array(evaluated.matrix_world)
     if domain == 'POINT':
         normals = read_array(mesh.vertex_normals, 'vector', len(mesh.vertices), 3, np.float32)
-        return MeshPiece(positions, normals, np.array(evaluated.matrix_world))
-    normals = read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
-    corner_vertices = read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
-    return MeshPiece(positions, normals, np.array(evaluated.matrix_world), corner_vertices,
-                     leaning_faces(mesh, normals))
+        groups = None if _flat_sheet(mesh) else _vertex_corner_groups(mesh, normals)
+        if groups is None:
+            return MeshPiece(positions, normals, matrix)
+        vertices, normals, faces, groups = groups
+        return MeshPiece(positions, normals, matrix, vertices, None if np.array_equal(faces, normals) else faces,
+                         groups)
+    normals, corner_vertices = _corners(mesh)
+    return MeshPiece(positions, normals, matrix, corner_vertices, leaning_faces(mesh, normals))
+
+
+def _corners(mesh):
+    """(normals (C, 3), vertices (C,)) of the mesh's face corners."""
+    return (read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32),
+            read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32))
+
+
+def _vertex_corner_groups(mesh, vertex_normals):
+    normals, corner_vertices = _corners(mesh)
+    faces = leaning_faces(mesh, normals)
+    return corner_groups(vertex_normals, corner_vertices, normals, normals if faces is None else faces)
+
+
+def _flat_sheet(mesh, chunk=1 << 20):
+    """Whether every face has one normal and no custom normal turns a corner from it: each
+    vertex's corners are then the vertex (a big grid: its corners are not read)."""
+    if mesh.has_custom_normals or not len(mesh.polygons):
+        return not len(mesh.polygons)
+    faces = read_array(mesh.polygons, 'normal', len(mesh.polygons), 3, np.float32)
+    first = faces[np.argmax(faces.any(axis=1))]
+    return all(((faces[rows:rows + chunk] @ first > AGREEING) | ~faces[rows:rows + chunk].any(axis=1)).all()
+               for rows in range(0, len(faces), chunk))
 
 
 def leaning_faces(mesh, corner_normals):
