@@ -217,6 +217,10 @@ class MeshPiece:
 
 
 AGREEING = 1.0 - 1e-6   # the cosine above which two unit normals are one (float32's noise)
+# The cosine above which a smooth corner's face counts as its normal: below a face 5 degrees
+# from it lies 0.19 % of an open sky, some of it lit in Cycles too (docs/accuracy.md); a fine
+# smooth mesh's vertices then stay its vertex bake's elements.
+FACE_AGREEING = math.cos(math.radians(5.0))
 
 
 @dataclass

@@ -93,8 +93,12 @@ def world_vertices(obj, domain='POINT', with_faces=False):
     normals = np.array([tuple((normal_matrix @ n).normalized()) for _, n in pairs])
     if not with_faces:
         return positions, normals
-    faces = np.array([tuple((normal_matrix @ polygon.normal).normalized()) for polygon in mesh.polygons
-                      for _ in range(polygon.loop_total)])
+    faces = np.array([tuple(polygon.normal) for polygon in mesh.polygons for _ in range(polygon.loop_total)])
+    corner_normals = np.array([tuple(normal.vector) for normal in mesh.corner_normals])
+    # A face within 5 degrees of its corner's normal counts as it (docs/accuracy.md).
+    faces = np.where((np.sum(faces * corner_normals, axis=1) > math.cos(math.radians(5.0)))[:, None], corner_normals,
+                     faces)
+    faces = np.array([tuple((normal_matrix @ Vector(face)).normalized()) for face in faces])
     return positions, normals, faces
 
 

@@ -74,6 +74,8 @@ def world_elements(obj, domain='POINT', with_faces=False):
     if domain != 'POINT' and len(mesh.polygons):
         sizes = _read(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
         faces = np.repeat(_read(mesh.polygons, 'normal', len(mesh.polygons), 3).astype(np.float64), sizes, axis=0)
+        # A face within 5 degrees of its corner's normal counts as it (docs/accuracy.md).
+        faces = np.where((np.sum(faces * normals, axis=1) > math.cos(math.radians(5.0)))[:, None], normals, faces)
     linear = matrix[:3, :3]
     rotated = positions @ linear.T
     world = rotated + matrix[:3, 3]

@@ -241,3 +241,17 @@ def test_a_live_rebake_sees_an_edit_that_its_own_evaluation_brings_in(baked):
         move_top_vertex(sphere)                 # an edit nobody has evaluated yet
         live.run_pending()
         assert_matches_analytic(sphere, light)
+
+
+def test_a_finely_divided_smooth_mesh_keeps_its_vertices_as_a_vertex_bakes_elements(scene):
+    """Faces within 5 degrees of their corners' normals count as them: a fine smooth sphere's
+    vertex bake shades its vertices (as many elements as vertices), a coarse one its corners."""
+    fine, coarse = add_sphere("Fine", segments=128, rings=64), add_sphere("Coarse", location=(3.0, 0.0, 0.0))
+    add_light('POINT', location=(2.0, 1.0, 3.0), energy=300.0)
+    select_only(fine, coarse)
+    bpy.ops.lambert_bake.bake()
+    pieces = {obj.name: CACHE.piece(obj, obj.evaluated_get(bpy.context.evaluated_depsgraph_get()),
+                                    obj.evaluated_get(bpy.context.evaluated_depsgraph_get()).data, 'POINT')
+              for obj in (fine, coarse)}
+    assert pieces["Fine"].groups is None and pieces["Fine"].size == len(fine.data.vertices)
+    assert pieces["Coarse"].groups is not None and pieces["Coarse"].size > len(coarse.data.vertices)

@@ -7,7 +7,7 @@ import bpy
 import numpy as np
 
 from ...kernels.errors import InputError
-from ...kernels.geometry import AGREEING, MeshPiece, corner_groups
+from ...kernels.geometry import FACE_AGREEING, MeshPiece, corner_groups
 from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
 from ..errors import BakeError, Message
 
@@ -232,7 +232,7 @@ def read_piece(evaluated, mesh, domain, positions):
     matrix = np.array(evaluated.matrix_world)
     if domain == 'POINT':
         normals = read_array(mesh.vertex_normals, 'vector', len(mesh.vertices), 3, np.float32)
-        groups = None if _flat_sheet(mesh) else _vertex_corner_groups(mesh, normals)
+        groups = None if _corners_are_vertices(mesh, normals) else _vertex_corner_groups(mesh, normals)
         if groups is None:
             return MeshPiece(positions, normals, matrix)
         vertices, normals, faces, groups = groups
@@ -254,28 +254,41 @@ def _vertex_corner_groups(mesh, vertex_normals):
     return corner_groups(vertex_normals, corner_vertices, normals, normals if faces is None else faces)
 
 
-def _flat_sheet(mesh, chunk=1 << 20):
-    """Whether every face has one normal and no custom normal turns a corner from it: each
-    vertex's corners are then the vertex (a big grid: its corners are not read)."""
-    if mesh.has_custom_normals or not len(mesh.polygons):
-        return not len(mesh.polygons)
+def _corners_are_vertices(mesh, vertex_normals, chunk=1 << 20):
+    """Whether each vertex's corners light as the vertex, read without the corners' normals:
+    no custom normals or sharp edges (a smooth face's corner has its vertex's normal, a flat
+    face's its own) and every face within ``FACE_AGREEING`` of its vertices' normals (a fine
+    mesh, flat or smooth: a big grid or a scan keeps its vertices as elements)."""
+    if not len(mesh.polygons):
+        return True
+    sharp_edges = mesh.attributes.get('sharp_edge')
+    if mesh.has_custom_normals or (sharp_edges is not None and sharp_edges.domain == 'EDGE' and read_array(
+            sharp_edges.data, 'value', len(sharp_edges.data), 1, bool).any()):
+        return False
     faces = read_array(mesh.polygons, 'normal', len(mesh.polygons), 3, np.float32)
-    first = faces[np.argmax(faces.any(axis=1))]
-    return all(((faces[rows:rows + chunk] @ first > AGREEING) | ~faces[rows:rows + chunk].any(axis=1)).all()
-               for rows in range(0, len(faces), chunk))
+    sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
+    corner_vertices = read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
+    ends = np.cumsum(sizes, dtype=np.int64)
+    for first in range(0, len(faces), chunk):   # bounded temporaries
+        last = min(first + chunk, len(faces))
+        face = np.repeat(faces[first:last], sizes[first:last], axis=0)
+        corners = corner_vertices[int(ends[first] - sizes[first]):int(ends[last - 1])]
+        if not ((np.einsum('ij,ij->i', face, vertex_normals[corners]) > FACE_AGREEING) | ~face.any(axis=1)).all():
+            return False   # (a face of no area agrees)
+    return True
 
 
 def leaning_faces(mesh, corner_normals):
-    """Each face corner's face normal (C, 3), its own normal where the two agree to float32's
-    noise, or None where all do (a flat-shaded mesh): Cycles takes no light from below a face
-    (docs/accuracy.md), which only changes a smooth corner's light."""
+    """Each face corner's face normal (C, 3), its own normal where the two agree within
+    ``FACE_AGREEING``, or None where all do (a flat-shaded or finely divided mesh): Cycles takes
+    no light from below a face (docs/accuracy.md), which only changes a smooth corner's light."""
     if not len(mesh.polygons):
         return None
     sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
     # Each face's normal from its positions: ``Mesh.polygon_normals`` disagrees with it on 92 % of
     # the Sponza's faces (an imported mesh with custom normals, bpy 5.3).
     faces = np.repeat(read_array(mesh.polygons, 'normal', len(mesh.polygons), 3, np.float32), sizes, axis=0)
-    agree = (np.einsum('ij,ij->i', faces, corner_normals) > AGREEING) | ~faces.any(axis=1)   # or no face: no area
+    agree = (np.einsum('ij,ij->i', faces, corner_normals) > FACE_AGREEING) | ~faces.any(axis=1)   # or no area
     if agree.all():
         return None
     faces[agree] = corner_normals[agree]
