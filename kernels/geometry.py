@@ -240,7 +240,7 @@ class CornerGroups:
 def corner_groups(vertex_normals, corner_vertices, corner_normals, faces, chunk=1 << 20):
     """A vertex bake's elements from its (C,) face corners' vertices, normals and faces (C, 3;
     a corner's normal where its face agrees): (element vertices (E,), normals (E, 3), faces
-    (E, 3), CornerGroups), sorted by vertex; None where every corner has its vertex's normal
+    (E, 3; None where none leans), CornerGroups), sorted by vertex; None where every corner has its vertex's normal
     and face, the vertices then being the elements.  A vertex without corners (loose) is an
     element of its own."""
     if not len(corner_vertices) or _all_agree(vertex_normals, corner_vertices, corner_normals, faces, chunk):
@@ -260,7 +260,8 @@ def corner_groups(vertex_normals, corner_vertices, corner_normals, faces, chunk=
     shares = members / np.bincount(vertices, weights=members, minlength=len(vertex_normals))[vertices]
     normals = np.where((first < 0)[:, None], vertex_normals[vertices], corner_normals[first])
     group_faces = np.where((first < 0)[:, None], normals, faces[first])
-    return vertices, normals, group_faces, CornerGroups(shares, corner_vertices, corner_normals, first)
+    return (vertices, normals, None if np.array_equal(group_faces, normals) else group_faces,
+            CornerGroups(shares, corner_vertices, corner_normals, first))
 
 
 def _all_agree(vertex_normals, corner_vertices, corner_normals, faces, chunk):
@@ -270,6 +271,37 @@ def _all_agree(vertex_normals, corner_vertices, corner_normals, faces, chunk):
         if not ((np.einsum('ij,ij->i', own, corner_normals[rows:rows + chunk]) > AGREEING).all()
                 and (np.einsum('ij,ij->i', own, faces[rows:rows + chunk]) > AGREEING).all()):
             return False
+    return True
+
+
+def leaning_faces(corner_normals, faces, sizes):
+    """Each face corner's face normal (C, 3) from the faces' normals (F, 3, from their positions:
+    Blender 5.3's ``Mesh.polygon_normals`` holds others on a mesh with custom normals) and sizes
+    (F,), the corner's own normal where the two agree within ``FACE_AGREEING``, or None where all
+    do (a flat-shaded or finely divided mesh): Cycles takes no light from below a face
+    (docs/accuracy.md), which only changes a smooth corner's light."""
+    if not len(faces):
+        return None
+    leaning = np.repeat(faces, sizes, axis=0)
+    agree = (np.einsum('ij,ij->i', leaning, corner_normals) > FACE_AGREEING) | ~leaning.any(axis=1)   # or no area
+    if agree.all():
+        return None
+    leaning[agree] = corner_normals[agree]
+    return leaning
+
+
+def corners_are_vertices(vertex_normals, corner_vertices, faces, sizes, chunk=1 << 20):
+    """Whether every face (normals (F, 3), sizes (F,); corners' vertices (C,)) is within
+    ``FACE_AGREEING`` of its vertices' normals: on a mesh whose smooth corners have their
+    vertex's normal (no custom normals or sharp edges), each vertex's corners then light as the
+    vertex (a fine mesh, flat or smooth: a big grid or a scan keeps its vertices as elements)."""
+    ends = np.cumsum(sizes, dtype=np.int64)
+    for first in range(0, len(faces), chunk):   # bounded temporaries
+        last = min(first + chunk, len(faces))
+        face = np.repeat(faces[first:last], sizes[first:last], axis=0)
+        corners = corner_vertices[int(ends[first] - sizes[first]):int(ends[last - 1])]
+        if not ((np.einsum('ij,ij->i', face, vertex_normals[corners]) > FACE_AGREEING) | ~face.any(axis=1)).all():
+            return False   # (a face of no area agrees)
     return True
 
 

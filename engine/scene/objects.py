@@ -7,7 +7,7 @@ import bpy
 import numpy as np
 
 from ...kernels.errors import InputError
-from ...kernels.geometry import FACE_AGREEING, MeshPiece, corner_groups
+from ...kernels.geometry import MeshPiece, corner_groups, corners_are_vertices, leaning_faces
 from ...kernels.lights import LIGHT_KINDS, Light, LightLinks
 from ..errors import BakeError, Message
 
@@ -230,69 +230,32 @@ def read_piece(evaluated, mesh, domain, positions):
     not cached, and writing a color attribute drops that cache.
     """
     matrix = np.array(evaluated.matrix_world)
-    if domain == 'POINT':
-        normals = read_array(mesh.vertex_normals, 'vector', len(mesh.vertices), 3, np.float32)
-        groups = None if _corners_are_vertices(mesh, normals) else _vertex_corner_groups(mesh, normals)
-        if groups is None:
-            return MeshPiece(positions, normals, matrix)
-        vertices, normals, faces, groups = groups
-        return MeshPiece(positions, normals, matrix, vertices, None if np.array_equal(faces, normals) else faces,
-                         groups)
-    normals, corner_vertices = _corners(mesh)
-    return MeshPiece(positions, normals, matrix, corner_vertices, leaning_faces(mesh, normals))
-
-
-def _corners(mesh):
-    """(normals (C, 3), vertices (C,)) of the mesh's face corners."""
-    return (read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32),
-            read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32))
-
-
-def _vertex_corner_groups(mesh, vertex_normals):
-    normals, corner_vertices = _corners(mesh)
-    faces = leaning_faces(mesh, normals)
-    return corner_groups(vertex_normals, corner_vertices, normals, normals if faces is None else faces)
-
-
-def _corners_are_vertices(mesh, vertex_normals, chunk=1 << 20):
-    """Whether each vertex's corners light as the vertex, read without the corners' normals:
-    no custom normals or sharp edges (a smooth face's corner has its vertex's normal, a flat
-    face's its own) and every face within ``FACE_AGREEING`` of its vertices' normals (a fine
-    mesh, flat or smooth: a big grid or a scan keeps its vertices as elements)."""
-    if not len(mesh.polygons):
-        return True
-    sharp_edges = mesh.attributes.get('sharp_edge')
-    if mesh.has_custom_normals or (sharp_edges is not None and sharp_edges.domain == 'EDGE' and read_array(
-            sharp_edges.data, 'value', len(sharp_edges.data), 1, bool).any()):
-        return False
+    corner_vertices = (read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
+                       if len(mesh.loops) else np.zeros(0, np.int32))   # loose vertices: no corner attribute
     faces = read_array(mesh.polygons, 'normal', len(mesh.polygons), 3, np.float32)
     sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
-    corner_vertices = read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
-    ends = np.cumsum(sizes, dtype=np.int64)
-    for first in range(0, len(faces), chunk):   # bounded temporaries
-        last = min(first + chunk, len(faces))
-        face = np.repeat(faces[first:last], sizes[first:last], axis=0)
-        corners = corner_vertices[int(ends[first] - sizes[first]):int(ends[last - 1])]
-        if not ((np.einsum('ij,ij->i', face, vertex_normals[corners]) > FACE_AGREEING) | ~face.any(axis=1)).all():
-            return False   # (a face of no area agrees)
-    return True
+    if domain == 'POINT':
+        normals = read_array(mesh.vertex_normals, 'vector', len(mesh.vertices), 3, np.float32)
+        if not _split(mesh) and corners_are_vertices(normals, corner_vertices, faces, sizes):
+            return MeshPiece(positions, normals, matrix)
+        corner_normals = read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
+        leaning = leaning_faces(corner_normals, faces, sizes)
+        groups = corner_groups(normals, corner_vertices, corner_normals,
+                               corner_normals if leaning is None else leaning)
+        if groups is None:
+            return MeshPiece(positions, normals, matrix)
+        vertices, normals, leaning, groups = groups
+        return MeshPiece(positions, normals, matrix, vertices, leaning, groups)
+    normals = read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)
+    return MeshPiece(positions, normals, matrix, corner_vertices, leaning_faces(normals, faces, sizes))
 
 
-def leaning_faces(mesh, corner_normals):
-    """Each face corner's face normal (C, 3), its own normal where the two agree within
-    ``FACE_AGREEING``, or None where all do (a flat-shaded or finely divided mesh): Cycles takes
-    no light from below a face (docs/accuracy.md), which only changes a smooth corner's light."""
-    if not len(mesh.polygons):
-        return None
-    sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
-    # Each face's normal from its positions: ``Mesh.polygon_normals`` disagrees with it on 92 % of
-    # the Sponza's faces (an imported mesh with custom normals, bpy 5.3).
-    faces = np.repeat(read_array(mesh.polygons, 'normal', len(mesh.polygons), 3, np.float32), sizes, axis=0)
-    agree = (np.einsum('ij,ij->i', faces, corner_normals) > FACE_AGREEING) | ~faces.any(axis=1)   # or no area
-    if agree.all():
-        return None
-    faces[agree] = corner_normals[agree]
-    return faces
+def _split(mesh):
+    """Whether custom normals or sharp edges may turn a smooth face's corner from its vertex's
+    normal (``corners_are_vertices`` then cannot tell from the faces alone)."""
+    sharp_edges = mesh.attributes.get('sharp_edge')
+    return mesh.has_custom_normals or (sharp_edges is not None and sharp_edges.domain == 'EDGE' and read_array(
+        sharp_edges.data, 'value', len(sharp_edges.data), 1, bool).any())
 
 
 def read_topology(mesh, piece):
