@@ -232,6 +232,8 @@ def read_piece(evaluated, mesh, domain, positions):
     matrix = np.array(evaluated.matrix_world)
     corner_vertices = (read_array(mesh.attributes['.corner_vert'].data, 'value', len(mesh.loops), 1, np.int32)
                        if len(mesh.loops) else np.zeros(0, np.int32))   # loose vertices: no corner attribute
+    # Each face's normal from its positions: Blender 5.3's ``Mesh.polygon_normals`` holds others on a mesh with
+    # custom normals (92 % of the Sponza's faces).
     faces = read_array(mesh.polygons, 'normal', len(mesh.polygons), 3, np.float32)
     sizes = read_array(mesh.polygons, 'loop_total', len(mesh.polygons), 1, np.int32)
     if domain == 'POINT':
