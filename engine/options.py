@@ -6,6 +6,7 @@ from dataclasses import dataclass, field, make_dataclass
 import math
 from typing import NamedTuple
 
+from ..kernels.bounce import MAX_BOUNCES
 from ..kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
 from ..kernels.methods import METHODS, ROUNDING, TABLE_SIZE, Parameter, get_method
 from .errors import BakeError, Message
@@ -72,7 +73,7 @@ class Option(Parameter):
     method: bool = False
     table: bool = False
     flag: str = None
-    section: str = 'OUTPUT'   # the panel that draws it: BAKE, LIGHTS, WORLD, OUTPUT or METHOD
+    section: str = 'OUTPUT'   # the panel that draws it: BAKE, LIGHTS, WORLD, INDIRECT, OUTPUT or METHOD
     header: bool = False      # drawn as its panel's header toggle
     preference: bool = False  # its default for new scenes is set in the add-on's preferences
 
@@ -117,6 +118,10 @@ OPTIONS = (   # in the order the panels draw them
            "uncertain: a few rays at every element first, then each gets a quarter to four times the samples by "
            "how much its and its neighbours' rays disagree; off, every element gets the same rays",
            bake_types=LIGHTING_ONLY, section='WORLD'),
+    _option('bounces', 'INT', 0, "Bounces", "Times light bounces off the meshes before it reaches an element, as "
+           "Cycles' Diffuse bake with its Indirect pass: 0 bakes direct light only; each bounce takes the surfaces' "
+           "colours (their materials' Base Color) and costs about one more World Samples' rays per element seen",
+           minimum=0, maximum=MAX_BOUNCES, bake_types=LIGHTING_ONLY, section='INDIRECT'),
     _option('ao_distance', 'FLOAT', 0.0, "AO Distance", "How far a mesh occludes in an Ambient Occlusion bake; 0 "
            "takes the world's AO distance, as Cycles' AO bake does", minimum=0.0, soft_maximum=100.0,
            subtype='DISTANCE', unit='LENGTH', bake_types=('AO',), section='WORLD'),
@@ -197,8 +202,13 @@ class _Settings:
 
     @property
     def casts_rays(self):
-        """Whether the bake casts rays: shadows (of lights and of the world) or occlusion."""
-        return self.shadows or self.bake_type == 'AO'
+        """Whether the bake casts rays: shadows (of lights and of the world), occlusion or bounces."""
+        return self.shadows or self.bake_type == 'AO' or self.bounces_light
+
+    @property
+    def bounces_light(self):
+        """Whether the bake has bounced light."""
+        return self.bake_type == 'LIGHTING' and self.bounces > 0
 
     def check(self):
         """Raise BakeError for a setting no bake can use, as a light's NaN is refused."""
@@ -207,6 +217,8 @@ class _Settings:
                 raise BakeError("The bake's {label} is not finite", label=label)
             if any(abs(value) > MAGNITUDE_LIMIT for value in values):
                 raise BakeError("The bake's {label} is beyond {limit:g}", label=label, limit=MAX_MAGNITUDE)
+        if not 0 <= self.bounces <= MAX_BOUNCES:
+            raise BakeError("Bounces must be from 0 to {most}, not {bounces}", most=MAX_BOUNCES, bounces=self.bounces)
         if self.threads < 0:
             raise BakeError("Threads must be 0 (every core) or more, not {threads}", threads=self.threads)
         for label, samples in ((Message("Shadow samples"), self.shadow_samples),

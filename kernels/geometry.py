@@ -615,6 +615,11 @@ class MeshPieces:
             if high > low:
                 yield self.pieces[index], low - piece_start, high - piece_start, slice(low - start, high - start)
 
+    def frame_bounds(self):
+        """(low, high) of the pieces' bounding box in the frame, float64."""
+        low, high = pieces_bounds(self.pieces)
+        return self.frame.point(low), self.frame.point(high)
+
     def element_piece(self, element):
         """The index of the piece that holds ``element``."""
         return int(np.searchsorted(self.offsets, element, side='right')) - 1
@@ -637,25 +642,31 @@ def pieces_frame(pieces):
 class WorldArrays:
     """Positions in ``frame`` (world space by default) and normals, (3, N) each, used as they
     are; ``spacing``: the size of the faces around them (``vertex_spacing``); ``faces``: unit
-    face normals (3, N) as ``MeshPieces.faces`` gives them, or None."""
+    face normals (3, N) as ``MeshPieces.faces`` gives them, or None; ``starts``: the
+    directions (3, N) their rays start off along (``ray_start_directions``), or None: the normals."""
 
-    def __init__(self, positions, normals, frame=IDENTITY, spacing=0.0, faces=None):
+    def __init__(self, positions, normals, frame=IDENTITY, spacing=0.0, faces=None, starts=None):
         if positions.ndim != 2 or positions.shape[0] != 3 or positions.shape != normals.shape:
             raise ValueError(f"positions and normals must both be (3, N), not {positions.shape} and {normals.shape}")
         self.positions, self.normals, self.frame, self.spacing = positions, normals, frame, spacing
         self.size = positions.shape[1]
         self.face_normals = faces
         self.leaning = faces is not None
+        self.starts = normals if starts is None else starts
 
     def fill(self, start, stop, buffers):
         return self.positions[:, start:stop], self.normals[:, start:stop]
+
+    def frame_bounds(self):
+        """(low, high) of the positions, float64."""
+        return self.positions.min(axis=1).astype(np.float64), self.positions.max(axis=1).astype(np.float64)
 
     def faces(self, start, stop, buffers):
         return None if self.face_normals is None else self.face_normals[:, start:stop]
 
     def start_offsets(self, start, stop, buffers, positions):
-        """Off along the unit normals, ``ray_offsets`` of ``spacing`` (arrays have no faces to step into)."""
-        normals = self.normals[:, start:stop]
-        length = np.sqrt(np.einsum('ij,ij->j', normals, normals))
-        spacing = np.broadcast_to(np.float32(self.spacing), length.shape)
-        return normals / np.where(length > 0.0, length, 1.0) * ray_offsets(positions, spacing)
+        """Off along the unit start directions, ``ray_offsets`` of ``spacing``."""
+        starts = self.starts[:, start:stop]
+        length = np.sqrt(np.einsum('ij,ij->j', starts, starts))
+        spacing = self.spacing[start:stop] if np.ndim(self.spacing) else np.full(length.shape, self.spacing, np.float32)
+        return starts / np.where(length > 0.0, length, 1.0) * ray_offsets(positions, spacing)

@@ -53,6 +53,17 @@ class WorldTerm:
         """The term of a world ``rgb`` times brighter: its colour and strength, which cast no ray."""
         return WorldTerm(self.scale * np.asarray(rgb, np.float32).reshape(3, 1), self.factors)
 
+    def plus(self, light):
+        """This term with ``light`` (3, N) float32 added (bounced light, which shades as the world does)."""
+        return light_term(self.scale * self.factors.astype(np.float32) + light)
+
+
+def light_term(light):
+    """A WorldTerm of ``light`` (3, N) float32: each channel over its largest value."""
+    peak = light.max(axis=1, keepdims=True)
+    peak = np.where(peak > 0.0, peak, 1.0).astype(np.float32)
+    return WorldTerm(np.ones((3, 1), np.float32) * peak, (light / peak).astype(FACTOR_DTYPE))
+
 
 def cosine_directions(positions, normals, count, seed=0):
     """``count`` cosine-weighted directions about each element's normal, (3, count, k), and
@@ -276,9 +287,7 @@ def world_term_steps(source, world, occlusion, samples, adaptive=True):
         return WorldTerm(unit, means.astype(FACTOR_DTYPE))
     means = yield from _image_means(source, world, occlusion, samples,
                                     math.inf if occlusion is None else occlusion.reach, adaptive)
-    peak = means.max(axis=1, keepdims=True)
-    peak = np.where(peak > 0.0, peak, 1.0).astype(np.float32)
-    return WorldTerm(unit * peak, (means / peak).astype(FACTOR_DTYPE))
+    return light_term(means)
 
 
 def ambient_occlusion(source, occlusion, samples, distance):

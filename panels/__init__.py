@@ -8,6 +8,7 @@ classes = (
     sidebar.VIEW3D_PT_lambert_bake_bake,
     sidebar.VIEW3D_PT_lambert_bake_lights,
     sidebar.VIEW3D_PT_lambert_bake_world,
+    sidebar.VIEW3D_PT_lambert_bake_indirect,
     sidebar.VIEW3D_PT_lambert_bake_output,
     sidebar.VIEW3D_PT_lambert_bake_method,
     sidebar.RENDER_PT_lambert_bake,

@@ -72,6 +72,11 @@ class VIEW3D_PT_lambert_bake_world(_BakeOptionsPanel, bpy.types.Panel):
     section = 'WORLD'
 
 
+class VIEW3D_PT_lambert_bake_indirect(_BakeOptionsPanel, bpy.types.Panel):
+    bl_label = "Bounced Light"
+    section = 'INDIRECT'
+
+
 class VIEW3D_PT_lambert_bake_output(_BakeOptionsPanel, bpy.types.Panel):
     bl_label = "Output"
     section = 'OUTPUT'

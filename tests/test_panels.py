@@ -133,7 +133,8 @@ def draw(panel_class, context, part='draw'):
 
 
 OPTION_PANELS = (sidebar.VIEW3D_PT_lambert_bake_lights, sidebar.VIEW3D_PT_lambert_bake_world,
-                 sidebar.VIEW3D_PT_lambert_bake_output, sidebar.VIEW3D_PT_lambert_bake_method)
+                 sidebar.VIEW3D_PT_lambert_bake_indirect, sidebar.VIEW3D_PT_lambert_bake_output,
+                 sidebar.VIEW3D_PT_lambert_bake_method)
 
 
 def context_for(scene):
@@ -156,12 +157,13 @@ def test_bake_options_grey_out_what_does_not_apply(scene, method, color_type, ba
     assert {name: enabled for kind, name, enabled, *_ in layout.log if kind == 'prop'} == drawn
     assert set(drawn) == {'bake_type', 'method', 'table_size', 'rounding', 'domain', 'color_type', 'attribute_name',
                           'intensity', 'ambient', 'threads', 'shadows', 'shadow_samples', 'world', 'world_samples',
-                          'adaptive_sampling', 'ao_distance', 'blend_mode', 'channel', 'normalize', 'topology_modifiers'}
+                          'adaptive_sampling', 'ao_distance', 'bounces', 'blend_mode', 'channel', 'normalize',
+                          'topology_modifiers'}
     lighting = bake_type == 'LIGHTING'
     assert drawn['table_size'] == drawn['rounding'] == (lighting and method in ('SQRT_TABLE', 'INTEGRATED'))
     assert drawn['method'] == drawn['intensity'] == drawn['shadows'] == drawn['world'] == lighting
     assert drawn['ao_distance'] == (not lighting) and drawn['world_samples']
-    assert drawn['adaptive_sampling'] == lighting
+    assert drawn['adaptive_sampling'] == drawn['bounces'] == lighting
     assert drawn['domain']
     assert drawn['blend_mode'] and drawn['channel'] and drawn['normalize'] and drawn['topology_modifiers']
     assert any("sRGB" in text for text in layout.names('label')) == (color_type == 'BYTE_COLOR')

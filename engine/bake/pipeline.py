@@ -16,6 +16,7 @@ from ...kernels.lights import NotRepresentable
 from ...kernels.methods import build_kernel
 from ...kernels.rays import FACTOR_DTYPE, finished, passed_on
 from ...kernels.shading import Shader
+from ...kernels.world import light_term
 from ..scene.attributes import check_target, existing_colors, write_colors
 from ..errors import BakeError, Message
 from ..scene.changes import CHANGES
@@ -23,6 +24,7 @@ from ..scene.geometry_cache import CACHE
 from ..scene.rendered import read_as_rendered
 from ..scene.objects import evaluated_mesh, read_topology, scene_lights
 from ..scene.world import scene_world
+from ..rays.indirect import bounced_steps, gather_steps, linking_warnings
 from ..rays.visibility import Engines, needed_blockers, occlusion_steps, visibility_steps
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
@@ -157,7 +159,7 @@ def read_scene_parts(context, settings, meshes, warnings, attribute_names=None, 
         topologies = [_missing_topologies(geometry) for geometry in batches] if settings.casts_rays else []
         if rays is not None and batches:
             rays.prepare(view, [geometry.source for geometry in batches],
-                         needed_blockers(settings, plan.lights, plan.world), warnings)
+                         needed_blockers(settings, plan.lights, plan.world), warnings, settings.bounces_light)
         return plan, batches, lambda: (step for missing in topologies for step in start_direction_steps(*missing))
     return read_as_rendered(context, reader)
 
@@ -272,8 +274,16 @@ def cast_light_steps(settings, plan, batches, shader, engines, kept=None):
     ``shader`` prepares them."""
     sources = [geometry.source for geometry in batches]
     lights = shader.prepared(sources[0].frame) if sources else []
-    terms = yield from (kept.terms_steps(settings, lights, plan.world, sources) if kept
-                        else visibility_steps(settings, lights, plan.world, sources, engines))
+    direct = (kept.terms_steps(settings, lights, plan.world, sources) if kept
+              else visibility_steps(settings, lights, plan.world, sources, engines))
+    terms = yield from scaled(direct, 0.0, 0.5 if settings.bounces_light else 1.0)
+    if settings.bounces_light and sources:
+        linking_warnings(lights, plan.warnings)
+        gather = yield from scaled(gather_steps(settings, sources, engines), 0.5, 0.9)
+        bounces = yield from scaled(bounced_steps(settings, gather, lights, plan.lights, plan.world, engines,
+                                                  sources[0].frame, settings.threads), 0.9, 1.0)
+        for visible, light in zip(terms, bounces):
+            visible.world = light_term(light) if visible.world is None else visible.world.plus(light)
     return _received(terms, batches, lights)
 
 

@@ -7,8 +7,9 @@ import bpy
 from mathutils import Matrix
 import numpy as np
 
-from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE
+from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, normal_matrix
 from ..errors import Message
+from ..scene.materials import slot_albedos
 from ..scene.rendered import adaptive_subdivision
 from ..scene.objects import read_array
 
@@ -50,36 +51,43 @@ def _warn_once(warnings, named, name, what):
         warnings.append(Message("Object '{name}': {what} in Lambert Bake", name=name, what=what))
 
 
-def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None):
+def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None, surfaces=None):
     """The casters as temporary meshes in ``frame``, yielded one by one.
 
     Casters are gathered through numpy into meshes of up to ``GROUP`` vertices (a mesh
     instanced many times is read once); a larger mesh is copied and moved into the frame by
     Blender itself, so numpy's temporaries stay bounded by ``GROUP``, whatever the meshes'
-    size.  ``new_mesh(positions, triangles)`` makes a mesh.  Yields (mesh, low, high): its
-    bounding box in the frame (a larger caster's from its bounding box).
+    size.  ``new_mesh(positions, triangles)`` makes a mesh.  Yields (mesh, low,
+    high): its bounding box in the frame (a larger caster's from its bounding box).
+    ``surfaces``, a list: every caster is gathered through numpy (bounced light reads its
+    triangles), and each mesh's triangles' (corners (T, 3, 3), corner normals (T, 3, 3),
+    albedo (T, 3)) in the frame are appended to it before its mesh is made.
     """
     group, size, read = [], 0, {}
-    dropped = {}
+    dropped, named = {}, set()
     for obj, matrix, name in caster_instances(view, blockers, warnings):
-        if obj.type == 'MESH' and len(obj.data.vertices) > GROUP and _finite_box(obj, matrix, frame):
+        if surfaces is None and obj.type == 'MESH' and len(obj.data.vertices) > GROUP \
+                and _finite_box(obj, matrix, frame):
             yield _moved_copy(obj, matrix, frame)
             continue
-        for positions, triangles in _object_triangles(obj, read):
+        albedos = None if surfaces is None else slot_albedos(obj, warnings, named)
+        for positions, triangles, normals, materials in _object_triangles(obj, read, surfaces is not None):
             if not len(triangles):
                 continue
             framed, kept, box = _kept_triangles(positions, triangles, matrix, frame)
-            if len(kept) < len(triangles):
-                dropped[name] = dropped.get(name, 0) + len(triangles) - len(kept)
-            if not len(kept):
+            if kept.sum() < len(triangles):
+                dropped[name] = dropped.get(name, 0) + len(triangles) - int(kept.sum())
+            if not kept.any():
                 continue
             if group and size + len(framed) > GROUP:
-                yield _gathered(group, new_mesh)
+                yield _gathered(group, new_mesh, surfaces)
                 group, size = [], 0
-            group.append((framed, kept, box))
+            surface = None if surfaces is None else (_framed_normals(normals[kept], matrix),
+                                                     albedos[np.minimum(materials[kept], len(albedos) - 1)])
+            group.append((framed, triangles[kept], box, surface))
             size += len(framed)
     if group:
-        yield _gathered(group, new_mesh)
+        yield _gathered(group, new_mesh, surfaces)
     for name, count in dropped.items():
         if warnings is not None:
             warnings.append(Message("Object '{name}': {count:,} of its triangles have a corner that is not finite or "
@@ -87,22 +95,36 @@ def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None):
                                     limit=MAX_MAGNITUDE))
 
 
-def _object_triangles(obj, read):
-    """Pieces (positions (V, 3) float32, triangles (T, 3) int32) of an object in its own
-    space, each of at most ``GROUP`` vertices, read once per geometry (``read``: by its data's
-    address, for the instances of one mesh)."""
+def _object_triangles(obj, read, surfaces):
+    """Pieces (positions (V, 3) float32, triangles (T, 3) int32, and with ``surfaces`` the
+    triangles' corner normals (T, 3, 3) and material indices (T,), else None) of an object in
+    its own space, each of at most ``GROUP`` vertices, read once per geometry (``read``: by
+    its data's address, for the instances of one mesh)."""
     key = obj.data.as_pointer()
     if key not in read:
-        read[key] = _point_spheres(obj) if obj.type == 'POINTCLOUD' else [_mesh_triangles(obj.data)]
+        read[key] = _point_spheres(obj) if obj.type == 'POINTCLOUD' else [_mesh_triangles(obj.data, surfaces)]
     return read[key]
 
 
-def _mesh_triangles(mesh):
+def _mesh_triangles(mesh, surfaces):
     if not len(mesh.polygons):
-        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32)
+        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32), np.zeros((0, 3, 3), np.float32), \
+            np.zeros(0, np.int32)
     positions = read_array(mesh.attributes['position'].data, 'vector', len(mesh.vertices), 3, np.float32)
     mesh.calc_loop_triangles()
-    return positions, read_array(mesh.loop_triangles, 'vertices', len(mesh.loop_triangles), 3, np.int32)
+    count = len(mesh.loop_triangles)
+    triangles = read_array(mesh.loop_triangles, 'vertices', count, 3, np.int32)
+    if not surfaces:
+        return positions, triangles, None, None
+    corners = read_array(mesh.loop_triangles, 'loops', count, 3, np.int32)
+    normals = read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)[corners]
+    return positions, triangles, normals, read_array(mesh.loop_triangles, 'material_index', count, 1, np.int32)
+
+
+def _framed_normals(normals, matrix):
+    """Object-space unit normals (T, 3, 3) in the frame (its scale changes no direction)."""
+    moved = normals @ normal_matrix(matrix).T.astype(np.float32)
+    return moved / np.maximum(np.linalg.norm(moved, axis=-1, keepdims=True), np.float32(1e-30))
 
 
 def _point_spheres(obj):
@@ -122,7 +144,9 @@ def _point_spheres(obj):
         part = slice(first, first + step)
         positions = (centres[part, None, :] + radii[part, None, None] * corners[None]).reshape(-1, 3)
         spheres = np.arange(len(centres[part]), dtype=np.int32) * len(corners)
-        pieces.append((positions.astype(np.float32), (faces[None] + spheres[:, None, None]).reshape(-1, 3)))
+        triangles = (faces[None] + spheres[:, None, None]).reshape(-1, 3)
+        normals = np.tile(corners[faces], (len(spheres), 1, 1)).astype(np.float32)   # a unit sphere's
+        pieces.append((positions.astype(np.float32), triangles, normals, np.zeros(len(triangles), np.int32)))
     return pieces
 
 
@@ -145,25 +169,29 @@ def _unit_icosphere():
 
 
 def _kept_triangles(positions, triangles, matrix, frame):
-    """The positions in ``frame`` (float32), the triangles all of whose corners are finite
-    there and within float32's safe range, and the box (low, high) of those corners."""
+    """The positions in ``frame`` (float32), which triangles (T,) bool have all their corners
+    finite there and within float32's safe range, and the box (low, high) of those corners."""
     framed = _in_frame(positions, matrix, frame)
     good = np.all(np.isfinite(framed), axis=1) & (np.abs(framed).max(axis=1) <= MAGNITUDE_LIMIT)
     if good.all():
-        return framed.astype(np.float32), triangles, (framed.min(axis=0), framed.max(axis=0))
-    kept = triangles[good[triangles].all(axis=1)]
+        return framed.astype(np.float32), np.ones(len(triangles), bool), (framed.min(axis=0), framed.max(axis=0))
+    kept = good[triangles].all(axis=1)
     used = np.zeros(len(framed), bool)
-    used[kept] = True
-    box = (framed[used].min(axis=0), framed[used].max(axis=0)) if len(kept) else None
+    used[triangles[kept]] = True
+    box = (framed[used].min(axis=0), framed[used].max(axis=0)) if kept.any() else None
     return np.where(good[:, None], framed, 0.0).astype(np.float32), kept, box
 
 
-def _gathered(group, new_mesh):
-    """One temporary mesh of the framed casters of ``group``, and its box."""
-    positions = np.concatenate([framed for framed, _, _ in group])
-    starts = np.cumsum([0] + [len(framed) for framed, _, _ in group])
-    triangles = np.concatenate([kept + start for (_, kept, _), start in zip(group, starts)])
-    lows, highs = zip(*(box for _, _, box in group))
+def _gathered(group, new_mesh, surfaces):
+    """One temporary mesh of the framed casters of ``group``, and its box; with its surfaces
+    appended to ``surfaces`` when given."""
+    positions = np.concatenate([framed for framed, _, _, _ in group])
+    starts = np.cumsum([0] + [len(framed) for framed, _, _, _ in group])
+    triangles = np.concatenate([kept + start for (_, kept, _, _), start in zip(group, starts)])
+    lows, highs = zip(*(box for _, _, box, _ in group))
+    if surfaces is not None:
+        surfaces.append((positions[triangles], np.concatenate([normals for *_, (normals, _) in group]),
+                         np.concatenate([albedo for *_, (_, albedo) in group])))
     return new_mesh(positions, triangles), np.min(lows, axis=0), np.max(highs, axis=0)
 
 

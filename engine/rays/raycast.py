@@ -5,6 +5,7 @@ a temporary scene that leaves nothing behind.  See docs/design.md."""
 import bpy
 import numpy as np
 
+from ...kernels.bounce import CasterSurfaces
 from ...kernels.rays import RAY_BATCH, finished
 from ..scene.changes import CHANGES
 from ..scene.rendered import TAG, alive, keep_temporary
@@ -12,6 +13,10 @@ from .casters import caster_meshes
 
 PREFIX = ".LambertBake Rays"
 DIRECTION, LENGTH, HIT = "ray_direction", "ray_length", "ray_hit"
+# A caster corner's face number + 1 (as two floats of 12 bits, exact when interpolated) and
+# its barycentric weights of the face's second and third corners; what a ray found there.
+FACE, FOUND, DISTANCE = "ray_face", "ray_found", "ray_distance"
+FACE_DIGITS = 4096
 # A ray tree's triangles at most: one step, about 0.45 s to build on 2 cores; more trees
 # cost each ray more (each tree finds its own nearest hit).
 TREE_TRIANGLES = 3 << 19
@@ -29,16 +34,19 @@ class RayEngine:
     manager that removes everything it made.  ``low`` and ``high``: the casters' bounding box
     in frame units.  Made while the view is read; cast any time after.  ``short_steps``: trees
     of at most ``TREE_TRIANGLES`` each, built a step apart (Esc is seen between), at some cost
-    per ray; else one tree of every caster."""
+    per ray; else one tree of every caster.  ``surfaces``: the casters' triangles are kept
+    (``self.surfaces``, a ``kernels.bounce.CasterSurfaces``) and ``cast_faces`` says what rays hit."""
 
-    def __init__(self, view, frame, blockers=None, warnings=None, short_steps=False):
+    def __init__(self, view, frame, blockers=None, warnings=None, short_steps=False, surfaces=False):
         self.frame = frame
         self._short_steps = short_steps
         self._made = []
         self._depsgraph = None
         self._probe = None
+        self.surfaces = None
+        self.face_rays = None
         try:
-            self._build(view, frame, blockers, warnings)
+            self._build(view, frame, blockers, warnings, surfaces)
         except BaseException:
             self.close()
             raise
@@ -46,10 +54,14 @@ class RayEngine:
     def _keep(self, datablock):
         return keep_temporary(self._made, datablock)
 
-    def _build(self, view, frame, blockers, warnings):
+    def _build(self, view, frame, blockers, warnings, surfaces):
         self.scene = self._keep(bpy.data.scenes.new(PREFIX))
         casters, lows, highs = [], [], []
-        for mesh, low, high in caster_meshes(view, frame, _triangle_mesh, blockers, warnings):
+        triangles = [] if surfaces else None
+        # A surface mesh's faces are numbered after the meshes' before it (``caster_meshes``).
+        new_mesh = (lambda positions, faces: _surface_mesh(positions, faces, sum(map(len, next(zip(*triangles))))
+                                                           - len(faces))) if surfaces else _triangle_mesh
+        for mesh, low, high in caster_meshes(view, frame, new_mesh, blockers, warnings, triangles):
             if mesh is not None:
                 casters.append(self._keep(bpy.data.objects.new(PREFIX + " Casters", self._keep(mesh))))
                 lows.append(low)
@@ -63,6 +75,12 @@ class RayEngine:
         self.rays = self._keep(bpy.data.meshes.new(PREFIX))
         self.ray_object = self._keep(bpy.data.objects.new(PREFIX, self.rays))
         self.ray_object.modifiers.new("Raycast", 'NODES').node_group = self._keep(_raycast_tree(self._unbuilt))
+        self._target_count = len(self._unbuilt)
+        if surfaces:
+            self.surfaces = _joined_surfaces(triangles)
+            self.face_rays = self._keep(bpy.data.objects.new(PREFIX + " Faces",
+                                                             self._keep(bpy.data.meshes.new(PREFIX + " Faces"))))
+            self.face_rays.modifiers.new("Raycast", 'NODES').node_group = self._keep(_face_tree(self._unbuilt))
 
     def _tree_targets(self, casters):
         """Objects whose evaluated meshes hold the casters' triangles, about ``TREE_TRIANGLES``
@@ -123,6 +141,8 @@ class RayEngine:
             self.scene.collection.objects.link(probe)
             self._evaluate()
         self.scene.collection.objects.link(self.ray_object)
+        if self.face_rays is not None:
+            self.scene.collection.objects.link(self.face_rays)
         yield   # and after the last: the first cast is a step apart
 
     def _probe_mesh(self):
@@ -141,23 +161,24 @@ class RayEngine:
         finished(self.tree_steps())
         for start in range(0, len(origins), RAY_BATCH):
             stop = min(start + RAY_BATCH, len(origins))
-            self._write(origins[start:stop], directions[start:stop], lengths[start:stop])
+            _write(self.rays, origins[start:stop], directions[start:stop], lengths[start:stop])
             evaluated = self.ray_object.evaluated_get(self._evaluate()).data
             evaluated.attributes[HIT].data.foreach_get('value', hits[start:stop])
         return hits
 
-    def _write(self, origins, directions, lengths):
-        mesh = self.rays
-        if len(mesh.vertices) != len(origins):
-            mesh.clear_geometry()
-            mesh.vertices.add(len(origins))   # points only: no edges, no faces
-            mesh.attributes.new(DIRECTION, 'FLOAT_VECTOR', 'POINT')
-            mesh.attributes.new(LENGTH, 'FLOAT', 'POINT')
-        # Attribute writes copy memory; vertices' 'co' would take a slow path per element.
-        mesh.attributes['position'].data.foreach_set('vector', origins.reshape(-1))
-        mesh.attributes[DIRECTION].data.foreach_set('vector', directions.reshape(-1))
-        mesh.attributes[LENGTH].data.foreach_set('value', lengths)
-        mesh.update()   # Blender 4.2 sees the writes only once tagged
+    def cast_faces(self, origins, directions, lengths):
+        """What rays (as ``cast``) hit first: (faces (n,) int32 of ``self.surfaces``, -1 where
+        none, weights (n, 2) float32 of the face's second and third corners at the hit)."""
+        faces, weights = np.full(len(origins), -1, np.int32), np.zeros((len(origins), 2), np.float32)
+        if not self.casting:
+            return faces, weights
+        finished(self.tree_steps())
+        for start in range(0, len(origins), RAY_BATCH):
+            stop = min(start + RAY_BATCH, len(origins))
+            _write(self.face_rays.data, origins[start:stop], directions[start:stop], lengths[start:stop])
+            attributes = self.face_rays.evaluated_get(self._evaluate()).data.attributes
+            faces[start:stop], weights[start:stop] = _nearest_faces(attributes, self._target_count, stop - start)
+        return faces, weights
 
     def _evaluate(self):
         """The temporary scene's depsgraph, evaluated: it has none until the first request
@@ -196,6 +217,57 @@ def _triangle_mesh(positions, triangles):
     mesh.polygons.foreach_set('loop_start', np.arange(0, triangles.size, 3, dtype=np.int32))
     mesh.update(calc_edges=True)
     return mesh
+
+
+def _write(mesh, origins, directions, lengths):
+    """Rays as the points of ``mesh``: their origins, directions and lengths."""
+    if len(mesh.vertices) != len(origins):
+        mesh.clear_geometry()
+        mesh.vertices.add(len(origins))   # points only: no edges, no faces
+        mesh.attributes.new(DIRECTION, 'FLOAT_VECTOR', 'POINT')
+        mesh.attributes.new(LENGTH, 'FLOAT', 'POINT')
+    # Attribute writes copy memory; vertices' 'co' would take a slow path per element.
+    mesh.attributes['position'].data.foreach_set('vector', origins.reshape(-1))
+    mesh.attributes[DIRECTION].data.foreach_set('vector', directions.reshape(-1))
+    mesh.attributes[LENGTH].data.foreach_set('value', lengths)
+    mesh.update()   # Blender 4.2 sees the writes only once tagged
+
+
+def _joined_surfaces(triangles):
+    """One CasterSurfaces of the casters' (corners, normals, albedo), in their faces' order."""
+    if not triangles:
+        return CasterSurfaces(np.zeros((0, 3, 3), np.float32), np.zeros((0, 3, 3), np.float32),
+                              np.zeros((0, 3), np.float32))
+    return CasterSurfaces(*(np.concatenate(arrays) for arrays in zip(*triangles)))
+
+
+def _surface_mesh(positions, triangles, first_face):
+    """A caster mesh whose corners say their face's number and barycentric weights (``FACE``)."""
+    mesh = _triangle_mesh(positions, triangles)
+    numbers = np.arange(first_face + 1, first_face + 1 + len(triangles), dtype=np.int64)
+    values = np.zeros((len(triangles), 3, 4), np.float32)
+    values[:, :, 0] = (numbers % FACE_DIGITS)[:, None]
+    values[:, :, 1] = (numbers // FACE_DIGITS)[:, None]
+    values[:, 1, 2] = values[:, 2, 3] = 1.0
+    mesh.attributes.new(FACE, 'FLOAT_COLOR', 'CORNER').data.foreach_set('color', values.reshape(-1))
+    return mesh
+
+
+def _nearest_faces(attributes, targets, count):
+    """(faces (n,) int32, -1 where none, weights (n, 2)) of the nearest hit over the targets'
+    ``FOUND`` and ``DISTANCE`` attributes (``_face_tree``)."""
+    faces, weights = np.full(count, -1, np.int32), np.zeros((count, 2), np.float32)
+    nearest = np.full(count, np.inf, np.float32)
+    found, distance = np.empty((count, 4), np.float32), np.empty(count, np.float32)
+    for target in range(targets):
+        attributes[f"{FOUND}{target}"].data.foreach_get('color', found.reshape(-1))
+        attributes[f"{DISTANCE}{target}"].data.foreach_get('value', distance)
+        number = np.rint(found[:, 0]).astype(np.int64) + FACE_DIGITS * np.rint(found[:, 1]).astype(np.int64)
+        nearer = (number > 0) & (distance < nearest)
+        nearest[nearer] = distance[nearer]
+        faces[nearer] = number[nearer] - 1
+        weights[nearer] = found[nearer, 2:]
+    return faces, weights
 
 
 def _geometry_tree(name):
@@ -288,6 +360,38 @@ def _raycast_tree(targets):
     if hit is not None:
         links.new(hit, _socket(store.inputs, "Value"))
     links.new(store.outputs["Geometry"], _socket(group_out.inputs, "Geometry"))
+    return tree
+
+
+def _face_tree(targets):
+    """Points -> Raycast(position, ray_direction, ray_length) against each of ``targets``: its
+    ``FACE`` at the hit -> ``FOUND{i}`` (0 where none) and the hit's distance -> ``DISTANCE{i}``."""
+    tree, group_in, group_out = _geometry_tree(PREFIX + " Faces")
+    nodes, links = tree.nodes, tree.links
+    position = nodes.new('GeometryNodeInputPosition').outputs["Position"]
+    inputs = {}
+    for name, data_type in ((DIRECTION, 'FLOAT_VECTOR'), (LENGTH, 'FLOAT'), (FACE, 'FLOAT_COLOR')):
+        attribute = nodes.new('GeometryNodeInputNamedAttribute')
+        attribute.data_type = data_type
+        attribute.inputs["Name"].default_value = name
+        inputs[name] = _socket(attribute.outputs, "Attribute")
+    geometry = _socket(group_in.outputs, "Geometry")
+    for number, target in enumerate(targets):
+        cast = nodes.new('GeometryNodeRaycast')
+        cast.data_type = 'FLOAT_COLOR'
+        links.new(_object_geometry(tree, target), _socket(cast.inputs, "Target Geometry"))
+        links.new(inputs[FACE], _socket(cast.inputs, "Attribute"))
+        links.new(position, _socket(cast.inputs, "Source Position"))
+        links.new(inputs[DIRECTION], _socket(cast.inputs, "Ray Direction"))
+        links.new(inputs[LENGTH], _socket(cast.inputs, "Ray Length"))
+        for name, data_type, output in ((FOUND, 'FLOAT_COLOR', "Attribute"), (DISTANCE, 'FLOAT', "Hit Distance")):
+            store = nodes.new('GeometryNodeStoreNamedAttribute')
+            store.data_type, store.domain = data_type, 'POINT'
+            store.inputs["Name"].default_value = f"{name}{number}"
+            links.new(geometry, store.inputs["Geometry"])
+            links.new(_socket(cast.outputs, output), _socket(store.inputs, "Value"))
+            geometry = store.outputs["Geometry"]
+    links.new(geometry, _socket(group_out.inputs, "Geometry"))
     return tree
 
 

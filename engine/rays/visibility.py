@@ -7,7 +7,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...kernels.geometry import pieces_bounds
 from ...kernels.rays import Occlusion, passed_on
 from ...kernels.shadows import light_fraction_steps
 from ...kernels.world import WorldTerm, ambient_occlusion_steps, world_term_steps
@@ -27,19 +26,20 @@ def occlusion(engine, receivers):
 
 
 def receivers_box(sources):
-    """The (low, high) of the baked meshes' bounding box, in their frame."""
-    low, high = pieces_bounds([piece for source in sources for piece in source.pieces])
-    return sources[0].frame.point(low), sources[0].frame.point(high)
+    """The (low, high) of the sources' bounding box (the baked meshes'), in their frame."""
+    lows, highs = zip(*(source.frame_bounds() for source in sources))
+    return np.min(lows, axis=0), np.max(highs, axis=0)
 
 
 def needed_blockers(settings, lights, world):
-    """The blocker sets a bake casts against: every caster (None) for the world and AO, and
-    each light's shadow linking for the lights that cast shadows."""
+    """The blocker sets a bake casts against: every caster (None) for the world, AO and
+    bounced light, and each light's shadow linking for the lights that cast shadows."""
     if settings.bake_type == 'AO':
         return {None}
+    every = {None} if settings.bounces_light or (settings.shadows and world is not None) else set()
     if not settings.shadows:
-        return set()
-    return {light.blockers for light in lights if light.shadow} | ({None} if world is not None else set())
+        return every
+    return {light.blockers for light in lights if light.shadow} | every
 
 
 @dataclass
@@ -59,12 +59,21 @@ class Engines:
         self._made = {}
         self._short_steps = short_steps
 
-    def prepare(self, view, sources, blocker_sets, warnings=None):
+    def prepare(self, view, sources, blocker_sets, warnings=None, surfaces=False):
         """Make the engines of ``blocker_sets`` (LightLinks, None: every caster) not made yet,
-        from the render's view, in the frame of ``sources``."""
+        from the render's view, in the frame of ``sources``; with ``surfaces``, every caster's
+        engine keeps its surfaces (bounced light: ``surface_engine``)."""
         for blockers in sorted(blocker_sets, key=repr):
+            wanted = surfaces and blockers is None
+            if blockers in self._made and wanted and self._made[blockers].surfaces is None:
+                self._made.pop(blockers).close()
             if blockers not in self._made:
-                self._made[blockers] = RayEngine(view, sources[0].frame, blockers, warnings, self._short_steps)
+                self._made[blockers] = RayEngine(view, sources[0].frame, blockers, warnings, self._short_steps,
+                                                 wanted)
+
+    def surface_engine(self):
+        """The engine of every caster, with their surfaces (``prepare``)."""
+        return self._made[None]
 
     def tree_steps(self):
         """Let Blender build the engines' ray trees now (it does at an engine's first cast),
@@ -158,14 +167,14 @@ class KeptVisibility:
         self._kept = {}
         self.casts = 0   # lights and worlds whose rays were cast, for the tests and the benchmark
 
-    def prepare(self, view, sources, blocker_sets, warnings=None):
+    def prepare(self, view, sources, blocker_sets, warnings=None, surfaces=False):
         """Drop what was kept when the sources or a caster may have changed, then make the
         engines not made yet."""
         state = (sources[0].frame, tuple(source.size for source in sources), CHANGES.shadow_changes)
         if state != self._state or not watching():
             self.close()
             self._state = state
-        self.engines.prepare(view, sources, blocker_sets, warnings)
+        self.engines.prepare(view, sources, blocker_sets, warnings, surfaces)
 
     def terms_steps(self, settings, lights, world, sources):
         """What ``visibility_steps`` gives, as steps, casting only what is not kept."""
