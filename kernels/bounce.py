@@ -15,6 +15,7 @@ import numpy as np
 
 from .geometry import INWARD_STEP, WorldArrays
 from .rays import _origins, distinct_elements, ray_chunks
+from .sky import bilinear
 from .world import cosine_directions
 
 MISSED = -1   # a kept ray's face where it hit nothing; a back side's is -(face + 2)
@@ -31,53 +32,75 @@ class HitCaster:
     reach: float
 
 
+class SurfaceParts:
+    """The casters' triangles as they are read, mesh by mesh (``append``), then ``joined``."""
+
+    def __init__(self):
+        self.parts = []
+        self.textures = []   # images (H, W, 3) linear, as triangles name them
+
+    def append(self, corners, normals, albedo, textures, uvs):
+        self.parts.append((corners, normals, albedo, textures, uvs))
+
+    @property
+    def size(self):
+        return sum(len(corners) for corners, *_ in self.parts)
+
+    def joined(self):
+        """One CasterSurfaces of every part, in their order."""
+        if not self.parts:
+            empty = np.zeros((0, 3, 3), np.float32)
+            return CasterSurfaces(empty, empty, empty, np.zeros(0, np.int32), np.zeros((0, 3, 2), np.float32))
+        return CasterSurfaces(*(np.concatenate(arrays) for arrays in zip(*self.parts)), self.textures)
+
+
 @dataclass
 class CasterSurfaces:
     """Every caster triangle in the bake's frame: its corners (T, 3, 3), their unit shading
-    normals (T, 3, 3), its albedo (T, 3) linear, and each corner's spacing (T, 3): the size
-    of the triangle, to which a ray started there is precise."""
+    normals (T, 3, 3) and albedo (T, 3, 3) linear, which of ``images`` (H, W, 3) it is
+    coloured by at its corners' UVs (T, 3, 2), times the albedo (T,; -1: none)."""
     corners: np.ndarray
     normals: np.ndarray
     albedo: np.ndarray
+    textures: np.ndarray
+    uvs: np.ndarray
+    images: list = ()
 
     def __post_init__(self):
         edges = self.corners[:, [1, 2]] - self.corners[:, [0, 0]]
         self.face_normals = np.cross(edges[:, 0], edges[:, 1]).astype(np.float32)
-        rows = self.corners.reshape(-1, 3).T
-        self.point_positions, self.point_normals, columns = distinct_elements(
-            np.ascontiguousarray(rows, np.float32), np.ascontiguousarray(self.normals.reshape(-1, 3).T, np.float32))
+        sides = self.corners[:, [1, 2, 0]] - self.corners
+        self.edge_lengths = np.sqrt(np.einsum('tci,tci->tc', sides, sides)).mean(axis=1).astype(np.float32)
+        # A corner's point: one per position and normal, so that triangles around share its nodes.
+        _, _, columns = distinct_elements(np.ascontiguousarray(self.corners.reshape(-1, 3).T, np.float32),
+                                          np.ascontiguousarray(self.normals.reshape(-1, 3).T, np.float32))
         self.corner_points = columns.reshape(-1, 3).astype(np.int32)
-        points = self.corner_points.reshape(-1)
-        count = self.point_positions.shape[1]
-        members = np.maximum(np.bincount(points, minlength=count), 1)
-        lengths = np.sqrt(np.einsum('tci,tci->tc', edges, edges)).mean(axis=1)
-        self.point_spacing = (np.bincount(points, weights=np.repeat(lengths, 3), minlength=count)
-                              / members).astype(np.float32)
-        self.point_inwards = self._inwards(points, members)
-
-    def _inwards(self, points, members):
-        """Per point (3, P), ``INWARD_STEP`` along its surface into its triangles (their unit ways
-        from it to their middles, summed), none where those cancel (inside a surface): its rays
-        start in front of a surface it meets at an edge (a floor's edge at a wall's foot)."""
-        middles = self.corners.mean(axis=1, keepdims=True)
-        ways = (middles - self.corners).reshape(-1, 3)
-        ways /= np.maximum(np.linalg.norm(ways, axis=1, keepdims=True), np.float32(1e-30))
-        summed = np.stack([np.bincount(points, weights=ways[:, axis], minlength=len(members)) for axis in range(3)])
-        normals = self.point_normals
-        summed -= normals * np.einsum('ij,ij->j', normals, summed)
-        length = np.sqrt(np.einsum('ij,ij->j', summed, summed))
-        step = np.where(length < 0.25 * members, 0.0, INWARD_STEP / np.maximum(length, 1e-30))
-        return (summed * step).astype(np.float32)
+        self.points = int(columns.max()) + 1 if len(columns) else 0
 
     @property
     def size(self):
         return len(self.corners)
 
     @property
+    def textured(self):
+        return bool(len(self.images))
+
+    def albedo_at(self, faces, weights):
+        """The albedo (n, 3) float32 at hits on ``faces`` (n,) with barycentric ``weights`` (n, 3)."""
+        albedo = np.einsum('nc,nci->ni', weights, self.albedo[faces])
+        textures = self.textures[faces]
+        for number, pixels in enumerate(self.images):
+            hit = np.flatnonzero(textures == number)
+            if len(hit):
+                u, v = np.einsum('nc,nci->in', weights[hit], self.uvs[faces[hit]])
+                height, width = pixels.shape[:2]
+                albedo[hit] *= bilinear(pixels, u * width - 0.5, v * height - 0.5, wrap=True).T
+        return albedo
+
+    @property
     def nbytes(self):
-        return sum(array.nbytes for array in (self.corners, self.normals, self.albedo, self.face_normals,
-                                              self.point_positions, self.point_normals, self.corner_points,
-                                              self.point_spacing, self.point_inwards))
+        return sum(array.nbytes for array in (self.corners, self.normals, self.albedo, self.textures, self.uvs,
+                                              self.face_normals, self.edge_lengths, self.corner_points))
 
 
 def kept_faces(faces, directions, surfaces):
@@ -100,11 +123,23 @@ class KeptRays:
     faces: np.ndarray
     weights: np.ndarray
     columns: object
+    albedo: np.ndarray = None   # (n, 3) float16 at the hits, where images colour the casters
 
     @property
     def nbytes(self):
         columns = 0 if isinstance(self.columns, slice) else self.columns.nbytes
-        return self.faces.nbytes + self.weights.nbytes + columns
+        return self.faces.nbytes + self.weights.nbytes + columns + (0 if self.albedo is None else self.albedo.nbytes)
+
+    def hits(self, surfaces):
+        """(sample, element) of the rays that hit, their kept faces and barycentric weights (n, 3),
+        and the albedo (n, 3) there."""
+        sample, element = np.nonzero(self.faces != MISSED)
+        faces = self.faces[sample, element]
+        second, third = (self.weights[axis, sample, element].astype(np.float32) for axis in range(2))
+        weights = np.stack([1.0 - second - third, second, third], axis=1)
+        albedo = self.albedo.astype(np.float32) if self.albedo is not None else \
+            surfaces.albedo_at(np.where(faces <= -2, -faces - 2, faces), weights)
+        return sample, element, faces, weights, albedo
 
 
 def gather_steps(source, caster, surfaces, samples, seed=BOUNCE_SEED):
@@ -120,51 +155,137 @@ def gather_steps(source, caster, surfaces, samples, seed=BOUNCE_SEED):
         faces, weights = caster.cast(np.ascontiguousarray(origins.reshape(3, -1).T, np.float32), rays,
                                      np.ascontiguousarray(lengths.reshape(-1), np.float32))
         faces = np.where(np.broadcast_to(facing, directions.shape[1:]).reshape(-1), faces, MISSED)
-        kept.append(KeptRays(start, stop, kept_faces(faces.astype(np.int32), rays, surfaces).reshape(directions.shape[1:]),
-                             weights.T.astype(np.float16).reshape((2,) + directions.shape[1:]), columns))
+        rays_kept = KeptRays(start, stop, kept_faces(faces.astype(np.int32), rays, surfaces).reshape(
+            directions.shape[1:]), weights.T.astype(np.float16).reshape((2,) + directions.shape[1:]), columns)
+        if surfaces.textured:   # looked up once: a moved light looks up nothing
+            rays_kept.albedo = rays_kept.hits(surfaces)[4].astype(np.float16)
+        kept.append(rays_kept)
         yield stop, source.size
     return kept
 
 
+HITS_PER_CELL = 16   # a hit triangle is cut into cells that about this many rays hit each
+MOST_CUTS = 32       # its sides cut into at most this many parts (1,024 cells)
+
+
+def _slot(a, b, cuts):
+    """The lattice point (a, b) of a triangle cut ``cuts`` times (a + b <= cuts) among its
+    ``(cuts + 1)(cuts + 2) / 2``, row by row of a."""
+    return a * (cuts + 1) - a * (a - 1) // 2 + b
+
+
 class Nodes:
-    """The points bounced light is known at: a caster triangle corner's point
-    (``CasterSurfaces.points``) on one side, numbered as rays find them."""
+    """The points bounced light is known at, on the side of a caster triangle that rays hit,
+    numbered as rays find them: the lattice of each hit triangle cut so that about
+    ``HITS_PER_CELL`` of the rays that first find it hit each cell (its corners, on that side,
+    shared with the triangles around: ``CasterSurfaces.corner_points``).  A hit's light is
+    interpolated between its cell's three nodes."""
 
     def __init__(self, surfaces):
         self.surfaces = surfaces
-        self.index = np.full(2 * surfaces.point_positions.shape[1], -1, np.int64)   # point * 2 + back -> node
-        self.keys = np.zeros(0, np.int64)
+        sides = 2 * surfaces.size
+        self.cuts = np.zeros(sides, np.int32)                  # face * 2 + back -> its cuts (0: no nodes yet)
+        self.first_slot = np.zeros(sides, np.int64)            # -> its lattice's first slot in ``slots``
+        self.slots = np.zeros(0, np.int64)                     # lattice slot -> node
+        self.corner_nodes = np.full(2 * surfaces.points, -1, np.int64)   # point * 2 + back
+        self.faces = np.zeros(0, np.int64)                     # node -> face * 2 + back
+        self.lattice = np.zeros((0, 2), np.float32)            # node -> its barycentric weights of corners 2 and 3
+        self.corner = np.zeros(0, bool)                        # node -> whether it is a shared corner
 
     @property
     def size(self):
-        return len(self.keys)
+        return len(self.faces)
 
-    def corner_keys(self, faces):
-        """Each kept face's (n,) three corners' keys (n, 3): point * 2 + 1 on a back side."""
-        back = faces <= -2
-        face = np.where(back, -faces - 2, faces)
-        return self.surfaces.corner_points[face].astype(np.int64) * 2 + back[:, None]
+    @property
+    def nbytes(self):
+        return sum(array.nbytes for array in (self.cuts, self.first_slot, self.slots, self.corner_nodes, self.faces,
+                                              self.lattice, self.corner))
 
     def add(self, kept):
-        """Number the corners the ``kept`` rays (KeptRays) hit that have no node yet; returns
-        the new nodes' indices."""
-        found = [self.corner_keys(rays.faces[rays.faces != MISSED]).reshape(-1) for rays in kept]
-        keys = np.unique(np.concatenate(found)) if found else np.zeros(0, np.int64)
-        keys = keys[self.index[keys] < 0]
+        """Give nodes to the triangle sides the ``kept`` rays (KeptRays) hit that have none;
+        returns the new nodes' indices."""
+        found = [_sides(rays.faces[rays.faces != MISSED]) for rays in kept]
+        sides, hits = np.unique(np.concatenate(found) if found else np.zeros(0, np.int64), return_counts=True)
+        new = self.cuts[sides] == 0
+        sides, hits = sides[new], hits[new]
         first = self.size
-        self.index[keys] = np.arange(first, first + len(keys))
-        self.keys = np.concatenate([self.keys, keys])
+        if len(sides):
+            self._add_lattices(sides, np.clip(np.ceil(np.sqrt(hits / HITS_PER_CELL)), 1, MOST_CUTS).astype(np.int32))
         return np.arange(first, self.size)
+
+    def _add_lattices(self, sides, cuts):
+        counts = (cuts + 1) * (cuts + 2) // 2
+        owner = np.repeat(np.arange(len(sides)), counts)
+        within = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
+        n = cuts[owner]
+        a = (n + 1.5 - np.sqrt((n + 1.5) ** 2 - 2.0 * within)).astype(np.int64)   # the row of each slot
+        a -= (_slot(a, 0, n) > within)
+        a += (_slot(a + 1, 0, n) <= within) & (a < n)
+        b = within - _slot(a, 0, n)
+        side = sides[owner]
+        corner = np.select([(a == 0) & (b == 0), a == n, b == n], [0, 1, 2], -1)
+        nodes = np.empty(len(owner), np.int64)
+        inner = corner < 0
+        nodes[inner] = self.size + np.arange(inner.sum())
+        self._append(side[inner], np.stack([a[inner] / n[inner], b[inner] / n[inner]], axis=1), False)
+        keys = self.surfaces.corner_points[side[~inner] // 2, corner[~inner]].astype(np.int64) * 2 + side[~inner] % 2
+        missing = self.corner_nodes[keys] < 0
+        unknown, at = np.unique(keys[missing], return_index=True)
+        picked = np.flatnonzero(~inner)[missing][at]
+        self.corner_nodes[unknown] = self.size + np.arange(len(unknown))
+        self._append(side[picked], np.stack([a[picked] / n[picked], b[picked] / n[picked]], axis=1), True)
+        nodes[~inner] = self.corner_nodes[keys]
+        self.cuts[sides] = cuts
+        self.first_slot[sides] = len(self.slots) + np.cumsum(counts) - counts
+        self.slots = np.concatenate([self.slots, nodes])
+
+    def _append(self, sides, lattice, corner):
+        self.faces = np.concatenate([self.faces, sides])
+        self.lattice = np.concatenate([self.lattice, lattice.astype(np.float32)])
+        self.corner = np.concatenate([self.corner, np.full(len(sides), corner)])
+
+    def cell(self, faces, weights):
+        """The three nodes (n, 3) of each hit's cell (kept ``faces`` (n,), barycentric ``weights``
+        (n, 3)) and their weights (n, 3)."""
+        sides = _sides(faces)
+        n = self.cuts[sides].astype(np.int64)
+        along = weights[:, 1:] * n[:, None]
+        a, b = (np.clip(np.floor(along[:, axis]).astype(np.int64), 0, n - 1) for axis in range(2))
+        b = np.minimum(b, n - 1 - a)
+        first, second = along[:, 0] - a, along[:, 1] - b
+        upper = (first + second > 1.0) & (a + b < n - 1)   # on the last row only lower cells
+        rows = np.where(upper[:, None], np.stack([a + 1, a, a + 1], axis=1), np.stack([a, a + 1, a], axis=1))
+        columns = np.where(upper[:, None], np.stack([b + 1, b + 1, b], axis=1), np.stack([b, b, b + 1], axis=1))
+        shares = np.where(upper[:, None], np.stack([first + second - 1.0, 1.0 - first, 1.0 - second], axis=1),
+                          np.stack([1.0 - first - second, first, second], axis=1))
+        nodes = self.slots[self.first_slot[sides][:, None] + _slot(rows, columns, n[:, None])]
+        return nodes, shares.astype(np.float32)
 
     def source(self, nodes, frame):
         """``nodes`` as a geometry source (WorldArrays) in ``frame``: a back side's normal is
-        turned over, its step into its triangles kept."""
-        keys = self.keys[nodes]
-        points, back = keys // 2, (keys % 2).astype(bool)
+        turned over; a node starts its rays a step into its triangle."""
         surfaces = self.surfaces
-        normals = surfaces.point_normals[:, points] * np.where(back, -1.0, 1.0).astype(np.float32)
-        return WorldArrays(surfaces.point_positions[:, points], normals, frame, surfaces.point_spacing[points],
-                           starts=normals + surfaces.point_inwards[:, points])
+        sides = self.faces[nodes]
+        face, back = sides // 2, (sides % 2).astype(bool)
+        second, third = self.lattice[nodes].T
+        weights = np.stack([1.0 - second - third, second, third], axis=1)
+        positions = np.einsum('nc,nci->in', weights, surfaces.corners[face])
+        normals = np.einsum('nc,nci->in', weights, surfaces.normals[face])
+        normals /= np.maximum(np.sqrt(np.einsum('in,in->n', normals, normals)), 1e-30)
+        normals *= np.where(back, -1.0, 1.0).astype(np.float32)
+        middle = surfaces.corners[face].mean(axis=1).T
+        inward = middle - positions
+        inward -= normals * np.einsum('in,in->n', normals, inward)
+        inward *= INWARD_STEP / np.maximum(np.sqrt(np.einsum('in,in->n', inward, inward)), 1e-30)
+        spacing = surfaces.edge_lengths[face] / np.maximum(self.cuts[sides], 1)
+        return WorldArrays(np.ascontiguousarray(positions, np.float32), np.ascontiguousarray(normals, np.float32),
+                           frame, spacing.astype(np.float32), starts=(normals + inward).astype(np.float32))
+
+
+def _sides(faces):
+    """Kept faces (n,) as triangle sides: face * 2 + 1 on a back side."""
+    back = faces <= -2
+    return np.where(back, -faces - 2, faces).astype(np.int64) * 2 + back
 
 
 def bounced(kept, nodes, light, size):
@@ -174,13 +295,9 @@ def bounced(kept, nodes, light, size):
     out = np.zeros((3, size), np.float32)
     for rays in kept:
         count, distinct = rays.faces.shape
-        sample, element = np.nonzero(rays.faces != MISSED)
-        faces = rays.faces[sample, element]
-        corners = nodes.index[nodes.corner_keys(faces)]
-        second, third = (rays.weights[axis, sample, element].astype(np.float32) for axis in range(2))
-        weights = np.stack([1.0 - second - third, second, third], axis=1)
-        albedo = nodes.surfaces.albedo[np.where(faces <= -2, -faces - 2, faces)]
-        brought = albedo * np.einsum('nc,nci->ni', weights, light[corners])
+        _, element, faces, weights, albedo = rays.hits(nodes.surfaces)
+        cell, shares = nodes.cell(faces, weights)
+        brought = albedo * np.einsum('nc,nci->ni', shares, light[cell])
         sums = np.stack([np.bincount(element, weights=brought[:, channel], minlength=distinct)
                          for channel in range(3)])
         out[:, rays.start:rays.stop] = (sums / count)[:, rays.columns]
@@ -203,7 +320,7 @@ class Gather:
     @property
     def nbytes(self):
         rays = sum(kept.nbytes for kept in sum(self.elements, []) + self.node_rays)
-        return rays + self.surfaces.nbytes + self.nodes.index.nbytes + self.nodes.keys.nbytes
+        return rays + self.surfaces.nbytes + self.nodes.nbytes
 
     def light(self, direct):
         """Per source, its elements' bounced light (3, N) float32 from each node's ``direct``

@@ -20,14 +20,16 @@ def equirectangular(directions):
             1.0 - np.arccos(np.clip(z, -1.0, 1.0)) / math.pi)
 
 
-def bilinear(pixels, x, y):
+def bilinear(pixels, x, y, wrap=False):
     """Values (3, ...) of ``pixels`` (H, W, 3) at pixel coordinates ``x`` (wrapping around)
-    and ``y`` (clamped)."""
+    and ``y`` (clamped, or wrapping around with ``wrap``: a repeated texture)."""
     height, width = pixels.shape[:2]
     left, bottom = np.floor(x), np.floor(y)
     across, up = x - left, y - bottom
     columns = [left.astype(np.int64) % width, (left.astype(np.int64) + 1) % width]
-    rows = [np.clip(bottom.astype(np.int64), 0, height - 1), np.clip(bottom.astype(np.int64) + 1, 0, height - 1)]
+    below = bottom.astype(np.int64)
+    rows = [below % height, (below + 1) % height] if wrap else [np.clip(below, 0, height - 1),
+                                                                 np.clip(below + 1, 0, height - 1)]
     value = 0.0
     for row, row_weight in ((rows[0], 1.0 - up), (rows[1], up)):
         for column, column_weight in ((columns[0], 1.0 - across), (columns[1], across)):

@@ -216,3 +216,41 @@ def relight():
     bpy.context.evaluated_depsgraph_get()
     assert live.LIVE.pending
     live.run_pending()
+
+
+def diffuse_material(name, rgb, shader='ShaderNodeBsdfDiffuse'):
+    """A material whose surface is one ``shader`` node (Diffuse or Principled BSDF) of colour
+    ``rgb``; returns (material, the shader node)."""
+    material = bpy.data.materials.new(name)
+    if bpy.app.version < (5, 0, 0):
+        material.use_nodes = True
+    tree = material.node_tree
+    tree.nodes.clear()
+    output, node = tree.nodes.new('ShaderNodeOutputMaterial'), tree.nodes.new(shader)
+    node.inputs['Color' if shader == 'ShaderNodeBsdfDiffuse' else 'Base Color'].default_value = (*rgb, 1.0)
+    tree.links.new(node.outputs[0], output.inputs['Surface'])
+    return material, node
+
+
+def add_grid(name, size, cuts, location=(0.0, 0.0, 0.0), rotation=(0.0, 0.0, 0.0), material=None):
+    """A square grid ``size`` wide of ``cuts`` x ``cuts`` faces, facing +Z before its rotation."""
+    mesh = bpy.data.meshes.new(name)
+    bm = bmesh.new()
+    bmesh.ops.create_grid(bm, x_segments=cuts, y_segments=cuts, size=size / 2.0, calc_uvs=True)
+    bm.to_mesh(mesh)
+    bm.free()
+    obj = bpy.data.objects.new(name, mesh)
+    bpy.context.scene.collection.objects.link(obj)
+    obj.location, obj.rotation_euler = location, rotation
+    if material is not None:
+        mesh.materials.append(material)
+    bpy.context.view_layer.update()
+    return obj
+
+
+def cycles_bake_bounced(obj, samples, bounces, domain='POINT'):
+    """Cycles' diffuse light, direct and ``bounces`` times bounced (no Color pass), RGB float64
+    per element."""
+    cycles = bpy.context.scene.cycles
+    cycles.max_bounces = cycles.diffuse_bounces = bounces
+    return _cycles_colors(obj, samples, domain, type='DIFFUSE', pass_filter={'DIRECT', 'INDIRECT'})

@@ -52,7 +52,7 @@ def test_switching_to_portuguese_changes_a_label(addon):
 
 SCANNED = ('engine', 'operators', 'kernels')
 # Where a message is passed on, whatever builds it: an f-string there could never be translated.
-PASSED_ON = {'report', 'report_text', 'refuse', 'stop', 'pause', '_Unread', '_warn_once'}
+PASSED_ON = {'report', 'report_text', 'refuse', 'stop', 'pause', 'Unread', '_warn_once'}
 
 
 def message_makers():

@@ -9,7 +9,7 @@ import numpy as np
 
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, normal_matrix
 from ..errors import Message
-from ..scene.materials import slot_albedos
+from ..scene.materials import corner_albedo, slot_colours
 from ..scene.rendered import adaptive_subdivision
 from ..scene.objects import read_array
 
@@ -59,19 +59,19 @@ def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None, surfaces=
     Blender itself, so numpy's temporaries stay bounded by ``GROUP``, whatever the meshes'
     size.  ``new_mesh(positions, triangles)`` makes a mesh.  Yields (mesh, low,
     high): its bounding box in the frame (a larger caster's from its bounding box).
-    ``surfaces``, a list: every caster is gathered through numpy (bounced light reads its
-    triangles), and each mesh's triangles' (corners (T, 3, 3), corner normals (T, 3, 3),
-    albedo (T, 3)) in the frame are appended to it before its mesh is made.
+    ``surfaces``, a ``kernels.bounce.SurfaceParts``: every caster is gathered through numpy
+    (bounced light reads its triangles), and each mesh's triangles are appended to it before
+    its mesh is made.
     """
     group, size, read = [], 0, {}
-    dropped, named = {}, set()
+    dropped, named, images = {}, set(), {}
     for obj, matrix, name in caster_instances(view, blockers, warnings):
         if surfaces is None and obj.type == 'MESH' and len(obj.data.vertices) > GROUP \
                 and _finite_box(obj, matrix, frame):
             yield _moved_copy(obj, matrix, frame)
             continue
-        albedos = None if surfaces is None else slot_albedos(obj, warnings, named)
-        for positions, triangles, normals, materials in _object_triangles(obj, read, surfaces is not None):
+        colours = None if surfaces is None else slot_colours(obj, warnings, named, images)
+        for positions, triangles, normals, corners, materials in _object_triangles(obj, read, surfaces is not None):
             if not len(triangles):
                 continue
             framed, kept, box = _kept_triangles(positions, triangles, matrix, frame)
@@ -82,8 +82,9 @@ def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None, surfaces=
             if group and size + len(framed) > GROUP:
                 yield _gathered(group, new_mesh, surfaces)
                 group, size = [], 0
-            surface = None if surfaces is None else (_framed_normals(normals[kept], matrix),
-                                                     albedos[np.minimum(materials[kept], len(albedos) - 1)])
+            surface = None if surfaces is None else (
+                _framed_normals(normals[kept], matrix),
+                *_albedo(obj, corners[kept], materials[kept], colours, images, surfaces.textures))
             group.append((framed, triangles[kept], box, surface))
             size += len(framed)
     if group:
@@ -108,17 +109,38 @@ def _object_triangles(obj, read, surfaces):
 
 def _mesh_triangles(mesh, surfaces):
     if not len(mesh.polygons):
-        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32), np.zeros((0, 3, 3), np.float32), \
-            np.zeros(0, np.int32)
+        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32), None, None, None
     positions = read_array(mesh.attributes['position'].data, 'vector', len(mesh.vertices), 3, np.float32)
     mesh.calc_loop_triangles()
     count = len(mesh.loop_triangles)
     triangles = read_array(mesh.loop_triangles, 'vertices', count, 3, np.int32)
     if not surfaces:
-        return positions, triangles, None, None
+        return positions, triangles, None, None, None
     corners = read_array(mesh.loop_triangles, 'loops', count, 3, np.int32)
     normals = read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)[corners]
-    return positions, triangles, normals, read_array(mesh.loop_triangles, 'material_index', count, 1, np.int32)
+    return positions, triangles, normals, corners, read_array(mesh.loop_triangles, 'material_index', count, 1,
+                                                              np.int32)
+
+
+def _albedo(obj, corners, materials, colours, images, textures):
+    """(albedo (T, 3, 3) at the triangles' corners, each triangle's texture (T,) among
+    ``textures`` (-1: none; images are added to it as met), its corners' UVs (T, 3, 2))."""
+    if corners is None:   # a point cloud: its first material's colour, if a constant
+        albedo = np.broadcast_to(np.float32(colours[0].rgb), (len(materials), 3, 3))
+        return albedo, np.full(len(materials), -1, np.int32), np.zeros((len(materials), 3, 2), np.float32)
+    albedo, imaged = corner_albedo(obj.data, corners, materials, colours)
+    if imaged is None:
+        return albedo, np.full(len(corners), -1, np.int32), np.zeros(corners.shape + (2,), np.float32)
+    slots, uvs = imaged
+    numbers = np.full(len(colours) + 1, -1, np.int32)
+    for slot, colour in enumerate(colours):
+        if colour.image is not None:
+            known = next((number for number, pixels in enumerate(textures) if pixels is colour.image), None)
+            if known is None:
+                textures.append(colour.image)
+                known = len(textures) - 1
+            numbers[slot] = known
+    return albedo, numbers[slots], uvs
 
 
 def _framed_normals(normals, matrix):
@@ -146,7 +168,7 @@ def _point_spheres(obj):
         spheres = np.arange(len(centres[part]), dtype=np.int32) * len(corners)
         triangles = (faces[None] + spheres[:, None, None]).reshape(-1, 3)
         normals = np.tile(corners[faces], (len(spheres), 1, 1)).astype(np.float32)   # a unit sphere's
-        pieces.append((positions.astype(np.float32), triangles, normals, np.zeros(len(triangles), np.int32)))
+        pieces.append((positions.astype(np.float32), triangles, normals, None, np.zeros(len(triangles), np.int32)))
     return pieces
 
 
@@ -190,8 +212,8 @@ def _gathered(group, new_mesh, surfaces):
     triangles = np.concatenate([kept + start for (_, kept, _, _), start in zip(group, starts)])
     lows, highs = zip(*(box for _, _, box, _ in group))
     if surfaces is not None:
-        surfaces.append((positions[triangles], np.concatenate([normals for *_, (normals, _) in group]),
-                         np.concatenate([albedo for *_, (_, albedo) in group])))
+        surfaces.append(positions[triangles], *(np.concatenate(arrays) for arrays in zip(*(
+            surface for *_, surface in group))))
     return new_mesh(positions, triangles), np.min(lows, axis=0), np.max(highs, axis=0)
 
 

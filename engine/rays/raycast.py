@@ -5,7 +5,7 @@ a temporary scene that leaves nothing behind.  See docs/design.md."""
 import bpy
 import numpy as np
 
-from ...kernels.bounce import CasterSurfaces
+from ...kernels.bounce import SurfaceParts
 from ...kernels.rays import RAY_BATCH, finished
 from ..scene.changes import CHANGES
 from ..scene.rendered import TAG, alive, keep_temporary
@@ -57,10 +57,10 @@ class RayEngine:
     def _build(self, view, frame, blockers, warnings, surfaces):
         self.scene = self._keep(bpy.data.scenes.new(PREFIX))
         casters, lows, highs = [], [], []
-        triangles = [] if surfaces else None
+        triangles = SurfaceParts() if surfaces else None
         # A surface mesh's faces are numbered after the meshes' before it (``caster_meshes``).
-        new_mesh = (lambda positions, faces: _surface_mesh(positions, faces, sum(map(len, next(zip(*triangles))))
-                                                           - len(faces))) if surfaces else _triangle_mesh
+        new_mesh = (lambda positions, faces: _surface_mesh(positions, faces, triangles.size - len(faces))) \
+            if surfaces else _triangle_mesh
         for mesh, low, high in caster_meshes(view, frame, new_mesh, blockers, warnings, triangles):
             if mesh is not None:
                 casters.append(self._keep(bpy.data.objects.new(PREFIX + " Casters", self._keep(mesh))))
@@ -77,7 +77,7 @@ class RayEngine:
         self.ray_object.modifiers.new("Raycast", 'NODES').node_group = self._keep(_raycast_tree(self._unbuilt))
         self._target_count = len(self._unbuilt)
         if surfaces:
-            self.surfaces = _joined_surfaces(triangles)
+            self.surfaces = triangles.joined()
             self.face_rays = self._keep(bpy.data.objects.new(PREFIX + " Faces",
                                                              self._keep(bpy.data.meshes.new(PREFIX + " Faces"))))
             self.face_rays.modifiers.new("Raycast", 'NODES').node_group = self._keep(_face_tree(self._unbuilt))
@@ -231,14 +231,6 @@ def _write(mesh, origins, directions, lengths):
     mesh.attributes[DIRECTION].data.foreach_set('vector', directions.reshape(-1))
     mesh.attributes[LENGTH].data.foreach_set('value', lengths)
     mesh.update()   # Blender 4.2 sees the writes only once tagged
-
-
-def _joined_surfaces(triangles):
-    """One CasterSurfaces of the casters' (corners, normals, albedo), in their faces' order."""
-    if not triangles:
-        return CasterSurfaces(np.zeros((0, 3, 3), np.float32), np.zeros((0, 3, 3), np.float32),
-                              np.zeros((0, 3), np.float32))
-    return CasterSurfaces(*(np.concatenate(arrays) for arrays in zip(*triangles)))
 
 
 def _surface_mesh(positions, triangles, first_face):

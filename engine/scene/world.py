@@ -21,9 +21,9 @@ from .objects import uses_nodes
 MISSING_IMAGE = (1.0, 0.0, 1.0)   # what Cycles shows for an image it cannot read
 
 
-class _Unread(Exception):
-    """The world uses a node or setting that only a render reads exactly: ``reason``, a
-    Message, says which."""
+class Unread(Exception):
+    """A world or material uses a node or setting that only a render reads exactly:
+    ``reason``, a Message, says which."""
 
     def __init__(self, reason):
         super().__init__(reason)
@@ -43,7 +43,7 @@ def scene_world(scene, warnings):
         return World(world.name, (0.0, 0.0, 0.0))
     try:
         light = _world_light(world)
-    except _Unread as unread:
+    except Unread as unread:
         light = rendered_world(scene, world, unread.reason, warnings)
     rgb = np.asarray(light.rgb, np.float64)
     if not np.all(np.isfinite(rgb)) or np.abs(rgb).max() > MAGNITUDE_LIMIT:
@@ -60,7 +60,7 @@ def _world_light(world):
         return World(world.name, (0.0, 0.0, 0.0))
     background = _linked_node(surface)
     if background.bl_idname != 'ShaderNodeBackground':
-        raise _Unread(Message("its Surface is a {node} node", node=background.name))
+        raise Unread(Message("its Surface is a {node} node", node=background.name))
     strength = _constant(background.inputs['Strength'], background)
     color = background.inputs['Color']
     if not color.is_linked:
@@ -74,20 +74,20 @@ def _active_output(tree):
                and node.target in ('ALL', 'CYCLES')]
     active = [node for node in outputs if node.is_active_output] or outputs
     if not active:
-        raise _Unread(Message("it has no World Output"))
+        raise Unread(Message("it has no World Output"))
     return active[0]
 
 
 def _linked_node(socket):
     link = socket.links[0]
     if link.is_muted or not link.is_valid or link.from_node.mute:
-        raise _Unread(Message("its {socket} link or node is muted or invalid", socket=socket.name))
+        raise Unread(Message("its {socket} link or node is muted or invalid", socket=socket.name))
     return link.from_node
 
 
 def _constant(socket, node):
     if socket.is_linked:
-        raise _Unread(Message("the {socket} of its {node} node comes from another node", socket=socket.name,
+        raise Unread(Message("the {socket} of its {node} node comes from another node", socket=socket.name,
                               node=node.name))
     return float(socket.default_value)
 
@@ -95,7 +95,7 @@ def _constant(socket, node):
 def _environment(world, texture, strength):
     if texture.bl_idname != 'ShaderNodeTexEnvironment' or texture.projection != 'EQUIRECTANGULAR' \
             or texture.interpolation != 'Linear':
-        raise _Unread(Message("its Background colour comes from a {node} node", node=texture.name))
+        raise Unread(Message("its Background colour comes from a {node} node", node=texture.name))
     mapping, translation = _mapping(texture.inputs['Vector'])
     image = texture.image
     if image is None or (image.source in ('FILE', 'GENERATED') and 0 in tuple(image.size)):   # no image, or unreadable
@@ -117,14 +117,14 @@ def _mapping(vector):
     if node.bl_idname == 'ShaderNodeTexCoord':
         return _generated(vector, identity)
     if node.bl_idname != 'ShaderNodeMapping':
-        raise _Unread(Message("its Environment Texture's vector comes from a {node} node", node=node.name))
+        raise Unread(Message("its Environment Texture's vector comes from a {node} node", node=node.name))
     inputs = node.inputs
     if inputs['Vector'].is_linked:
         _generated(inputs['Vector'], identity)
     rotation, scale = (_constant_vector(inputs[name], node) for name in ('Rotation', 'Scale'))
     moves = node.vector_type in ('POINT', 'TEXTURE') and np.any(_constant_vector(inputs['Location'], node))
     if moves or not (np.all(scale > 0.0) and np.ptp(scale) == 0.0):
-        raise _Unread(Message("its {node} node moves, stretches or flattens directions", node=node.name))
+        raise Unread(Message("its {node} node moves, stretches or flattens directions", node=node.name))
     turn = np.array(Euler(rotation, 'XYZ').to_matrix())
     return (turn.T if node.vector_type == 'TEXTURE' else turn), np.zeros(3)
 
@@ -133,14 +133,14 @@ def _generated(socket, identity):
     """A Texture Coordinate's Generated output is the direction itself in a world."""
     link = socket.links[0]
     if link.from_node.bl_idname != 'ShaderNodeTexCoord' or link.from_socket.name != 'Generated':
-        raise _Unread(Message("its texture coordinates are {node}'s {socket}", node=link.from_node.name,
+        raise Unread(Message("its texture coordinates are {node}'s {socket}", node=link.from_node.name,
                                       socket=link.from_socket.name))
     return identity
 
 
 def _constant_vector(socket, node):
     if socket.is_linked:
-        raise _Unread(Message("the {socket} of its {node} node comes from another node", socket=socket.name,
+        raise Unread(Message("the {socket} of its {node} node comes from another node", socket=socket.name,
                               node=node.name))
     return np.array(socket.default_value[:], np.float64)
 
@@ -150,16 +150,16 @@ def image_pixels(image):
     them: a pixel with a channel that is not finite is black.  Only images Blender holds in
     scene-linear, or sRGB, are read; any other is for a render."""
     if image.source not in ('FILE', 'GENERATED'):
-        raise _Unread(Message("its image '{image}' is a {source}", image=image.name, source=image.source.lower()))
+        raise Unread(Message("its image '{image}' is a {source}", image=image.name, source=image.source.lower()))
     colorspace = image.colorspace_settings
     if not (image.is_float or colorspace.is_data or colorspace.name == 'sRGB'):
-        raise _Unread(Message("its image '{image}' is in {colorspace}", image=image.name, colorspace=colorspace.name))
+        raise Unread(Message("its image '{image}' is in {colorspace}", image=image.name, colorspace=colorspace.name))
     width, height = image.size
     pixels = np.empty(width * height * image.channels, np.float32)
     image.pixels.foreach_get(pixels)
     pixels = pixels.reshape(height, width, image.channels)
     if image.channels == 4 and np.any(pixels[..., 3] < 1.0) and image.alpha_mode != 'CHANNEL_PACKED':
-        raise _Unread(Message("its image '{image}' has transparent pixels", image=image.name))
+        raise Unread(Message("its image '{image}' has transparent pixels", image=image.name))
     rgb = np.where(np.all(np.isfinite(pixels), axis=2, keepdims=True), pixels, 0.0)[..., :3]
     if not image.is_float and not colorspace.is_data:
         rgb = srgb_to_linear(rgb)

@@ -1,0 +1,186 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Bounced light against Cycles' Diffuse bake with its Direct and Indirect passes (no Color
+pass), and against the energy balance of a closed room."""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+from helpers import add_grid, add_light, cycles_bake_bounced, cycles_stage, diffuse_material, read_colors, \
+    select_only
+
+RAYS = 256   # ours and Cycles' samples: noise of a few per cent at most on these planes
+
+
+def bake(objects, **options):
+    from lambert_bake.engine import BakeSettings
+    from lambert_bake.engine.bake.pipeline import bake as run
+    settings = BakeSettings(**{'world': False, 'world_samples': RAYS, 'shadows': True, **options})
+    result = run(bpy.context, settings, objects)
+    return result, {obj.name: read_colors(obj.data, "LambertBake")[:, :3].astype(np.float64) for obj in objects}
+
+
+def floor_and_wall(scene, floor_material=None, wall_colour=(0.8, 0.1, 0.1)):
+    """A floor 2 wide at z = 0 and a wall 2 high at its +X edge, facing it, lit by a sun from
+    above that the wall only sees through the floor."""
+    cycles_stage(scene)
+    if floor_material is None:
+        floor_material = diffuse_material("White", (0.8, 0.8, 0.8))[0]
+    floor = add_grid("Floor", 2.0, 16, material=floor_material)
+    wall = add_grid("Wall", 2.0, 16, (1.0, 0.0, 1.0), (0.0, -math.pi / 2, 0.0),
+                    diffuse_material("Red", wall_colour)[0])
+    add_light('SUN', location=(0.0, 0.0, 5.0), target=(-0.3, 0.0, 0.0), energy=3.0)
+    return floor, wall
+
+
+def lit_share(ours, cycles, floor=0.01):
+    """(sum ratio, median ratio, mean absolute error over the mean) where Cycles is above
+    ``floor`` of its largest value, luminance-free: every channel."""
+    lit = cycles > floor * cycles.max()
+    return ours[lit].sum() / cycles[lit].sum(), float(np.median(ours[lit] / cycles[lit])), \
+        float(np.abs(ours - cycles)[lit].mean() / cycles[lit].mean())
+
+
+def test_one_bounce_between_two_coloured_planes_as_in_cycles(scene):
+    floor, wall = floor_and_wall(scene)
+    _, direct = bake([floor, wall])
+    result, ours = bake([floor, wall], bounces=1)
+    assert np.abs(direct["Wall"]).max() < 1e-6   # no direct light: all of it bounced
+    for obj in (floor, wall):
+        total, median, error = lit_share(ours[obj.name], cycles_bake_bounced(obj, RAYS, 1))
+        assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.05, (obj.name, total, median,
+                                                                                       error)
+    # The sun lights the wall's back: its front has only the floor's light, which it gives
+    # back at the second bounce.
+    assert np.abs(ours["Floor"] - direct["Floor"]).max() < 1e-6
+    assert not result.warnings
+
+
+@pytest.mark.parametrize('bounces', [2, 4])
+def test_several_bounces_as_in_cycles(scene, bounces):
+    floor, wall = floor_and_wall(scene)
+    _, direct = bake([floor, wall])
+    _, ours = bake([floor, wall], bounces=bounces)
+    for obj in (floor, wall):
+        total, median, error = lit_share(ours[obj.name], cycles_bake_bounced(obj, RAYS, bounces))
+        assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.05, (obj.name, total, median,
+                                                                                       error)
+    # The red wall gives the floor red light: most by the wall.
+    bled = ours["Floor"] - direct["Floor"]
+    x = np.array([(floor.matrix_world @ vertex.co).x for vertex in floor.data.vertices])
+    near, far = (x > 0.5) & (x < 0.95), x < -0.5
+    assert bled[near, 0].mean() > 4.0 * bled[near, 1].mean() > 0.0
+    assert bled[near, 0].mean() > 2.0 * bled[far, 0].mean()
+
+
+def closed_room(scene, albedo):
+    """A cube room 2 wide seen from inside (each wall a 6 x 6 grid facing in), grey of
+    ``albedo``, lit by a point light off its centre."""
+    cycles_stage(scene)
+    material = diffuse_material("Grey", (albedo,) * 3)[0]
+    walls = []
+    for number, (location, rotation) in enumerate([
+            ((0, 0, -1), (0, 0, 0)), ((0, 0, 1), (math.pi, 0, 0)), ((-1, 0, 0), (0, math.pi / 2, 0)),
+            ((1, 0, 0), (0, -math.pi / 2, 0)), ((0, -1, 0), (-math.pi / 2, 0, 0)), ((0, 1, 0), (math.pi / 2, 0, 0))]):
+        walls.append(add_grid(f"Wall {number}", 2.0, 6, location, rotation, material))
+    add_light('POINT', location=(0.3, 0.2, 0.4), energy=200.0)
+    return walls
+
+
+def test_bounces_in_a_closed_room_add_up_to_its_energy_balance_and_to_cycles(scene):
+    """In a closed room of albedo a, the light bounced k times sums, over its area, to a^k
+    times the direct light's sum (each wall gives back a of what it receives, and all of it
+    reaches a wall): 8 bounces make 1 + a + ... + a^8 times the direct light, and no element is
+    brighter than Cycles' bake of as many bounces (the light all but converged: a^9 = 0.2 %)."""
+    albedo = 0.5
+    walls = closed_room(scene, albedo)
+    _, direct = bake(walls, domain='CORNER')
+    sums = {0: sum(values.sum() for values in direct.values())}
+    for bounces in (1, 2, 8):
+        _, ours = bake(walls, domain='CORNER', bounces=bounces)
+        sums[bounces] = sum(values.sum() for values in ours.values())
+        expected = sum(albedo ** k for k in range(bounces + 1))
+        assert sums[bounces] / sums[0] == pytest.approx(expected, rel=0.015), (bounces, sums[bounces] / sums[0])
+    cycles = np.concatenate([cycles_bake_bounced(wall, 4 * RAYS, 8, 'CORNER') for wall in walls])
+    baked = np.concatenate([ours[wall.name] for wall in walls])
+    total, median, error = lit_share(baked, cycles)
+    assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.05, (total, median, error)
+    assert (baked <= 1.1 * cycles).all()
+
+
+def colour_attribute_floor():
+    """A floor coloured by a colour attribute, red at -X to blue at +X, through a Color
+    Attribute node."""
+    material, shader = diffuse_material("Painted", (1.0, 1.0, 1.0))
+    node = material.node_tree.nodes.new('ShaderNodeVertexColor')
+    node.layer_name = "Paint"
+    material.node_tree.links.new(node.outputs['Color'], shader.inputs['Color'])
+    return material
+
+
+def image_floor():
+    """A floor coloured by an image texture: a 4 x 4 checker of green and orange."""
+    material, shader = diffuse_material("Checker", (1.0, 1.0, 1.0))
+    image = bpy.data.images.new("Checker", 4, 4, float_buffer=True)
+    rows, columns = np.indices((4, 4))
+    pixels = np.where(((rows + columns) % 2 == 0)[..., None], [0.1, 0.7, 0.1, 1.0], [0.9, 0.4, 0.05, 1.0])
+    image.pixels.foreach_set(pixels.astype(np.float32).reshape(-1))   # a float image: linear
+    texture = material.node_tree.nodes.new('ShaderNodeTexImage')
+    texture.image, texture.interpolation = image, 'Linear'
+    material.node_tree.links.new(texture.outputs['Color'], shader.inputs['Color'])
+    return material
+
+
+def principled_floor():
+    """A green Principled BSDF without specular: diffuse only, as Cycles bounces it."""
+    material, shader = diffuse_material("Green", (0.1, 0.8, 0.2), 'ShaderNodeBsdfPrincipled')
+    shader.inputs['Specular IOR Level' if bpy.app.version >= (4, 0, 0) else 'Specular'].default_value = 0.0
+    return material
+
+
+# Without material Cycles' surface is a Principled BSDF of Base Color 0.8 whose specular
+# layer, not bounced here, makes its wall 4 % darker in Blender 5.3 and 1.4 % in 4.2
+# (docs/accuracy.md).
+DEFAULT_SURFACE = 1.04 if bpy.app.version >= (5, 0, 0) else 1.014
+
+
+@pytest.mark.parametrize('kind, expected', [('attribute', 1.0), ('image', 1.0), ('principled', 1.0),
+                                            ('none', DEFAULT_SURFACE)])
+def test_the_floor_gives_back_its_own_colour_as_in_cycles(scene, kind, expected):
+    """The wall is lit only by the floor: by its colour from a colour attribute, an image at
+    its UVs, a Principled BSDF's Base Color, or Cycles' default surface without material."""
+    materials = {'attribute': colour_attribute_floor, 'image': image_floor, 'principled': principled_floor}
+    material = materials[kind]() if kind in materials else None
+    floor, wall = floor_and_wall(scene, material, wall_colour=(0.8, 0.8, 0.8))
+    if kind == 'none':
+        floor.data.materials.clear()
+    if kind == 'attribute':
+        paint = floor.data.color_attributes.new("Paint", 'FLOAT_COLOR', 'POINT')
+        x = np.array([vertex.co.x for vertex in floor.data.vertices]) * 0.5 + 0.5
+        paint.data.foreach_set('color', np.stack([1.0 - x, 0.2 + 0 * x, x, 1.0 + 0 * x], axis=1).reshape(-1))
+    result, ours = bake([wall], bounces=1)
+    assert not result.warnings
+    cycles = cycles_bake_bounced(wall, RAYS, 1)
+    total, median, error = lit_share(ours["Wall"], cycles * expected)
+    assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.03 and error < 0.05, (total, median, error)
+
+
+def test_a_colour_not_read_exactly_is_the_viewport_colour_with_a_warning_naming_its_material(scene):
+    material, shader = diffuse_material("Noisy", (1.0, 1.0, 1.0))
+    noise = material.node_tree.nodes.new('ShaderNodeTexNoise')
+    material.node_tree.links.new(noise.outputs['Color'], shader.inputs['Color'])
+    material.diffuse_color = (0.0, 0.5, 0.0, 1.0)
+    floor, wall = floor_and_wall(scene, material, wall_colour=(0.8, 0.8, 0.8))
+    result, ours = bake([wall], bounces=1)
+    assert any("Material 'Noisy'" in warning and "Viewport Display" in warning for warning in result.warnings)
+    assert ours["Wall"][:, 1].mean() > 0.01 and np.abs(ours["Wall"][:, [0, 2]]).max() < 1e-6
+
+
+def test_bounced_light_is_the_same_every_bake(scene):
+    floor, wall = floor_and_wall(scene)
+    _, first = bake([floor, wall], bounces=2, world_samples=16)
+    select_only(floor)
+    _, second = bake([floor, wall], bounces=2, world_samples=16)
+    assert all(np.array_equal(first[name], second[name]) for name in first)
