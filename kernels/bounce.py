@@ -13,6 +13,7 @@ from typing import Callable
 
 import numpy as np
 
+from .emitters import Emitters
 from .geometry import INWARD_STEP, WorldArrays
 from .rays import _origins, distinct_elements, ray_chunks
 from .sky import bilinear
@@ -39,8 +40,8 @@ class SurfaceParts:
         self.parts = []
         self.textures = []   # images (H, W, 3) linear, as triangles name them
 
-    def append(self, corners, normals, albedo, textures, uvs):
-        self.parts.append((corners, normals, albedo, textures, uvs))
+    def append(self, corners, normals, albedo, textures, uvs, emission, one_sided):
+        self.parts.append((corners, normals, albedo, textures, uvs, emission, one_sided))
 
     @property
     def size(self):
@@ -50,7 +51,8 @@ class SurfaceParts:
         """One CasterSurfaces of every part, in their order."""
         if not self.parts:
             empty = np.zeros((0, 3, 3), np.float32)
-            return CasterSurfaces(empty, empty, empty, np.zeros(0, np.int32), np.zeros((0, 3, 2), np.float32))
+            return CasterSurfaces(empty, empty, empty, np.zeros(0, np.int32), np.zeros((0, 3, 2), np.float32),
+                                  np.zeros((0, 3), np.float32), np.zeros(0, bool))
         return CasterSurfaces(*(np.concatenate(arrays) for arrays in zip(*self.parts)), self.textures)
 
 
@@ -58,12 +60,15 @@ class SurfaceParts:
 class CasterSurfaces:
     """Every caster triangle in the bake's frame: its corners (T, 3, 3), their unit shading
     normals (T, 3, 3) and albedo (T, 3, 3) linear, which of ``images`` (H, W, 3) it is
-    coloured by at its corners' UVs (T, 3, 2), times the albedo (T,; -1: none)."""
+    coloured by at its corners' UVs (T, 3, 2), times the albedo (T,; -1: none), the
+    radiance it emits (T, 3), and whether it belongs to a closed mesh (T,; ``Emitters``)."""
     corners: np.ndarray
     normals: np.ndarray
     albedo: np.ndarray
     textures: np.ndarray
     uvs: np.ndarray
+    emission: np.ndarray
+    closed: np.ndarray
     images: list = ()
 
     def __post_init__(self):
@@ -76,6 +81,7 @@ class CasterSurfaces:
                                           np.ascontiguousarray(self.normals.reshape(-1, 3).T, np.float32))
         self.corner_points = columns.reshape(-1, 3).astype(np.int32)
         self.points = int(columns.max()) + 1 if len(columns) else 0
+        self.emitters = Emitters.of(self.corners, self.emission, self.closed)
 
     @property
     def size(self):
@@ -100,6 +106,7 @@ class CasterSurfaces:
     @property
     def nbytes(self):
         return sum(array.nbytes for array in (self.corners, self.normals, self.albedo, self.textures, self.uvs,
+                                              self.emission, self.closed,
                                               self.face_normals, self.edge_lengths, self.corner_points))
 
 

@@ -105,10 +105,10 @@ def cone_integral(cos_theta, sin2):
 
 def polygon_integral(corners, positions, normals):
     """Lambert's formula: the integral of max(cos, 0) over the solid angle of a convex polygon
-    (``corners`` (3, K), in order) seen from each point, the polygon clipped to the point's
-    horizon; (k,).  The sign is the winding's: positive where the corners turn anticlockwise
-    about the normal as the point sees them."""
-    relative = corners[:, :, None] - positions[:, None, :]               # (3, K, k)
+    (``corners`` (3, K), in order, or one per point (3, K, k)) seen from each point, the
+    polygon clipped to the point's horizon; (k,).  The sign is the winding's: positive where
+    the corners turn anticlockwise about the normal as the point sees them."""
+    relative = (corners if corners.ndim == 3 else corners[:, :, None]) - positions[:, None, :]   # (3, K, k)
     heights = np.einsum('ik,ijk->jk', normals, relative)                 # (K, k)
     total = np.empty(positions.shape[1], np.float64)
     across = (heights < 0.0).any(axis=0)

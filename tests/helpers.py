@@ -219,15 +219,15 @@ def relight():
 
 
 def diffuse_material(name, rgb, shader='ShaderNodeBsdfDiffuse'):
-    """A material whose surface is one ``shader`` node (Diffuse or Principled BSDF) of colour
-    ``rgb``; returns (material, the shader node)."""
+    """A material whose surface is one ``shader`` node (Diffuse, Principled BSDF or Emission)
+    of colour ``rgb``; returns (material, the shader node)."""
     material = bpy.data.materials.new(name)
     if bpy.app.version < (5, 0, 0):
         material.use_nodes = True
     tree = material.node_tree
     tree.nodes.clear()
     output, node = tree.nodes.new('ShaderNodeOutputMaterial'), tree.nodes.new(shader)
-    node.inputs['Color' if shader == 'ShaderNodeBsdfDiffuse' else 'Base Color'].default_value = (*rgb, 1.0)
+    node.inputs['Base Color' if shader == 'ShaderNodeBsdfPrincipled' else 'Color'].default_value = (*rgb, 1.0)
     tree.links.new(node.outputs[0], output.inputs['Surface'])
     return material, node
 

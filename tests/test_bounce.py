@@ -184,3 +184,56 @@ def test_bounced_light_is_the_same_every_bake(scene):
     select_only(floor)
     _, second = bake([floor, wall], bounces=2, world_samples=16)
     assert all(np.array_equal(first[name], second[name]) for name in first)
+
+
+@pytest.mark.parametrize('light', ['AREA', 'EMISSIVE'])
+@pytest.mark.parametrize('bounces', [1, 4])
+def test_the_cornell_box_as_in_cycles_at_the_default_rays(scene, light, bounces):
+    """Red and green walls, two white boxes, a ceiling light (an area light, or an emissive
+    panel of as much power): every mesh's median within 3 % of Cycles' and its mean absolute
+    error within 5 % at the default 64 rays (Cycles at 512 samples)."""
+    from cornell_box import cornell_box
+    cycles_stage(scene)
+    meshes, _ = cornell_box(light, 16)
+    result, ours = bake(meshes, bounces=bounces, world_samples=64)
+    assert not result.warnings
+    baked = np.concatenate([ours[obj.name] for obj in meshes])
+    cycles = np.concatenate([cycles_bake_bounced(obj, 2 * RAYS, bounces) for obj in meshes])
+    total, median, error = lit_share(baked, cycles)
+    assert abs(total - 1.0) < 0.03 and abs(median - 1.0) < 0.03 and error < 0.05, (total, median, error)
+    # Colour bleeds: the floor is redder by the red wall than by the green one.
+    floor = ours["Floor"]
+    x = np.array([vertex.co.x for vertex in meshes[0].data.vertices])
+    assert (floor[x < -0.7, 0] / floor[x < -0.7, 1]).mean() > 1.1 * (floor[x > 0.7, 0] / floor[x > 0.7, 1]).mean()
+
+
+def emissive_tube(segments, rings):
+    """A tube 1 long and 0.04 wide along X, 0.5 above the floor, emitting 20."""
+    material, node = diffuse_material("Neon", (1.0, 0.6, 0.2), 'ShaderNodeEmission')
+    node.inputs['Strength'].default_value = 20.0
+    bpy.ops.mesh.primitive_cylinder_add(vertices=segments, radius=0.02, depth=1.0, location=(0.0, 0.0, 0.5),
+                                        rotation=(0.0, math.pi / 2, 0.0))
+    tube = bpy.context.active_object
+    if rings > 1:
+        bpy.ops.object.mode_set(mode='EDIT')
+        bpy.ops.mesh.select_all(action='SELECT')
+        bpy.ops.mesh.subdivide(number_cuts=rings - 1)
+        bpy.ops.object.mode_set(mode='OBJECT')
+    tube.data.materials.append(material)
+    return tube
+
+
+@pytest.mark.parametrize('rings', [1, 8])
+def test_an_emissive_tube_lights_the_floor_as_in_cycles_without_bounces(scene, rings):
+    """A neon tube (a closed mesh: its inner side's light stays in it) lights the floor
+    exactly where nothing is in the way, its shadow under a plane sampled: no speckles at the
+    default 16 shadow samples."""
+    cycles_stage(scene)
+    floor = add_grid("Floor", 2.0, 16, material=diffuse_material("White", (0.8, 0.8, 0.8))[0])
+    add_grid("Blocker", 0.3, 1, (0.3, 0.0, 0.25))   # a shadow under the tube
+    emissive_tube(32, rings)
+    result, ours = bake([floor], world_samples=64)
+    assert not result.warnings
+    cycles = cycles_bake_bounced(floor, 4 * RAYS, 0)
+    total, median, error = lit_share(ours["Floor"], cycles)
+    assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.04, (total, median, error)

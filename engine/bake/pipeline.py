@@ -24,7 +24,8 @@ from ..scene.geometry_cache import CACHE
 from ..scene.rendered import read_as_rendered
 from ..scene.objects import evaluated_mesh, read_topology, scene_lights
 from ..scene.world import scene_world
-from ..rays.indirect import bounced_steps, gather_steps, linking_warnings
+from ..rays.casters import emitting
+from ..rays.indirect import surface_light_steps
 from ..rays.visibility import Engines, needed_blockers, occlusion_steps, visibility_steps
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
@@ -81,6 +82,7 @@ class BakePlan:
     lights: list
     warnings: list
     world: object = None   # a kernels.world.World, when the bake lights with it
+    surfaces_light: bool = False   # whether casters' surfaces light the bake (they emit, or light bounces)
 
 
 @dataclass
@@ -107,29 +109,31 @@ def checked_kernel(method, table_size, rounding, dtype=np.float32):
         raise BakeError.of(error) from None
 
 
-def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None, light_names=None):
+def plan_bake(view, settings, meshes, warnings, world=None, attribute_names=None, light_names=None, emits=False):
     """Every check of a bake on the render's ``view`` of the scene, before anything is read
     or written: a BakePlan or a BakeError.  ``meshes`` (``bake_candidates``) are checked;
     ``world`` is the scene's (``scene_world``) when the bake lights with it;
     ``attribute_names`` are the color attributes the operation will write (default: the
-    settings' one), each checked on every mesh.  ``light_names`` keeps only those lights."""
+    settings' one), each checked on every mesh.  ``light_names`` keeps only those lights;
+    ``emits``: whether a caster's material emits light."""
     lights = []
     if settings.bake_type == 'LIGHTING':
         lights = scene_lights(view, light_names, warnings)
-        if not lights and world is None:
+        if not lights and world is None and not emits:
             why = in_parentheses(warning for warning in warnings if warning.startswith("Light '"))
             raise BakeError("No lights{why}: add a light that is enabled for renders, in a collection enabled for "
                             "renders and not excluded from the view layer, or give the scene a world "
                             "(with the World option on)", why=why)
         if world is not None and not np.any(world.rgb):
-            if not lights:
+            if not lights and not emits:
                 warnings.append(Message("World '{name}' gives no light and there are no lights: the bake is black",
                                         name=world.name))
             world = None
     names = attribute_names or [settings.attribute_name]
     targets = [_check(obj, view, settings, names, warnings) for obj in meshes]
     # A mesh without vertices gets nothing written, not even an empty attribute.
-    return BakePlan([target for target in targets if target.size], lights, warnings, world)
+    return BakePlan([target for target in targets if target.size], lights, warnings, world,
+                    settings.bake_type == 'LIGHTING' and (emits or settings.bounces_light))
 
 
 def read_scene(context, settings, meshes, warnings, attribute_names=None, light_names=None, rays=None,
@@ -152,14 +156,17 @@ def read_scene_parts(context, settings, meshes, warnings, attribute_names=None, 
     world = scene_world(context.scene, warnings) if settings.bake_type == 'LIGHTING' and settings.world else None
 
     def reader(view):
-        plan = plan_bake(view, settings, meshes, warnings, world, attribute_names, light_names)
+        emits = settings.bake_type == 'LIGHTING' and emitting(view)
+        plan = plan_bake(view, settings, meshes, warnings, world, attribute_names, light_names, emits)
         groups = list(_batches(plan.targets)) if batched else [plan.targets]
         batches = read_geometry_batches(groups, settings.domain)
         # Read while the render's meshes exist; the directions are found from it afterwards.
-        topologies = [_missing_topologies(geometry) for geometry in batches] if settings.casts_rays else []
+        topologies = [_missing_topologies(geometry) for geometry in batches] \
+            if settings.casts_rays or plan.surfaces_light else []
         if rays is not None and batches:
             rays.prepare(view, [geometry.source for geometry in batches],
-                         needed_blockers(settings, plan.lights, plan.world), warnings, settings.bounces_light)
+                         needed_blockers(settings, plan.lights, plan.world, plan.surfaces_light), warnings,
+                         plan.surfaces_light)
         return plan, batches, lambda: (step for missing in topologies for step in start_direction_steps(*missing))
     return read_as_rendered(context, reader)
 
@@ -276,14 +283,11 @@ def cast_light_steps(settings, plan, batches, shader, engines, kept=None):
     lights = shader.prepared(sources[0].frame) if sources else []
     direct = (kept.terms_steps(settings, lights, plan.world, sources) if kept
               else visibility_steps(settings, lights, plan.world, sources, engines))
-    terms = yield from scaled(direct, 0.0, 0.5 if settings.bounces_light else 1.0)
-    if settings.bounces_light and sources:
-        linking_warnings(lights, plan.warnings)
-        gather = yield from scaled(gather_steps(settings, sources, engines), 0.5, 0.9)
-        bounces = yield from scaled(bounced_steps(settings, gather, lights, plan.lights, plan.world, engines,
-                                                  sources[0].frame, settings.threads), 0.9, 1.0)
-        for visible, light in zip(terms, bounces):
-            visible.world = light_term(light) if visible.world is None else visible.world.plus(light)
+    terms = yield from scaled(direct, 0.0, 0.5 if plan.surfaces_light else 1.0)
+    surfaces = yield from scaled(surface_light_steps(settings, sources, lights, plan.lights, plan.world, engines,
+                                                     plan.warnings), 0.5, 1.0) if sources else None
+    for visible, light in zip(terms, surfaces or ()):   # it shades as the world does, and is not linked
+        visible.world = light_term(light) if visible.world is None else visible.world.plus(light)
     return _received(terms, batches, lights)
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from ...kernels.geometry import MAGNITUDE_LIMIT, MAX_MAGNITUDE, normal_matrix
 from ..errors import Message
-from ..scene.materials import corner_albedo, slot_colours
+from ..scene.materials import corner_albedo, emits, slot_colours
 from ..scene.rendered import adaptive_subdivision
 from ..scene.objects import read_array
 
@@ -71,7 +71,8 @@ def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None, surfaces=
             yield _moved_copy(obj, matrix, frame)
             continue
         colours = None if surfaces is None else slot_colours(obj, warnings, named, images)
-        for positions, triangles, normals, corners, materials in _object_triangles(obj, read, surfaces is not None):
+        for positions, triangles, normals, corners, materials, closed in _object_triangles(obj, read,
+                                                                                            surfaces is not None):
             if not len(triangles):
                 continue
             framed, kept, box = _kept_triangles(positions, triangles, matrix, frame)
@@ -84,7 +85,8 @@ def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None, surfaces=
                 group, size = [], 0
             surface = None if surfaces is None else (
                 _framed_normals(normals[kept], matrix),
-                *_albedo(obj, corners[kept], materials[kept], colours, images, surfaces.textures))
+                *_albedo(obj, corners[kept], materials[kept], colours, images, surfaces.textures),
+                np.full(int(kept.sum()), closed))
             group.append((framed, triangles[kept], box, surface))
             size += len(framed)
     if group:
@@ -98,8 +100,8 @@ def caster_meshes(view, frame, new_mesh, blockers=None, warnings=None, surfaces=
 
 def _object_triangles(obj, read, surfaces):
     """Pieces (positions (V, 3) float32, triangles (T, 3) int32, and with ``surfaces`` the
-    triangles' corner normals (T, 3, 3) and material indices (T,), else None) of an object in
-    its own space, each of at most ``GROUP`` vertices, read once per geometry (``read``: by
+    triangles' corner normals (T, 3, 3), corners (T, 3) and material indices (T,), else None,
+    and whether they close a volume) of an object in its own space, each of at most ``GROUP`` vertices, read once per geometry (``read``: by
     its data's address, for the instances of one mesh)."""
     key = obj.data.as_pointer()
     if key not in read:
@@ -109,28 +111,37 @@ def _object_triangles(obj, read, surfaces):
 
 def _mesh_triangles(mesh, surfaces):
     if not len(mesh.polygons):
-        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32), None, None, None
+        return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.int32), None, None, None, False
     positions = read_array(mesh.attributes['position'].data, 'vector', len(mesh.vertices), 3, np.float32)
     mesh.calc_loop_triangles()
     count = len(mesh.loop_triangles)
     triangles = read_array(mesh.loop_triangles, 'vertices', count, 3, np.int32)
     if not surfaces:
-        return positions, triangles, None, None, None
+        return positions, triangles, None, None, None, False
     corners = read_array(mesh.loop_triangles, 'loops', count, 3, np.int32)
     normals = read_array(mesh.corner_normals, 'vector', len(mesh.loops), 3, np.float32)[corners]
     return positions, triangles, normals, corners, read_array(mesh.loop_triangles, 'material_index', count, 1,
-                                                              np.int32)
+                                                              np.int32), _closed(triangles)
+
+
+def _closed(triangles):
+    """Whether triangles (T, 3) close a volume: each edge is two triangles'."""
+    edges = np.sort(np.stack([triangles, np.roll(triangles, -1, axis=1)], axis=2).reshape(-1, 2), axis=1)
+    _, counts = np.unique(edges[:, 0].astype(np.int64) << 32 | edges[:, 1], return_counts=True)
+    return bool((counts == 2).all())
 
 
 def _albedo(obj, corners, materials, colours, images, textures):
     """(albedo (T, 3, 3) at the triangles' corners, each triangle's texture (T,) among
-    ``textures`` (-1: none; images are added to it as met), its corners' UVs (T, 3, 2))."""
+    ``textures`` (-1: none; images are added to it as met), its corners' UVs (T, 3, 2), the
+    radiance (T, 3) it emits)."""
+    emission = np.array([colour.emission for colour in colours], np.float32)[np.minimum(materials, len(colours) - 1)]
     if corners is None:   # a point cloud: its first material's colour, if a constant
         albedo = np.broadcast_to(np.float32(colours[0].rgb), (len(materials), 3, 3))
-        return albedo, np.full(len(materials), -1, np.int32), np.zeros((len(materials), 3, 2), np.float32)
+        return albedo, np.full(len(materials), -1, np.int32), np.zeros((len(materials), 3, 2), np.float32), emission
     albedo, imaged = corner_albedo(obj.data, corners, materials, colours)
     if imaged is None:
-        return albedo, np.full(len(corners), -1, np.int32), np.zeros(corners.shape + (2,), np.float32)
+        return albedo, np.full(len(corners), -1, np.int32), np.zeros(corners.shape + (2,), np.float32), emission
     slots, uvs = imaged
     numbers = np.full(len(colours) + 1, -1, np.int32)
     for slot, colour in enumerate(colours):
@@ -140,7 +151,13 @@ def _albedo(obj, corners, materials, colours, images, textures):
                 textures.append(colour.image)
                 known = len(textures) - 1
             numbers[slot] = known
-    return albedo, numbers[slots], uvs
+    return albedo, numbers[slots], uvs, emission
+
+
+def emitting(view):
+    """Whether a caster the render shows has a material that emits light."""
+    named = {}
+    return any(emits(obj, named) for obj, _, _ in caster_instances(view))
 
 
 def _framed_normals(normals, matrix):
@@ -168,7 +185,8 @@ def _point_spheres(obj):
         spheres = np.arange(len(centres[part]), dtype=np.int32) * len(corners)
         triangles = (faces[None] + spheres[:, None, None]).reshape(-1, 3)
         normals = np.tile(corners[faces], (len(spheres), 1, 1)).astype(np.float32)   # a unit sphere's
-        pieces.append((positions.astype(np.float32), triangles, normals, None, np.zeros(len(triangles), np.int32)))
+        pieces.append((positions.astype(np.float32), triangles, normals, None, np.zeros(len(triangles), np.int32),
+                       True))
     return pieces
 
 

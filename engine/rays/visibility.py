@@ -31,12 +31,13 @@ def receivers_box(sources):
     return np.min(lows, axis=0), np.max(highs, axis=0)
 
 
-def needed_blockers(settings, lights, world):
-    """The blocker sets a bake casts against: every caster (None) for the world, AO and
-    bounced light, and each light's shadow linking for the lights that cast shadows."""
+def needed_blockers(settings, lights, world, surfaces_light=False):
+    """The blocker sets a bake casts against: every caster (None) for the world, AO and the
+    light of the casters' surfaces (``surfaces_light``: emitted or bounced), and each light's
+    shadow linking for the lights that cast shadows."""
     if settings.bake_type == 'AO':
         return {None}
-    every = {None} if settings.bounces_light or (settings.shadows and world is not None) else set()
+    every = {None} if surfaces_light or (settings.shadows and world is not None) else set()
     if not settings.shadows:
         return every
     return {light.blockers for light in lights if light.shadow} | every
@@ -72,8 +73,9 @@ class Engines:
                                                  wanted)
 
     def surface_engine(self):
-        """The engine of every caster, with their surfaces (``prepare``)."""
-        return self._made[None]
+        """The engine of every caster when it keeps their surfaces (``prepare``), else None."""
+        engine = self._made.get(None)
+        return engine if engine is not None and engine.surfaces is not None else None
 
     def tree_steps(self):
         """Let Blender build the engines' ray trees now (it does at an engine's first cast),

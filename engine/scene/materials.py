@@ -20,18 +20,19 @@ DIFFUSE_SHADERS = {'ShaderNodeBsdfDiffuse': 'Color', 'ShaderNodeBsdfPrincipled':
 class SurfaceColour:
     """A material slot's albedo: ``rgb`` (linear), or the colour attribute ``attribute`` at
     each corner, or ``image`` (pixels (H, W, 3) linear) at the UV map ``uv_map`` ('' the
-    active render one)."""
+    active render one); and the light it emits."""
     rgb: tuple = DEFAULT_ALBEDO
     attribute: str = None
     image: np.ndarray = None
     uv_map: str = ''
+    emission: tuple = (0.0, 0.0, 0.0)   # radiance: colour times strength
 
 
 def slot_colours(obj, warnings, named, images):
     """The SurfaceColour of each material slot of ``obj`` (at least one: an object without
     materials is Cycles' default grey); a colour not read exactly is the material's viewport
     colour, with a warning naming it (``named``: materials warned of; ``images``: pixels by
-    image, read once)."""
+    image, read once; None: none read)."""
     return [surface_colour(slot.material, warnings, named, images) for slot in obj.material_slots] \
         or [SurfaceColour()]
 
@@ -55,23 +56,37 @@ def _node_colour(tree, images):
     node = _linked(_active_output(tree).inputs['Surface'])
     if node is None:   # no surface: black in Cycles
         return SurfaceColour((0.0, 0.0, 0.0))
+    if node.bl_idname == 'ShaderNodeEmission':
+        return SurfaceColour((0.0, 0.0, 0.0), emission=_emission(node, 'Color', 'Strength'))
     if node.bl_idname not in DIFFUSE_SHADERS:
         raise Unread(Message("its Surface is a {node} node", node=node.name))
+    emission = _emission(node, 'Emission Color', 'Emission Strength') if 'Emission Strength' in node.inputs \
+        else (0.0, 0.0, 0.0)
     socket = node.inputs[DIFFUSE_SHADERS[node.bl_idname]]
     source = _linked(socket)
     if source is None:
-        return SurfaceColour(tuple(socket.default_value[:3]))
+        return SurfaceColour(tuple(socket.default_value[:3]), emission=emission)
     if source.bl_idname == 'ShaderNodeVertexColor':
-        return SurfaceColour(attribute=source.layer_name)
+        return SurfaceColour(attribute=source.layer_name, emission=emission)
     if source.bl_idname == 'ShaderNodeAttribute' and source.attribute_type == 'GEOMETRY':
-        return SurfaceColour(attribute=source.attribute_name)
+        return SurfaceColour(attribute=source.attribute_name, emission=emission)
     if source.bl_idname == 'ShaderNodeTexImage':
-        return _image_colour(source, images)
+        return _image_colour(source, images, emission)
     raise Unread(Message("the {socket} of its {node} node comes from a {source} node", socket=socket.name,
                           node=node.name, source=source.name))
 
 
-def _image_colour(texture, images):
+def _emission(node, colour, strength):
+    """A node's emitted radiance (its colour times its strength), both constants."""
+    sockets = [node.inputs[colour], node.inputs[strength]]
+    for socket in sockets:
+        if _linked(socket) is not None:
+            raise Unread(Message("the {socket} of its {node} node comes from another node", socket=socket.name,
+                                 node=node.name))
+    return tuple(float(sockets[1].default_value) * value for value in sockets[0].default_value[:3])
+
+
+def _image_colour(texture, images, emission):
     image = texture.image
     if image is None or texture.projection != 'FLAT' or texture.extension != 'REPEAT':
         raise Unread(Message("its {node} node has no image, or is not a flat repeated one", node=texture.name))
@@ -83,9 +98,11 @@ def _image_colour(texture, images):
         elif not (vector.bl_idname == 'ShaderNodeTexCoord' and texture.inputs['Vector'].links[0].from_socket.name == 'UV'):
             raise Unread(Message("its {node} node's vector comes from a {source} node", node=texture.name,
                                   source=vector.name))
+    if images is None:   # only its emission is asked for
+        return SurfaceColour(emission=emission)
     if image.name_full not in images:
         images[image.name_full] = image_pixels(image)
-    return SurfaceColour(image=images[image.name_full], uv_map=uv_map)
+    return SurfaceColour(image=images[image.name_full], uv_map=uv_map, emission=emission)
 
 
 def _active_output(tree):
@@ -105,6 +122,17 @@ def _linked(socket):
     if link.is_muted or not link.is_valid or link.from_node.mute:
         raise Unread(Message("its {socket} link or node is muted or invalid", socket=socket.name))
     return link.from_node
+
+
+def emits(obj, named):
+    """Whether a material of ``obj`` emits light (``named``: materials already seen, with whether)."""
+    for slot in obj.material_slots:
+        material = slot.material
+        if material is not None and material.name_full not in named:
+            named[material.name_full] = any(surface_colour(material, [], set(), None).emission)
+        if material is not None and named[material.name_full]:
+            return True
+    return False
 
 
 def corner_albedo(mesh, corners, materials, colours):
