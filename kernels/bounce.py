@@ -343,10 +343,11 @@ class Gather:
         return [bounced(kept, self.nodes, light, size) for kept, size in zip(self.elements, self.sizes)]
 
 
-def gather_steps_all(sources, caster, surfaces, bounces, samples):
-    """A ``Gather`` of the ``sources``' elements to ``bounces`` bounces, as steps yielding
-    ``(done, total)`` elements of each pass in turn: each source's rays, then the rays of the
-    nodes each bounce finds (a node first found at the last bounce casts none)."""
+def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples):
+    """A ``Gather`` of the ``sources``' elements to ``bounces`` bounces, ``samples`` rays each,
+    as steps yielding ``(done, total)`` elements of each pass in turn: each source's rays,
+    then ``node_samples`` of each node each bounce finds (one first found at the last bounce
+    casts none)."""
     elements = []
     for source in sources:
         elements.append((yield from gather_steps(source, caster, surfaces, samples)))
@@ -357,7 +358,7 @@ def gather_steps_all(sources, caster, surfaces, bounces, samples):
         if not len(new):
             break
         offset = sum(len(found) for found in gathering)
-        kept = yield from gather_steps(nodes.source(new, sources[0].frame), caster, surfaces, samples)
+        kept = yield from gather_steps(nodes.source(new, sources[0].frame), caster, surfaces, node_samples)
         for rays in kept:   # the nodes' rays, numbered among every gathering node
             rays.start, rays.stop = rays.start + offset, rays.stop + offset
         gathering.append(new)

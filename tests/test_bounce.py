@@ -237,3 +237,46 @@ def test_an_emissive_tube_lights_the_floor_as_in_cycles_without_bounces(scene, r
     cycles = cycles_bake_bounced(floor, 4 * RAYS, 0)
     total, median, error = lit_share(ours["Floor"], cycles)
     assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.04, (total, median, error)
+
+
+def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_the_bounces_again(scene):
+    from helpers import live_session, relight
+    floor, wall = floor_and_wall(scene)
+    bpy.data.objects.remove(next(obj for obj in scene.objects if obj.type == 'LIGHT'))
+    lamp = add_light('POINT', "Lamp", location=(-0.4, 0.2, 1.2), energy=60.0)
+    options = scene.lambert_bake
+    options.bounces, options.world, options.world_samples, options.shadows = 2, False, 32, True
+    with live_session(wall) as live:
+        bpy.context.evaluated_depsgraph_get()
+        gather = next(value for key, value in live.visibility.surfaces.items() if key[0] == 'gather')
+        casts = live.visibility.casts
+        lamp.location = (0.3, -0.3, 1.0)   # the light moves: its own shadow rays, at the wall and where light bounces
+        relight()
+        assert live.visibility.casts == casts + 2
+        assert next(value for key, value in live.visibility.surfaces.items() if key[0] == 'gather') is gather
+        relit = read_colors(wall.data, "LambertBake")[:, :3]
+    _, fresh = bake([wall], bounces=2, world_samples=32)
+    assert np.allclose(relit, fresh["Wall"], rtol=1e-4, atol=1e-7) and relit.max() > 0.05
+
+
+def test_the_comparison_bounces_the_same_light_for_every_method(scene, tmp_path):
+    """The paper's methods change only the direct light: each method's compared bake less its
+    own direct bake is the same bounced light, the exact cosine's, and the report says so."""
+    import json
+    floor, wall = floor_and_wall(scene)
+    options = scene.lambert_bake
+    options.bounces, options.world, options.world_samples, options.shadows = 1, False, 32, True
+    select_only(floor, wall)
+    assert bpy.ops.lambert_bake.compare(directory=str(tmp_path)) == {'FINISHED'}
+    (folder,) = [path for path in tmp_path.iterdir() if path.is_dir()]
+    report = json.loads((folder / "report.json").read_text())
+    assert report['scene']['bounces'] == 1 and "change only the direct light" in (folder / "report.md").read_text()
+    bounced = []
+    for entry in report['methods']:
+        method, *table = entry['label'].split()   # REFERENCE, INTEGRATED 21, SQRT_TABLE 201 NEAREST
+        table = dict(zip(('table_size', 'rounding'), [int(table[0])] + table[1:])) if table else {}
+        compared = np.concatenate([read_colors(obj.data, entry['attribute'])[:, :3] for obj in (floor, wall)])
+        _, direct = bake([floor, wall], method=method, world_samples=32, **table)
+        bounced.append(compared - np.concatenate([direct["Floor"], direct["Wall"]]))
+    assert len(bounced) >= 3 and bounced[0][:, 0].max() > 0.05
+    assert all(np.allclose(light, bounced[0], rtol=1e-4, atol=1e-5) for light in bounced[1:])

@@ -284,8 +284,8 @@ def cast_light_steps(settings, plan, batches, shader, engines, kept=None):
     direct = (kept.terms_steps(settings, lights, plan.world, sources) if kept
               else visibility_steps(settings, lights, plan.world, sources, engines))
     terms = yield from scaled(direct, 0.0, 0.5 if plan.surfaces_light else 1.0)
-    surfaces = yield from scaled(surface_light_steps(settings, sources, lights, plan.lights, plan.world, engines,
-                                                     plan.warnings), 0.5, 1.0) if sources else None
+    surfaces = (yield from scaled(surface_light_steps(settings, sources, lights, plan.lights, plan.world, engines,
+                                                      plan.warnings, kept), 0.5, 1.0)) if sources else None
     for visible, light in zip(terms, surfaces or ()):   # it shades as the world does, and is not linked
         visible.world = light_term(light) if visible.world is None else visible.world.plus(light)
     return _received(terms, batches, lights)

@@ -30,6 +30,8 @@ def scene_facts(plan, geometry, settings, resolution, anti_aliasing, camera):
         'light_count': len(plan.lights),
         'world': plan.world.name if plan.world else None,
         'world_samples': settings.world_samples,
+        'bounces': settings.bounces,
+        'surfaces_light': plan.surfaces_light,
         'resolution': list(resolution),
         'anti_aliasing': anti_aliasing,
         'camera': camera,
@@ -159,6 +161,9 @@ def markdown(report):
         f"{measurement['end_to_end']} (the read took {measurement['geometry_read_ms']:.1f} ms). Shadows "
         f"({'on' if scene['shadows'] else 'off'}, {scene['shadow_samples']} samples per soft light): "
         f"{measurement['visibility']}, {measurement['visibility_ms']:.1f} ms.",
+        *([f"Light from the meshes' surfaces ({scene['bounces']} bounces, and what emissive materials give) is in "
+           "every method's bake alike, computed once with the exact cosine: the methods change only the direct "
+           "light of the lights."] if scene['surfaces_light'] else []),
         f"Vertex error: {measurement['vertex_error']}. Image error: {measurement['image_error']}; eq. 6 is the "
         "paper's: the sum over pixels and channels of |reference - method|, divided by 3 x pixels, as a "
         "percentage of 255.",

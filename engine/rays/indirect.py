@@ -4,6 +4,8 @@ what bounces (``kernels.bounce``): rays from the baked elements that keep what t
 light at those hits from the bake's own lights, world and emitters, and its bounces.  See
 docs/design.md."""
 
+from dataclasses import replace
+
 import numpy as np
 
 from ...kernels.bounce import HitCaster, gather_steps_all
@@ -14,35 +16,68 @@ from ...kernels.shading import Shader
 from ..errors import Message
 from .visibility import occlusion, receivers_box, visibility_steps
 
+NODE_SAMPLES_LEAST = 8
 
-def surface_light_steps(settings, sources, lights, scene_lights, world, engines, warnings):
+
+def surface_light_steps(settings, sources, lights, scene_lights, world, engines, warnings, kept=None):
     """Per source, the light (3, N) float32 its elements receive from the casters' surfaces
     (emitted, and with ``settings.bounces`` bounced; None when there is neither), as steps
     yielding ``(what, fraction done)``.  ``lights`` as prepared for the bake, ``scene_lights``
-    as read; the bounces' light is the exact cosine's, whatever the bake's method."""
+    as read; the bounces' light is the exact cosine's, whatever the bake's method.  ``kept``
+    (live relighting's ``KeptVisibility``) keeps the rays' hits, the emitters' light and each
+    light's terms where light bounces: a moved light casts only its own shadow rays."""
     engine = engines.surface_engine()
     emitters = engine.surfaces.emitters if engine is not None else None
     if engine is None or not (settings.bounces_light or emitters is not None):
         return None
+    before = kept.surfaces if kept is not None else {}
+    after = {}
+
+    def reuse(key, steps):
+        """What ``steps`` give, or what was kept under ``key``; kept again."""
+        after[key] = before[key] if key in before else (yield from steps())
+        return after[key]
+
+    rays = (settings.shadows, settings.shadow_samples)
     light = []
     for number, source in enumerate(sources):
-        light.append((yield from _emitted(settings, source, emitters, engines,
-                                          lambda done, number=number: (number + done) / len(sources) / 2)))
+        light.append((yield from reuse(('emitted', number, rays), lambda source=source, number=number: _emitted(
+            settings, source, emitters, engines, lambda done: (number + done) / len(sources) / 2))))
     if settings.bounces_light:
         _linking_warnings(lights, warnings)
-        caster = HitCaster(engine.cast_faces, occlusion(engine, receivers_box(sources)).reach)
-        gather = yield from passed_on(gather_steps_all(sources, caster, engine.surfaces, settings.bounces,
-                                                       settings.world_samples),
-                                      lambda step: ("Bounced light", 0.5 + 0.4 * step[0] / max(step[1], 1)))
+        gather_key = ('gather', settings.bounces, settings.world_samples)
+        if kept is not None and gather_key not in before:
+            kept.nodes.clear()   # other nodes
+        gather = yield from reuse(gather_key, lambda: _gathered(settings, sources, engine))
         nodes = gather.nodes.source(np.arange(gather.nodes.size), sources[0].frame)
-        (visible,) = yield from passed_on(visibility_steps(settings, lights, world, [nodes], engines),
-                                          lambda step: ("Light where it bounces", 0.9 + 0.05 * step[1]))
+        at_nodes = node_settings(settings)
+        terms = kept.nodes.terms_steps(at_nodes, lights, world, [nodes], engines) if kept is not None else \
+            visibility_steps(at_nodes, lights, world, [nodes], engines)
+        (visible,) = yield from passed_on(terms, lambda step: ("Light where it bounces", 0.9 + 0.05 * step[1]))
         direct = Shader(build_kernel('REFERENCE'), scene_lights, threads=settings.threads).shade(
             nodes, factors=visible.factors, world=visible.world)[:, :3].T
-        direct = direct + (yield from _emitted(settings, nodes, emitters, engines, lambda done: 0.95 + 0.05 * done))
+        direct = direct + (yield from reuse(gather_key + ('emitted',) + rays, lambda: _emitted(
+            settings, nodes, emitters, engines, lambda done: 0.95 + 0.05 * done)))
         light = [own + brought for own, brought in zip(light, gather.light(np.ascontiguousarray(direct.T,
                                                                                                    np.float32)))]
+    if kept is not None:
+        kept.surfaces = after
     return light
+
+
+def node_settings(settings):
+    """The settings of the rays where light bounces: a quarter of the World Samples, at least
+    ``NODE_SAMPLES_LEAST``, since a node's light reaches the bake averaged over the many rays
+    that hit around it."""
+    return replace(settings, world_samples=max(NODE_SAMPLES_LEAST, settings.world_samples // 4))
+
+
+def _gathered(settings, sources, engine):
+    """The sources' Gather (``kernels.bounce``), as steps."""
+    caster = HitCaster(engine.cast_faces, occlusion(engine, receivers_box(sources)).reach)
+    return (yield from passed_on(gather_steps_all(sources, caster, engine.surfaces, settings.bounces,
+                                                  settings.world_samples, node_settings(settings).world_samples),
+                                 lambda step: ("Bounced light", 0.5 + 0.4 * step[0] / max(step[1], 1))))
 
 
 def _emitted(settings, source, emitters, engines, fraction):

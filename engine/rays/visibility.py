@@ -155,19 +155,59 @@ def occlusion_steps(settings, sources, distance, engines):
     return values
 
 
+class KeptTerms:
+    """What ``visibility_steps`` gives one list of sources, kept between bakes: a light is cast
+    again when it moves or changes its shape or samples, the world when its image, mapping or
+    samples change (its colour and strength cast nothing)."""
+
+    def __init__(self):
+        self._kept = {}
+        self.casts = 0   # lights and worlds whose rays were cast, for the tests and the benchmark
+
+    def terms_steps(self, settings, lights, world, sources, engines):
+        """What ``visibility_steps`` gives, as steps, casting only what is not kept."""
+        rays = (settings.shadows, settings.shadow_samples)
+        wanted = {(light.geometry, rays): light for light in lights}
+        world_key = ('world', world.signature, settings.shadows, settings.world_samples,
+                     settings.adaptive_sampling) if world else None
+        missing = [key for key in wanted if key not in self._kept]
+        passes = [light_pass(settings, wanted[key], sources, engines) for key in missing]
+        if world is not None and world_key not in self._kept:   # kept before its colour and strength
+            missing.append(world_key)
+            passes.append(world_pass(settings, world, sources, engines))
+        results = yield from cast_passes(passes, sources)
+        self.casts += len(missing)
+        kept = {key: self._kept[key] for key in list(wanted) + [world_key] if key in self._kept}
+        kept.update(zip(missing, results))
+        self._kept = kept
+        worlds = [term.times(world.rgb) for term in kept[world_key]] if world is not None else [None] * len(sources)
+        return [Visibility([kept[(light.geometry, rays)][number] for light in lights], worlds[number])
+                for number in range(len(sources))]
+
+    def clear(self):
+        self._kept = {}
+
+
 class KeptVisibility:
     """Visibility kept between bakes of the same objects (live relighting): ``prepare`` and
-    ``terms`` do what ``Engines.prepare`` and ``visibility`` do, with its own engines.  What is kept is
-    dropped when the frame, the elements or, by the count of foreign changes
-    (``CHANGES.shadow_changes``), any caster may have changed; a light is cast again when it moves or changes its
-    shape or samples, the world when its image, mapping or samples change (its colour and
-    strength cast nothing); ``close`` removes the engines."""
+    ``terms_steps`` do what ``Engines.prepare`` and ``visibility_steps`` do, with its own
+    engines, keeping each light's and the world's terms (``KeptTerms``), and for the light of
+    the casters' surfaces (``indirect``) what the rays from the elements hit, the terms at
+    those hits and the emitters' light.  All is dropped when the frame, the elements or, by
+    the count of foreign changes (``CHANGES.shadow_changes``), any caster may have changed;
+    ``close`` removes the engines."""
 
     def __init__(self):
         self.engines = Engines()
         self._state = None
-        self._kept = {}
-        self.casts = 0   # lights and worlds whose rays were cast, for the tests and the benchmark
+        self._elements = KeptTerms()
+        self.nodes = KeptTerms()     # the terms at the nodes the rays hit (``indirect``)
+        self.surfaces = {}           # what ``indirect`` keeps: the gather and the emitters' light
+
+    @property
+    def casts(self):
+        """Lights and worlds whose rays were cast, at the elements and where light bounces."""
+        return self._elements.casts + self.nodes.casts
 
     def prepare(self, view, sources, blocker_sets, warnings=None, surfaces=False):
         """Drop what was kept when the sources or a caster may have changed, then make the
@@ -180,24 +220,11 @@ class KeptVisibility:
 
     def terms_steps(self, settings, lights, world, sources):
         """What ``visibility_steps`` gives, as steps, casting only what is not kept."""
-        rays = (settings.shadows, settings.shadow_samples)
-        wanted = {(light.geometry, rays): light for light in lights}
-        world_key = ('world', world.signature, settings.shadows, settings.world_samples,
-                     settings.adaptive_sampling) if world else None
-        missing = [key for key in wanted if key not in self._kept]
-        passes = [light_pass(settings, wanted[key], sources, self.engines) for key in missing]
-        if world is not None and world_key not in self._kept:   # kept before its colour and strength
-            missing.append(world_key)
-            passes.append(world_pass(settings, world, sources, self.engines))
-        results = yield from cast_passes(passes, sources)
-        self.casts += len(missing)
-        kept = {key: self._kept[key] for key in list(wanted) + [world_key] if key in self._kept}
-        kept.update(zip(missing, results))
-        self._kept = kept
-        worlds = [term.times(world.rgb) for term in kept[world_key]] if world is not None else [None] * len(sources)
-        return [Visibility([kept[(light.geometry, rays)][number] for light in lights], worlds[number])
-                for number in range(len(sources))]
+        return (yield from self._elements.terms_steps(settings, lights, world, sources, self.engines))
 
     def close(self):
         self.engines.close()
-        self._state, self._kept = None, {}
+        self._state = None
+        self._elements.clear()
+        self.nodes.clear()
+        self.surfaces = {}
