@@ -22,7 +22,7 @@ _LABELS = {
     "Channel": "Canal", "Normalize": "Normalizar", "Topology Modifiers": "Modificadores de topologia",
     "Intensity": "Intensidade", "Ambient": "Ambiente", "Shadows": "Sombras", "Shadow Samples": "Amostras de sombra",
     "World Samples": "Amostras do mundo", "Adaptive Sampling": "Amostragem adaptativa",
-    "AO Distance": "Distância da OA", "Threads": "Threads",
+    "AO Distance": "Distância da OA", "Threads": "Threads", "Bounced Light": "Luz rebatida", "Bounces": "Rebatidas",
     "Overwrite": "Sobrescrever",
     # Their choices (R, G, B, A and RGB stay as they are)
     "Lighting": "Iluminação", "Ambient Occlusion": "Oclusão ambiente", "Vertex": "Vértice",
@@ -138,6 +138,16 @@ _MESSAGES = {
     "World '{name}' ({reason}) is read through a Cycles render: enable the Cycles add-on":
         "O mundo '{name}' ({reason}) é lido por uma renderização do Cycles: habilite o add-on Cycles",
     "its Surface is a {node} node": "sua Superfície é um nó {node}",
+    "Bounces must be from 0 to {most}, not {bounces}": "As rebatidas vão de 0 a {most}, não {bounces}",
+    "Light '{name}': its light linking is not applied to the light that bounces":
+        "Luz '{name}': sua vinculação de luz não se aplica à luz que rebate",
+    "Material '{name}': {reason}, so bounced light takes its Viewport Display colour":
+        "Material '{name}': {reason}, então a luz rebatida toma sua cor de Exibição na viewport",
+    "it has no Material Output": "ele não tem Saída de material",
+    "its {node} node has no image, or is not a flat repeated one":
+        "seu nó {node} não tem imagem, ou não é plano e repetido",
+    "its {node} node's vector comes from a {source} node": "o vetor do seu nó {node} vem de um nó {source}",
+    "the {socket} of its {node} node comes from a {source} node": "o {socket} do seu nó {node} vem de um nó {source}",
     "it has no World Output": "ele não tem Saída de mundo",
     "its {socket} link or node is muted or invalid": "sua ligação ou nó de {socket} está silenciado ou inválido",
     "the {socket} of its {node} node comes from another node": "o {socket} do seu nó {node} vem de outro nó",

@@ -54,15 +54,20 @@ def relative_error(values, reference, judged=None):
     return float(np.abs(values[judged] - reference[judged]).mean() / reference[judged].mean())
 
 
-def read_red(objects, name):
-    """The red channel of a color attribute over ``objects``, one array, float64."""
+def read_rgb(objects, name):
+    """The red, green and blue of a color attribute over ``objects``, one array (n, 3), float64."""
     parts = []
     for obj in objects:
         data = obj.data.color_attributes[name].data
         rgba = np.empty(len(data) * 4, np.float32)
         data.foreach_get('color', rgba)
-        parts.append(rgba[0::4].astype(np.float64))
+        parts.append(rgba.reshape(-1, 4)[:, :3].astype(np.float64))
     return np.concatenate(parts)
+
+
+def read_red(objects, name):
+    """The red channel of a color attribute over ``objects``, one array, float64."""
+    return read_rgb(objects, name)[:, 0]
 
 
 def first_bake(settings, rounds):

@@ -15,6 +15,7 @@ PRESETS = {
     "Final": {'shadow_samples': 64, 'world_samples': 256},
     "Game-ready 8-bit": {'color_type': 'BYTE_COLOR', 'normalize': True, 'blend_mode': 'REPLACE', 'channel': 'RGB'},
     "AO in Alpha": {'bake_type': 'AO', 'channel': 'A', 'blend_mode': 'REPLACE', 'color_type': 'BYTE_COLOR'},
+    "Bounced Light": {'bake_type': 'LIGHTING', 'bounces': 2},
 }
 PRESET_SUBDIR = "lambert_bake"   # under Blender's scripts/presets, where its preset menus look
 

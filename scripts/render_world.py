@@ -29,10 +29,9 @@ SKY_STRENGTH = 1.0
 LONGEST_EDGE = 100.0   # centimetres: the sky's light varies slowly; finer costs rays
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--out', type=pathlib.Path, default=REPO / 'out' / 'world')
-    args = parser.parse_args(argv)
+def atrium_under_the_sky(out):
+    """The paper's view of the Sponza under the sky image without its sun, its long edges
+    cut, set to render attributes, ``out`` made: (scene, meshes)."""
     if not (data_directory() / SPONZA).exists():
         sys.exit(f"{data_directory() / SPONZA} is absent: the Crytek Sponza lives in ../shared/data")
     load_lambert_bake(register=True)
@@ -45,7 +44,15 @@ def main(argv=None):
     scene.lambert_bake.ambient = (0.0, 0.0, 0.0)   # the sky is the ambient light now
     setup_attribute_render(scene)
     cut_long_edges(meshes, LONGEST_EDGE)
-    args.out.mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
+    return scene, meshes
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--out', type=pathlib.Path, default=REPO / 'out' / 'world')
+    args = parser.parse_args(argv)
+    scene, _ = atrium_under_the_sky(args.out)
     bake_and_render(scene, args.out / "sponza_sky.png", shadows=True, world=True)
     add_sun()
     bake_and_render(scene, args.out / "sponza_sky_sun.png", shadows=True, world=True)

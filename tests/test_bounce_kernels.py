@@ -1,0 +1,50 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Bounced light's nodes in numpy alone: a hit triangle's lattice, cut by the rays that find
+it, interpolates a light linear across it exactly, and its corners are shared."""
+
+import numpy as np
+import pytest
+
+from lambert_bake.kernels import bounce
+
+
+def surfaces(triangles):
+    corners = np.asarray(triangles, np.float32)
+    count = len(corners)
+    normals = np.tile(np.array([0.0, 0.0, 1.0], np.float32), (count, 3, 1))
+    return bounce.CasterSurfaces(corners, normals, np.ones((count, 3, 3), np.float32), np.full(count, -1, np.int32),
+                                 np.zeros((count, 3, 2), np.float32), np.zeros((count, 3), np.float32),
+                                 np.zeros(count, bool))
+
+
+def rays_hitting(face, count):
+    return bounce.KeptRays(0, 1, np.full((count, 1), face, np.int32), np.zeros((2, count, 1), np.float16),
+                           slice(None))
+
+
+@pytest.mark.parametrize('hits, cuts', [(10, 1), (16 * 9, 3), (16 * 49, 7), (10 ** 6, bounce.MOST_CUTS)])
+def test_a_hit_triangle_is_cut_by_its_rays_and_interpolates_a_linear_light_exactly(hits, cuts):
+    nodes = bounce.Nodes(surfaces([[[0, 0, 0], [1, 0, 0], [0, 1, 0]]]))
+    new = nodes.add([rays_hitting(0, hits)])
+    assert nodes.cuts[0] == cuts and len(new) == (cuts + 1) * (cuts + 2) // 2 == nodes.size
+    source = nodes.source(new, None)
+    light = (1.0 + 2.0 * source.positions[0] + 3.0 * source.positions[1]).astype(np.float64)
+    rng = np.random.default_rng(1)
+    weights = rng.random((2000, 2))
+    weights = np.where(weights.sum(axis=1, keepdims=True) > 1.0, 1.0 - weights, weights)
+    barycentric = np.column_stack([1.0 - weights.sum(axis=1), weights]).astype(np.float32)
+    cell, shares = nodes.cell(np.zeros(2000, np.int32), barycentric)
+    assert (shares > -1e-6).all() and np.allclose(shares.sum(axis=1), 1.0, atol=1e-6)
+    points = barycentric.astype(np.float64) @ np.array([[0, 0], [1, 0], [0, 1]], np.float64)
+    assert np.allclose((shares * light[cell]).sum(axis=1), 1.0 + 2.0 * points[:, 0] + 3.0 * points[:, 1], atol=1e-5)
+
+
+def test_triangles_share_the_nodes_of_their_corners_on_one_side_and_not_across_sides():
+    square = surfaces([[[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 0, 0], [1, 1, 0], [0, 1, 0]]])
+    nodes = bounce.Nodes(square)
+    nodes.add([rays_hitting(0, 1), rays_hitting(1, 1)])
+    assert nodes.size == 4   # the square's corners
+    nodes.add([rays_hitting(-(0 + 2), 1)])   # the first triangle's back
+    assert nodes.size == 7
+    backs = nodes.source(np.arange(4, 7), None)
+    assert np.allclose(backs.normals, [[0], [0], [-1]])
