@@ -289,6 +289,7 @@ _MESSAGES = {
     "{baked} from {lights} light(s){world} with {method} in {time}":
         "{baked} a partir de {lights} luz(es){world} com {method} em {time}",
     " and the world '{name}'": " e do mundo '{name}'",
+    "{world}, {bounces} bounce(s)": "{world}, {bounces} rebatida(s)",
     "{method} ({entries:,} entries, {rounding})": "{method} ({entries:,} entradas, {rounding})",
     "{milliseconds:.1f} ms{normalized}": "{milliseconds:.1f} ms{normalized}",
     ", normalized by {factor:.4g}": ", normalizado por {factor:.4g}",

@@ -6,12 +6,13 @@ Indirect passes (no Color pass, every sample taken), as much maximum bounces.
 
 - ``cornell``: the Cornell box (``scripts/cornell_box.py``, walls of 16 x 16 faces), its
   ceiling light an area light or an emissive panel, 1 and 4 bounces: our bake at the default
-  64 rays, and Cycles at 16, 64 and 256 samples, each against Cycles at ``REFERENCE``
-  samples (another seed), on the box's 7 objects and on them joined into one.  Errors: the
+  64 rays, and Cycles at 16, 64 and 256 samples (16 and 64 on the box's 7 objects), each
+  against Cycles at ``REFERENCE`` samples (another seed), on the 7 objects and joined.  Errors: the
   median ratio and the mean absolute error over the mean, every channel, over the elements
   above 1 % of the brightest (by a third Cycles bake).
 - ``live``: the box with walls of 128 x 128 faces (about 100,000 vertices), one bounce, its
-  area light moving: live re-bakes per second, and the first bake's time.
+  area light (then a point light of its power) moving: live re-bakes per second, and the
+  first bake's time.
 - ``sponza``: the joined Crytek Sponza's face corners under a sun and a uniform sky, 2
   bounces: ours at 16, 32 and 64 rays and the world bake alone (0 bounces) at 64, Cycles
   at 1, 4 and 16 samples against Cycles at ``SPONZA_REFERENCE``; Cycles' time at our error.
@@ -117,7 +118,7 @@ def cornell(progress):
             progress(f"  Cornell box, {light.lower()} light, {bounces} bounce(s):")
             meshes, _ = fresh_box(light, 16)
             seconds, values, warnings = ours(meshes, 64, bounces)
-            separate = ladder(meshes, bounces, CYCLES_SAMPLES[:1], REFERENCE, 'POINT', [(64, seconds, values)],
+            separate = ladder(meshes, bounces, CYCLES_SAMPLES[:2], REFERENCE, 'POINT', [(64, seconds, values)],
                               progress)
             box = joined(meshes)
             seconds, values, _ = ours(box, 64, bounces)
@@ -128,10 +129,17 @@ def cornell(progress):
 
 
 def live(progress):
+    return {kind: live_rate(kind, progress) for kind in ('AREA', 'POINT')}
+
+
+def live_rate(kind, progress):
+    """Live re-bakes per second of the 100k-vertex box, one bounce, its ceiling light (an area
+    light, or a point light of its power) moving round the ceiling."""
     import bpy
     from lambert_bake.engine import LIVE
     from lambert_bake.engine.bake import live as live_module
     meshes, light = fresh_box('AREA', 128)
+    light.data.type = kind
     vertices = sum(len(mesh.data.vertices) for mesh in meshes)
     scene = bpy.context.scene
     scene.lambert_bake.bounces = 1
@@ -143,7 +151,7 @@ def live(progress):
     first = time.perf_counter() - start
     times = []
     try:
-        for step in range(12):
+        for step in range(8):
             light.location.x = 0.3 * math.sin(step)
             light.location.y = 0.3 * math.cos(step)
             bpy.context.evaluated_depsgraph_get()
@@ -154,8 +162,8 @@ def live(progress):
         LIVE.stop()
     times.sort()
     rate = 1.0 / times[len(times) // 2]
-    progress(f"  live: {vertices:,} vertices, one bounce, the light moving: first bake {first:.2f} s, "
-             f"{rate:.1f} re-bakes/s (median of {len(times)})")
+    progress(f"  live: {vertices:,} vertices, one bounce, the {kind.lower()} light moving: first bake {first:.2f} s, "
+             f"{rate:.2f} re-bakes/s (median of {len(times)})")
     return {'vertices': vertices, 'first_bake_seconds': first, 'rebakes_per_second': rate,
             'rebake_seconds': times}
 

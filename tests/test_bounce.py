@@ -56,6 +56,8 @@ def test_one_bounce_between_two_coloured_planes_as_in_cycles(scene):
     # back at the second bounce.
     assert np.abs(ours["Floor"] - direct["Floor"]).max() < 1e-6
     assert not result.warnings
+    from lambert_bake.engine import BakeSettings
+    assert "from 1 light(s), 1 bounce(s) with REFERENCE" in result.summary(BakeSettings(bounces=1))
 
 
 @pytest.mark.parametrize('bounces', [2, 4])

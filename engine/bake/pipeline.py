@@ -57,6 +57,8 @@ class BakeResult:
             method = Message("{method} ({entries:,} entries, {rounding})", method=method,
                              entries=settings.table_size, rounding=settings.rounding.lower())
         world = Message(" and the world '{name}'", name=self.world) if self.world else ""
+        if settings.bounces_light:
+            world = Message("{world}, {bounces} bounce(s)", world=world, bounces=settings.bounces)
         return Message("{baked} from {lights} light(s){world} with {method} in {time}", baked=baked,
                        lights=self.lights, world=world, method=method, time=self._time())
 
