@@ -15,7 +15,7 @@ import numpy as np
 
 from .emitters import Emitters
 from .geometry import INWARD_STEP, WorldArrays
-from .rays import _origins, distinct_elements, ray_chunks
+from .rays import _origins, distinct_elements, passed_on, ray_chunks
 from .sky import bilinear
 from .world import cosine_directions
 
@@ -171,8 +171,22 @@ def gather_steps(source, caster, surfaces, samples, seed=BOUNCE_SEED):
     return kept
 
 
-HITS_PER_CELL = 16   # a hit triangle is cut into cells that about this many rays hit each
-MOST_CUTS = 32       # its sides cut into at most this many parts (1,024 cells)
+# A hit triangle is cut into cells that about COARSE_HITS of the rays that first find it hit
+# each; where its nodes' light disagrees by more than DISAGREE of their brightest (a shadow's
+# edge), about HITS_PER_CELL each; its sides into at most MOST_CUTS parts (1,024 cells).
+COARSE_HITS = 128
+HITS_PER_CELL = 16
+DISAGREE = 0.2
+MOST_CUTS = 32
+
+
+def _cuts(hits, per_cell):
+    """A side's cuts: about ``per_cell`` of its ``hits`` in each of its cuts^2 cells."""
+    return np.clip(np.ceil(np.sqrt(hits / per_cell)), 1, MOST_CUTS).astype(np.int32)
+
+
+def _lattice_size(cuts):
+    return (cuts + 1) * (cuts + 2) // 2
 
 
 def _slot(a, b, cuts):
@@ -183,21 +197,22 @@ def _slot(a, b, cuts):
 
 class Nodes:
     """The points bounced light is known at, on the side of a caster triangle that rays hit,
-    numbered as rays find them: the lattice of each hit triangle cut so that about
-    ``HITS_PER_CELL`` of the rays that first find it hit each cell (its corners, on that side,
-    shared with the triangles around: ``CasterSurfaces.corner_points``).  A hit's light is
-    interpolated between its cell's three nodes."""
+    numbered as rays find them: the lattice of each hit triangle, cut so that about
+    ``COARSE_HITS`` of the rays that first find it hit each cell, then ``refine``d where the
+    light disagrees (its corners, on that side, shared with the triangles around:
+    ``CasterSurfaces.corner_points``).  A hit's light is interpolated between its cell's three
+    nodes; nodes of a lattice cut again stay, out of use."""
 
     def __init__(self, surfaces):
         self.surfaces = surfaces
         sides = 2 * surfaces.size
         self.cuts = np.zeros(sides, np.int32)                  # face * 2 + back -> its cuts (0: no nodes yet)
+        self.hits = np.zeros(sides, np.int64)                  # -> the rays that found it, when it was cut
         self.first_slot = np.zeros(sides, np.int64)            # -> its lattice's first slot in ``slots``
         self.slots = np.zeros(0, np.int64)                     # lattice slot -> node
         self.corner_nodes = np.full(2 * surfaces.points, -1, np.int64)   # point * 2 + back
         self.faces = np.zeros(0, np.int64)                     # node -> face * 2 + back
         self.lattice = np.zeros((0, 2), np.float32)            # node -> its barycentric weights of corners 2 and 3
-        self.corner = np.zeros(0, bool)                        # node -> whether it is a shared corner
 
     @property
     def size(self):
@@ -205,23 +220,55 @@ class Nodes:
 
     @property
     def nbytes(self):
-        return sum(array.nbytes for array in (self.cuts, self.first_slot, self.slots, self.corner_nodes, self.faces,
-                                              self.lattice, self.corner))
+        return sum(array.nbytes for array in (self.cuts, self.hits, self.first_slot, self.slots, self.corner_nodes,
+                                              self.faces, self.lattice))
 
-    def add(self, kept):
-        """Give nodes to the triangle sides the ``kept`` rays (KeptRays) hit that have none;
-        returns the new nodes' indices."""
+    def add(self, kept, per_cell=COARSE_HITS):
+        """Give nodes to the triangle sides the ``kept`` rays (KeptRays) hit that have none,
+        about ``per_cell`` hits a cell; returns the new nodes' indices."""
         found = [_sides(rays.faces[rays.faces != MISSED]) for rays in kept]
         sides, hits = np.unique(np.concatenate(found) if found else np.zeros(0, np.int64), return_counts=True)
         new = self.cuts[sides] == 0
         sides, hits = sides[new], hits[new]
+        self.hits[sides] = hits
         first = self.size
         if len(sides):
-            self._add_lattices(sides, np.clip(np.ceil(np.sqrt(hits / HITS_PER_CELL)), 1, MOST_CUTS).astype(np.int32))
+            self._add_lattices(sides, _cuts(hits, per_cell))
         return np.arange(first, self.size)
 
+    def refine(self, light):
+        """Cut again, about ``HITS_PER_CELL`` hits a cell, the sides whose nodes' ``light``
+        (n, 3; every node's) disagrees by more than ``DISAGREE`` of their brightest; returns the
+        new nodes' indices."""
+        sides = np.flatnonzero(self.cuts > 0)
+        finer = _cuts(self.hits[sides], HITS_PER_CELL)
+        sides, finer = sides[finer > self.cuts[sides]], finer[finer > self.cuts[sides]]
+        first = self.size
+        if not len(sides):
+            return np.arange(first, first)
+        brightness = light.sum(axis=1)[self._lattice_nodes(sides)]
+        counts = _lattice_size(self.cuts[sides])
+        starts = np.cumsum(counts) - counts
+        high, low = np.maximum.reduceat(brightness, starts), np.minimum.reduceat(brightness, starts)
+        disagree = high - low > DISAGREE * high
+        if disagree.any():
+            self._add_lattices(sides[disagree], finer[disagree])
+        return np.arange(first, self.size)
+
+    def in_use(self, nodes):
+        """Which of ``nodes`` a current lattice holds (a lattice cut again leaves its own out)."""
+        used = np.zeros(self.size, bool)
+        used[self._lattice_nodes(np.flatnonzero(self.cuts > 0))] = True
+        return used[nodes]
+
+    def _lattice_nodes(self, sides):
+        """The nodes of ``sides``' current lattices, side after side, row by row."""
+        counts = _lattice_size(self.cuts[sides].astype(np.int64))
+        within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        return self.slots[np.repeat(self.first_slot[sides], counts) + within]
+
     def _add_lattices(self, sides, cuts):
-        counts = (cuts + 1) * (cuts + 2) // 2
+        counts = _lattice_size(cuts)
         owner = np.repeat(np.arange(len(sides)), counts)
         within = np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
         n = cuts[owner]
@@ -234,22 +281,21 @@ class Nodes:
         nodes = np.empty(len(owner), np.int64)
         inner = corner < 0
         nodes[inner] = self.size + np.arange(inner.sum())
-        self._append(side[inner], np.stack([a[inner] / n[inner], b[inner] / n[inner]], axis=1), False)
+        self._append(side[inner], np.stack([a[inner] / n[inner], b[inner] / n[inner]], axis=1))
         keys = self.surfaces.corner_points[side[~inner] // 2, corner[~inner]].astype(np.int64) * 2 + side[~inner] % 2
         missing = self.corner_nodes[keys] < 0
         unknown, at = np.unique(keys[missing], return_index=True)
         picked = np.flatnonzero(~inner)[missing][at]
         self.corner_nodes[unknown] = self.size + np.arange(len(unknown))
-        self._append(side[picked], np.stack([a[picked] / n[picked], b[picked] / n[picked]], axis=1), True)
+        self._append(side[picked], np.stack([a[picked] / n[picked], b[picked] / n[picked]], axis=1))
         nodes[~inner] = self.corner_nodes[keys]
         self.cuts[sides] = cuts
         self.first_slot[sides] = len(self.slots) + np.cumsum(counts) - counts
         self.slots = np.concatenate([self.slots, nodes])
 
-    def _append(self, sides, lattice, corner):
+    def _append(self, sides, lattice):
         self.faces = np.concatenate([self.faces, sides])
         self.lattice = np.concatenate([self.lattice, lattice.astype(np.float32)])
-        self.corner = np.concatenate([self.corner, np.full(len(sides), corner)])
 
     def cell(self, faces, weights):
         """The three nodes (n, 3) of each hit's cell (kept ``faces`` (n,), barycentric ``weights``
@@ -315,7 +361,8 @@ def bounced(kept, nodes, light, size):
 class Gather:
     """What bounced light needs kept: each source's elements' rays (a list of KeptRays per
     source), the nodes they and the nodes' own rays hit, and the rays of the nodes that
-    gather (``gathering``: those found before the last bounce), for ``bounces`` bounces."""
+    gather (``gathering``: those found before the last bounce), for ``bounces`` bounces;
+    ``direct``: the nodes' own light when they were found (the lattices were cut by it)."""
     surfaces: CasterSurfaces
     bounces: int
     elements: list
@@ -323,11 +370,12 @@ class Gather:
     nodes: Nodes
     gathering: np.ndarray
     node_rays: list
+    direct: np.ndarray
 
     @property
     def nbytes(self):
         rays = sum(kept.nbytes for kept in sum(self.elements, []) + self.node_rays)
-        return rays + self.surfaces.nbytes + self.nodes.nbytes
+        return rays + self.surfaces.nbytes + self.nodes.nbytes + self.direct.nbytes
 
     def light(self, direct):
         """Per source, its elements' bounced light (3, N) float32 from each node's ``direct``
@@ -343,26 +391,41 @@ class Gather:
         return [bounced(kept, self.nodes, light, size) for kept, size in zip(self.elements, self.sizes)]
 
 
-def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples):
+def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, direct_steps):
     """A ``Gather`` of the ``sources``' elements to ``bounces`` bounces, ``samples`` rays each,
     as steps yielding ``(done, total)`` elements of each pass in turn: each source's rays,
     then ``node_samples`` of each node each bounce finds (one first found at the last bounce
-    casts none)."""
+    casts none).  ``direct_steps(source)``: steps giving the light (n, 3) at nodes as a source;
+    a bounce's new nodes are lit, their lattices ``refine``d by it, and the new ones lit."""
     elements = []
     for source in sources:
         elements.append((yield from gather_steps(source, caster, surfaces, samples)))
     nodes = Nodes(surfaces)
-    new = nodes.add(sum(elements, []))
+    frame = sources[0].frame
+    direct = np.zeros((0, 3), np.float32)
+    found = nodes.add(sum(elements, []))
     gathering, node_rays = [], []
-    for _ in range(bounces - 1):
-        if not len(new):
+    for bounce in range(bounces):
+        direct = np.concatenate([direct, (yield from _lit(direct_steps, nodes.source(found, frame)))])
+        finer = nodes.refine(direct)
+        direct = np.concatenate([direct, (yield from _lit(direct_steps, nodes.source(finer, frame)))])
+        new = np.concatenate([found, finer])
+        new = new[nodes.in_use(new)]
+        if bounce == bounces - 1 or not len(new):
             break
-        offset = sum(len(found) for found in gathering)
-        kept = yield from gather_steps(nodes.source(new, sources[0].frame), caster, surfaces, node_samples)
+        offset = sum(len(part) for part in gathering)
+        kept = yield from gather_steps(nodes.source(new, frame), caster, surfaces, node_samples)
         for rays in kept:   # the nodes' rays, numbered among every gathering node
             rays.start, rays.stop = rays.start + offset, rays.stop + offset
         gathering.append(new)
         node_rays += kept
-        new = nodes.add(kept)
+        found = nodes.add(kept)
     return Gather(surfaces, bounces, elements, [source.size for source in sources], nodes,
-                  np.concatenate(gathering) if gathering else np.zeros(0, np.int64), node_rays)
+                  np.concatenate(gathering) if gathering else np.zeros(0, np.int64), node_rays, direct)
+
+
+def _lit(direct_steps, source):
+    """``direct_steps(source)``'s light (n, 3) float32, its steps passed on as this pass's."""
+    if not source.size:
+        return np.zeros((0, 3), np.float32)
+    return np.asarray((yield from passed_on(direct_steps(source), lambda step: (0, source.size))), np.float32)

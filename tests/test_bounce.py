@@ -258,9 +258,13 @@ def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_
         assert next(value for key, value in live.visibility.surfaces.items() if key[0] == 'gather') is gather
         relit = read_colors(wall.data, "LambertBake")[:, :3]
     _, fresh = bake([wall], bounces=2, world_samples=32)
-    assert np.allclose(relit, fresh["Wall"], rtol=1e-4, atol=1e-7) and relit.max() > 0.05
+    # The same rays and nodes, but the lattices cut where the light first was (0.08 % here).
+    assert np.allclose(relit, fresh["Wall"], rtol=0.0, atol=0.005 * relit.max()) and relit.max() > 0.05
+    assert relit.sum() == pytest.approx(fresh["Wall"].sum(), rel=1e-3)
 
 
+@pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'),
+                    reason="this bpy module (before 4.4) has no OpenImageIO to expose: no comparison")
 def test_the_comparison_bounces_the_same_light_for_every_method(scene, tmp_path):
     """The paper's methods change only the direct light: each method's compared bake less its
     own direct bake is the same bounced light, the exact cosine's, and the report says so."""

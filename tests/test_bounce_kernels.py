@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Bounced light's nodes in numpy alone: a hit triangle's lattice, cut by the rays that find
-it, interpolates a light linear across it exactly, and its corners are shared."""
+it, interpolates a light linear across it exactly, is cut finer where its light disagrees,
+and its corners are shared."""
 
 import numpy as np
 import pytest
@@ -25,7 +26,7 @@ def rays_hitting(face, count):
 @pytest.mark.parametrize('hits, cuts', [(10, 1), (16 * 9, 3), (16 * 49, 7), (10 ** 6, bounce.MOST_CUTS)])
 def test_a_hit_triangle_is_cut_by_its_rays_and_interpolates_a_linear_light_exactly(hits, cuts):
     nodes = bounce.Nodes(surfaces([[[0, 0, 0], [1, 0, 0], [0, 1, 0]]]))
-    new = nodes.add([rays_hitting(0, hits)])
+    new = nodes.add([rays_hitting(0, hits)], bounce.HITS_PER_CELL)
     assert nodes.cuts[0] == cuts and len(new) == (cuts + 1) * (cuts + 2) // 2 == nodes.size
     source = nodes.source(new, None)
     light = (1.0 + 2.0 * source.positions[0] + 3.0 * source.positions[1]).astype(np.float64)
@@ -48,3 +49,19 @@ def test_triangles_share_the_nodes_of_their_corners_on_one_side_and_not_across_s
     assert nodes.size == 7
     backs = nodes.source(np.arange(4, 7), None)
     assert np.allclose(backs.normals, [[0], [0], [-1]])
+
+
+def test_a_lattice_is_cut_finer_only_where_its_light_disagrees():
+    pair = surfaces([[[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[2, 0, 0], [3, 0, 0], [2, 1, 0]]])
+    nodes = bounce.Nodes(pair)
+    first = nodes.add([rays_hitting(0, 16 * 49), rays_hitting(1, 16 * 49)])
+    coarse = int(np.ceil(np.sqrt(16 * 49 / bounce.COARSE_HITS)))
+    assert list(nodes.cuts[[0, 2]]) == [coarse, coarse] and len(first) == 2 * (coarse + 1) * (coarse + 2) // 2
+    positions = nodes.source(first, None).positions
+    light = np.where(positions[0] < 0.5, 1.0, 0.1)[:, None].repeat(3, axis=1)   # a shadow's edge on the first
+    light[positions[0] >= 2.0] = 1.0 + 0.1 * positions[1][positions[0] >= 2.0, None]   # the second: nearly even
+    finer = nodes.refine(light.astype(np.float32))
+    assert list(nodes.cuts[[0, 2]]) == [7, coarse]
+    assert len(finer) == (7 + 1) * (7 + 2) // 2 - 3   # its corners shared with the coarse lattice's
+    assert nodes.in_use(first).sum() == len(first) - ((coarse + 1) * (coarse + 2) // 2 - 3)
+    assert nodes.in_use(finer).all()

@@ -46,20 +46,22 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
     if settings.bounces_light:
         _linking_warnings(lights, warnings)
         gather_key = ('gather', settings.bounces, settings.world_samples)
-        if kept is not None and gather_key not in before:
-            kept.nodes.clear()   # other nodes
-        gather = yield from reuse(gather_key, lambda: _gathered(settings, sources, engine))
-        nodes = gather.nodes.source(np.arange(gather.nodes.size), sources[0].frame)
-        at_nodes = node_settings(settings)
-        terms = kept.nodes.terms_steps(at_nodes, lights, world, [nodes], engines) if kept is not None else \
-            visibility_steps(at_nodes, lights, world, [nodes], engines)
-        (visible,) = yield from passed_on(terms, lambda step: ("Light where it bounces", 0.9 + 0.05 * step[1]))
-        direct = Shader(build_kernel('REFERENCE'), scene_lights, threads=settings.threads).shade(
-            nodes, factors=visible.factors, world=visible.world)[:, :3].T
-        direct = direct + (yield from reuse(gather_key + ('emitted',) + rays, lambda: _emitted(
-            settings, nodes, emitters, engines, lambda done: 0.95 + 0.05 * done)))
-        light = [own + brought for own, brought in zip(light, gather.light(np.ascontiguousarray(direct.T,
-                                                                                                   np.float32)))]
+        shader = Shader(build_kernel('REFERENCE'), scene_lights, threads=settings.threads)
+        if gather_key in before:   # a re-bake: the light at every node again, what is kept kept
+            gather = after[gather_key] = before[gather_key]
+            direct = yield from _node_light(settings, gather.nodes.source(np.arange(gather.nodes.size),
+                                                                          sources[0].frame),
+                                            lights, world, engines, shader, emitters, kept.nodes)
+        else:
+            if kept is not None:
+                kept.nodes.clear()   # other nodes
+            gather = after[gather_key] = yield from passed_on(gather_steps_all(
+                sources, HitCaster(engine.cast_faces, occlusion(engine, receivers_box(sources)).reach),
+                engine.surfaces, settings.bounces, settings.world_samples, node_settings(settings).world_samples,
+                lambda nodes: _node_light(settings, nodes, lights, world, engines, shader, emitters)),
+                lambda step: ("Bounced light", 0.5 + 0.5 * step[0] / max(step[1], 1)))
+            direct = gather.direct
+        light = [own + brought for own, brought in zip(light, gather.light(direct))]
     if kept is not None:
         kept.surfaces = after
     return light
@@ -72,12 +74,16 @@ def node_settings(settings):
     return replace(settings, world_samples=max(NODE_SAMPLES_LEAST, settings.world_samples // 4))
 
 
-def _gathered(settings, sources, engine):
-    """The sources' Gather (``kernels.bounce``), as steps."""
-    caster = HitCaster(engine.cast_faces, occlusion(engine, receivers_box(sources)).reach)
-    return (yield from passed_on(gather_steps_all(sources, caster, engine.surfaces, settings.bounces,
-                                                  settings.world_samples, node_settings(settings).world_samples),
-                                 lambda step: ("Bounced light", 0.5 + 0.4 * step[0] / max(step[1], 1))))
+def _node_light(settings, nodes, lights, world, engines, shader, emitters, kept_terms=None):
+    """The light (n, 3) float32 at ``nodes`` (a source): the lights', the world's (through
+    ``kept_terms``, a ``KeptTerms``, when given) and the emitters', as steps."""
+    at_nodes = node_settings(settings)
+    terms = kept_terms.terms_steps(at_nodes, lights, world, [nodes], engines) if kept_terms is not None else \
+        visibility_steps(at_nodes, lights, world, [nodes], engines)
+    (visible,) = yield from passed_on(terms, lambda step: ("Light where it bounces", step[1]))
+    direct = shader.shade(nodes, factors=visible.factors, world=visible.world)[:, :3].T
+    direct = direct + (yield from _emitted(settings, nodes, emitters, engines, lambda done: done))
+    return np.ascontiguousarray(direct.T, np.float32)
 
 
 def _emitted(settings, source, emitters, engines, fraction):
