@@ -40,8 +40,8 @@ class SurfaceParts:
         self.parts = []
         self.textures = []   # images (H, W, 3) linear, as triangles name them
 
-    def append(self, corners, normals, albedo, textures, uvs, emission, one_sided):
-        self.parts.append((corners, normals, albedo, textures, uvs, emission, one_sided))
+    def append(self, corners, normals, albedo, textures, uvs, emission, closed):
+        self.parts.append((corners, normals, albedo, textures, uvs, emission, closed))
 
     @property
     def size(self):
