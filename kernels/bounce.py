@@ -149,12 +149,12 @@ class KeptRays:
         return sample, element, faces, weights, albedo
 
 
-def gather_steps(source, caster, surfaces, samples, seed=BOUNCE_SEED):
+def gather_steps(source, caster, surfaces, samples):
     """Cast ``samples`` cosine-weighted rays from every element of ``source`` and keep what
     they hit (a ``KeptRays`` per chunk), as steps yielding ``(done, total)`` elements."""
     kept = []
     for start, stop, positions, normals, offsets, _, columns in ray_chunks(source, samples):
-        directions, facing = cosine_directions(positions, normals, samples, seed)
+        directions, facing = cosine_directions(positions, normals, samples, BOUNCE_SEED)
         origins = _origins(positions[:, None, :], normals[:, None, :], offsets[:, None, :], directions)
         margins = np.sqrt(np.einsum('ij,ij->j', offsets, offsets))
         lengths = np.broadcast_to(np.maximum(np.float32(caster.reach) - 2.0 * margins, 0.0), directions.shape[1:])

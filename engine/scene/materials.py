@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import Message
 from .objects import read_array, uses_nodes
-from .world import Unread, image_pixels
+from .world import Unread, active_output, image_pixels, linked_node
 
 # Cycles' surface where an object has no material: a diffuse BSDF of this colour.
 DEFAULT_ALBEDO = (0.8, 0.8, 0.8)
@@ -106,22 +106,12 @@ def _image_colour(texture, images, emission):
 
 
 def _active_output(tree):
-    outputs = [node for node in tree.nodes if node.bl_idname == 'ShaderNodeOutputMaterial'
-               and node.target in ('ALL', 'CYCLES')]
-    active = [node for node in outputs if node.is_active_output] or outputs
-    if not active:
-        raise Unread(Message("it has no Material Output"))
-    return active[0]
+    return active_output(tree, 'ShaderNodeOutputMaterial', Message("it has no Material Output"))
 
 
 def _linked(socket):
-    """The node linked into ``socket``, or None; a muted or invalid link is read only by a render."""
-    if not socket.is_linked:
-        return None
-    link = socket.links[0]
-    if link.is_muted or not link.is_valid or link.from_node.mute:
-        raise Unread(Message("its {socket} link or node is muted or invalid", socket=socket.name))
-    return link.from_node
+    """The node linked into ``socket``, or None."""
+    return linked_node(socket) if socket.is_linked else None
 
 
 def emits(obj, named):

@@ -58,7 +58,7 @@ def _world_light(world):
     surface = _active_output(world.node_tree).inputs['Surface']
     if not surface.is_linked:
         return World(world.name, (0.0, 0.0, 0.0))
-    background = _linked_node(surface)
+    background = linked_node(surface)
     if background.bl_idname != 'ShaderNodeBackground':
         raise Unread(Message("its Surface is a {node} node", node=background.name))
     strength = _constant(background.inputs['Strength'], background)
@@ -66,19 +66,25 @@ def _world_light(world):
     if not color.is_linked:
         rgb = tuple(strength * value for value in color.default_value[:3])
         return World(world.name, rgb, signature=('uniform',))
-    return _environment(world, _linked_node(color), strength)
+    return _environment(world, linked_node(color), strength)
 
 
-def _active_output(tree):
-    outputs = [node for node in tree.nodes if node.bl_idname == 'ShaderNodeOutputWorld'
-               and node.target in ('ALL', 'CYCLES')]
+def active_output(tree, kind, missing):
+    """The output node of ``kind`` (its bl_idname) a Cycles render uses in ``tree``; ``missing``:
+    the Message of the Unread raised where it has none."""
+    outputs = [node for node in tree.nodes if node.bl_idname == kind and node.target in ('ALL', 'CYCLES')]
     active = [node for node in outputs if node.is_active_output] or outputs
     if not active:
-        raise Unread(Message("it has no World Output"))
+        raise Unread(missing)
     return active[0]
 
 
-def _linked_node(socket):
+def _active_output(tree):
+    return active_output(tree, 'ShaderNodeOutputWorld', Message("it has no World Output"))
+
+
+def linked_node(socket):
+    """The node linked into ``socket`` (a linked one); a muted or invalid link is read only by a render."""
     link = socket.links[0]
     if link.is_muted or not link.is_valid or link.from_node.mute:
         raise Unread(Message("its {socket} link or node is muted or invalid", socket=socket.name))
@@ -113,7 +119,7 @@ def _mapping(vector):
     identity = (np.eye(3), np.zeros(3))
     if not vector.is_linked:
         return identity
-    node = _linked_node(vector)
+    node = linked_node(vector)
     if node.bl_idname == 'ShaderNodeTexCoord':
         return _generated(vector, identity)
     if node.bl_idname != 'ShaderNodeMapping':
