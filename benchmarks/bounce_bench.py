@@ -12,7 +12,7 @@ Indirect passes (no Color pass, every sample taken), as much maximum bounces.
   above 1 % of the brightest (by a third Cycles bake).
 - ``live``: the box with walls of 128 x 128 faces (about 100,000 vertices), one bounce, its
   area light (then a point light of its power) moving: live re-bakes per second, and the
-  first bake's time.
+  first bake's time; the area light again without bounces (its own shadows' rate).
 - ``sponza``: the joined Crytek Sponza's face corners under a sun and a uniform sky, 2
   bounces: ours at 16, 32 and 64 rays and the world bake alone (0 bounces) at 64, Cycles
   at 1, 4 and 16 samples against Cycles at ``SPONZA_REFERENCE``; Cycles' time at our error.
@@ -129,12 +129,13 @@ def cornell(progress):
 
 
 def live(progress):
-    return {kind: live_rate(kind, progress) for kind in ('AREA', 'POINT')}
+    rates = {kind: live_rate(kind, progress) for kind in ('AREA', 'POINT')}
+    return {**rates, 'AREA without bounces': live_rate('AREA', progress, bounces=0)}
 
 
-def live_rate(kind, progress):
-    """Live re-bakes per second of the 100k-vertex box, one bounce, its ceiling light (an area
-    light, or a point light of its power) moving round the ceiling."""
+def live_rate(kind, progress, bounces=1):
+    """Live re-bakes per second of the 100k-vertex box with ``bounces``, its ceiling light (an
+    area light, or a point light of its power) moving round the ceiling."""
     import bpy
     from lambert_bake.engine import LIVE
     from lambert_bake.engine.bake import live as live_module
@@ -142,7 +143,7 @@ def live_rate(kind, progress):
     light.data.type = kind
     vertices = sum(len(mesh.data.vertices) for mesh in meshes)
     scene = bpy.context.scene
-    scene.lambert_bake.bounces = 1
+    scene.lambert_bake.bounces = bounces
     for obj in bpy.context.view_layer.objects:
         obj.select_set(obj in meshes)
     bpy.context.view_layer.objects.active = meshes[0]
@@ -162,8 +163,8 @@ def live_rate(kind, progress):
         LIVE.stop()
     times.sort()
     rate = 1.0 / times[len(times) // 2]
-    progress(f"  live: {vertices:,} vertices, one bounce, the {kind.lower()} light moving: first bake {first:.2f} s, "
-             f"{rate:.2f} re-bakes/s (median of {len(times)})")
+    progress(f"  live: {vertices:,} vertices, {bounces} bounce(s), the {kind.lower()} light moving: "
+             f"first bake {first:.2f} s, {rate:.2f} re-bakes/s (median of {len(times)})")
     return {'vertices': vertices, 'first_bake_seconds': first, 'rebakes_per_second': rate,
             'rebake_seconds': times}
 

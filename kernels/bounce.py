@@ -341,19 +341,74 @@ def _sides(faces):
     return np.where(back, -faces - 2, faces).astype(np.int64) * 2 + back
 
 
-def bounced(kept, nodes, light, size):
-    """Per element of a source (``size``), the light its ``kept`` rays bring back (3, N)
-    float32: the mean over its rays of the hit face's albedo times ``light`` (n, 3) at the
-    hit, interpolated between the face's corners' nodes (a missed ray brings none)."""
-    out = np.zeros((3, size), np.float32)
-    for rays in kept:
-        count, distinct = rays.faces.shape
-        _, element, faces, weights, albedo = rays.hits(nodes.surfaces)
+CARRIED_BYTES = 36
+CARRIED_MOST = 1 << 29   # bytes of CarriedRays kept; beyond, live relighting makes them again each time
+
+
+@dataclass
+class CarriedRays:
+    """A chunk's kept rays as what carries light to its elements: the three nodes (3, S, k)
+    int32 of each ray's cell and their shares (3, S, k) float32 (none where it missed), and
+    the albedo (3, S, k) float32 at its hit: 36 bytes a ray, kept for live relighting (in
+    float32: converting float16 cost a moved light more than carrying its light)."""
+    start: int
+    stop: int
+    columns: object
+    cells: np.ndarray
+    shares: np.ndarray
+    albedo: np.ndarray
+
+    @classmethod
+    def of(cls, rays, nodes):
+        sample, element, faces, weights, albedo = rays.hits(nodes.surfaces)
         cell, shares = nodes.cell(faces, weights)
-        brought = albedo * np.einsum('nc,nci->ni', shares, light[cell])
-        sums = np.stack([np.bincount(element, weights=brought[:, channel], minlength=distinct)
-                         for channel in range(3)])
-        out[:, rays.start:rays.stop] = (sums / count)[:, rays.columns]
+        dense = [np.zeros((3,) + rays.faces.shape, dtype) for dtype in (np.int32, np.float32, np.float32)]
+        for array, values in zip(dense, (cell, shares, albedo)):
+            array[:, sample, element] = values.T
+        return cls(rays.start, rays.stop, rays.columns, *dense)
+
+    @property
+    def nbytes(self):
+        return self.cells.nbytes + self.shares.nbytes + self.albedo.nbytes
+
+    def carry(self, light, out):
+        """Write at this chunk's elements of ``out`` (3, N) the mean over each one's rays of the
+        albedo times the ``light`` at the hit (``_channels``), interpolated between its cell's
+        nodes."""
+        colour, channels = light
+        if colour is not None:   # one light's (or none): one look-up serves the three channels
+            sums = colour[:, None] * np.einsum('csk,sk->ck', self.albedo, self._interpolated(channels[0]))
+        else:
+            sums = np.stack([np.einsum('sk,sk->k', self.albedo[channel], self._interpolated(channels[channel]))
+                             for channel in range(3)])
+        out[:, self.start:self.stop] = (sums / self.cells.shape[1])[:, self.columns]
+
+    def _interpolated(self, values):
+        """``values`` (n,) at the nodes, interpolated at each ray's hit (S, k)."""
+        return np.einsum('jsk,jsk->sk', self.shares, values[self.cells])
+
+
+def _channels(light):
+    """``light`` (n, 3) as CarriedRays carry it: (colour (3,), [scalar (n,)]) float32 whose
+    product it is, or (None, its three channels) where they are not in one proportion (a
+    light's own term is; a sum seldom)."""
+    peak = light.max(axis=0) if len(light) else np.zeros(3, np.float32)
+    channel = int(np.argmax(peak))
+    if peak[channel] <= 0.0:
+        return np.zeros(3, np.float32), [np.zeros(len(light), np.float32)]
+    scalar = np.ascontiguousarray(light[:, channel] / peak[channel], np.float32)
+    if not np.allclose(light, scalar[:, None] * peak, rtol=1e-5, atol=1e-6 * peak[channel]):
+        return None, [np.ascontiguousarray(light[:, channel], np.float32) for channel in range(3)]
+    return peak.astype(np.float32), [scalar]
+
+
+def bounced(carried, light, size):
+    """Per element of a source (``size``), the light (3, N) float32 its rays (CarriedRays, by
+    chunk) bring back from ``light`` (n, 3) at the nodes (a missed ray brings none)."""
+    out = np.zeros((3, size), np.float32)
+    light = _channels(light)
+    for chunk in carried:
+        chunk.carry(light, out)
     return out
 
 
@@ -362,7 +417,8 @@ class Gather:
     """What bounced light needs kept: each source's elements' rays (a list of KeptRays per
     source), the nodes they and the nodes' own rays hit, and the rays of the nodes that
     gather (``gathering``: those found before the last bounce), for ``bounces`` bounces;
-    ``direct``: the nodes' own light when they were found (the lattices were cut by it)."""
+    ``direct``: the nodes' own light when they were found (the lattices were cut by it).
+    Live relighting keeps the rays as CarriedRays, and what each term of the light brought."""
     surfaces: CasterSurfaces
     bounces: int
     elements: list
@@ -371,24 +427,55 @@ class Gather:
     gathering: np.ndarray
     node_rays: list
     direct: np.ndarray
+    carried: list = None
+    terms: list = ()
+    every_node: WorldArrays = None
 
     @property
     def nbytes(self):
         rays = sum(kept.nbytes for kept in sum(self.elements, []) + self.node_rays)
-        return rays + self.surfaces.nbytes + self.nodes.nbytes + self.direct.nbytes
+        carried = sum(chunk.nbytes for chunk in sum(self.carried or [], []))
+        return rays + carried + self.surfaces.nbytes + self.nodes.nbytes + self.direct.nbytes
 
-    def light(self, direct):
+    def light(self, direct, keep=False):
         """Per source, its elements' bounced light (3, N) float32 from each node's ``direct``
         light (n, 3) (its own bake without bounces).  A node's light is its direct light plus
         what its rays bring back, iterated ``bounces - 1`` times over every gathering node at
         once: a node reached at bounce ``d`` gathers when ``d < bounces``, so each path stops
-        at ``bounces``."""
+        at ``bounces``.  ``keep``: keep the rays as CarriedRays for the next call."""
+        rays = sum(kept.faces.size for kept in sum(self.elements, []) + self.node_rays)
+        if keep and self.carried is None and rays * CARRIED_BYTES <= CARRIED_MOST:
+            self.carried = [list(self._carried(number)) for number in range(len(self.elements) + 1)]
+            self.elements, self.node_rays = [[] for _ in self.elements], []   # the carried rays say it all
         light = direct
         for _ in range(self.bounces - 1):
-            brought = bounced(self.node_rays, self.nodes, light, len(self.gathering))
+            brought = bounced(self._carried(0), light, len(self.gathering))
             light = direct.copy()
             light[self.gathering] += brought.T
-        return [bounced(kept, self.nodes, light, size) for kept, size in zip(self.elements, self.sizes)]
+        return [bounced(self._carried(number + 1), light, size) for number, size in enumerate(self.sizes)]
+
+    def light_of_terms(self, terms):
+        """What ``light`` gives for the sum of ``terms`` (each (n, 3): a light's, the world's...),
+        each term's own bounced light kept while it comes again: a moved light carries only
+        its own."""
+        known = []
+        for term in terms:
+            known.append(next((pair for pair in self.terms if np.array_equal(pair[0], term)), None) or
+                         (term, self.light(term, keep=True)))
+        self.terms = known
+        return [np.sum(parts, axis=0) for parts in zip(*(light for _, light in known))]
+
+    def node_source(self, frame):
+        """Every node as a geometry source in ``frame`` (``Nodes.source``), made once a frame."""
+        if self.every_node is None or self.every_node.frame != frame:
+            self.every_node = self.nodes.source(np.arange(self.nodes.size), frame)
+        return self.every_node
+
+    def _carried(self, number):
+        """The node rays' (0) or a source's (1...) CarriedRays, kept or made one by one."""
+        if self.carried is not None:
+            return self.carried[number]
+        return (CarriedRays.of(rays, self.nodes) for rays in ([self.node_rays] + self.elements)[number])
 
 
 def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, direct_steps):

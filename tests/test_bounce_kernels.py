@@ -65,3 +65,30 @@ def test_a_lattice_is_cut_finer_only_where_its_light_disagrees():
     assert len(finer) == (7 + 1) * (7 + 2) // 2 - 3   # its corners shared with the coarse lattice's
     assert nodes.in_use(first).sum() == len(first) - ((coarse + 1) * (coarse + 2) // 2 - 3)
     assert nodes.in_use(finer).all()
+
+
+def test_carried_rays_bring_the_mean_of_albedo_times_the_interpolated_light_whatever_its_colours():
+    square = surfaces([[[0, 0, 0], [1, 0, 0], [1, 1, 0]], [[0, 0, 0], [1, 1, 0], [0, 1, 0]]])
+    square.albedo[:] = [0.2, 0.5, 0.9]
+    rng = np.random.default_rng(4)
+    samples, elements = 40, 3
+    faces = rng.choice([0, 1, bounce.MISSED], (samples, elements)).astype(np.int32)
+    weights = (rng.random((2, samples, elements)) * 0.5).astype(np.float16)
+    rays = bounce.KeptRays(0, elements, faces, weights, slice(None))
+    nodes = bounce.Nodes(square)
+    nodes.add([rays], bounce.HITS_PER_CELL)
+    carried = [bounce.CarriedRays.of(rays, nodes)]
+    colour = np.array([1.0, 0.6, 0.3])
+    one_colour = lambda at: (0.5 + at[0]) * colour   # a light's own term: linear, so interpolated exactly
+    two_colours = lambda at: one_colour(at) + np.array([at[1], 0.0, 0.2 * at[1]])
+    positions = nodes.source(np.arange(nodes.size), None).positions.T.astype(np.float64)
+    for light_at, one in ((one_colour, True), (two_colours, False)):
+        light = np.array([light_at(at) for at in positions], np.float32)
+        assert (bounce._channels(light)[0] is not None) == one
+        expected = np.zeros((3, elements))
+        for (sample, element), face in np.ndenumerate(faces):
+            if face != bounce.MISSED:
+                second, third = weights[:, sample, element].astype(np.float64)
+                at = np.array([1.0 - second - third, second, third]) @ square.corners[face].astype(np.float64)
+                expected[:, element] += square.albedo[face, 0] * light_at(at) / samples
+        assert np.allclose(bounce.bounced(carried, light, elements), expected, rtol=2e-3, atol=1e-5)

@@ -16,7 +16,8 @@ from ...kernels.shading import Shader
 from ..errors import Message
 from .visibility import occlusion, receivers_box, visibility_steps
 
-NODE_SAMPLES_LEAST = 8
+NODE_SAMPLES_LEAST = 8   # world rays at a node
+NODE_SHADOW_SAMPLES_LEAST = 4   # rays to a soft light at a node
 
 
 def surface_light_steps(settings, sources, lights, scene_lights, world, engines, warnings, kept=None):
@@ -46,44 +47,63 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
     if settings.bounces_light:
         _linking_warnings(lights, warnings)
         gather_key = ('gather', settings.bounces, settings.world_samples)
-        shader = Shader(build_kernel('REFERENCE'), scene_lights, threads=settings.threads)
+        shaders = _term_shaders(scene_lights, settings)
         if gather_key in before:   # a re-bake: the light at every node again, what is kept kept
             gather = after[gather_key] = before[gather_key]
-            direct = yield from _node_light(settings, gather.nodes.source(np.arange(gather.nodes.size),
-                                                                          sources[0].frame),
-                                            lights, world, engines, shader, emitters, kept.nodes)
+            terms = yield from _node_terms(settings, gather.node_source(sources[0].frame), lights, world, engines,
+                                           shaders, emitters, kept.nodes)
+            brought = gather.light_of_terms(terms)
         else:
             if kept is not None:
                 kept.nodes.clear()   # other nodes
             gather = after[gather_key] = yield from passed_on(gather_steps_all(
                 sources, HitCaster(engine.cast_faces, occlusion(engine, receivers_box(sources)).reach),
                 engine.surfaces, settings.bounces, settings.world_samples, node_settings(settings).world_samples,
-                lambda nodes: _node_light(settings, nodes, lights, world, engines, shader, emitters)),
+                lambda nodes: _node_light(settings, nodes, lights, world, engines, shaders, emitters)),
                 lambda step: ("Bounced light", 0.5 + 0.5 * step[0] / max(step[1], 1)))
-            direct = gather.direct
-        light = [own + brought for own, brought in zip(light, gather.light(direct))]
+            brought = gather.light(gather.direct, keep=kept is not None)
+        light = [own + bounced for own, bounced in zip(light, brought)]
     if kept is not None:
         kept.surfaces = after
     return light
 
 
 def node_settings(settings):
-    """The settings of the rays where light bounces: a quarter of the World Samples, at least
-    ``NODE_SAMPLES_LEAST``, since a node's light reaches the bake averaged over the many rays
-    that hit around it."""
-    return replace(settings, world_samples=max(NODE_SAMPLES_LEAST, settings.world_samples // 4))
+    """The settings of the rays where light bounces: a quarter of the World Samples and of the
+    Shadow Samples, at least ``NODE_SAMPLES_LEAST`` and ``NODE_SHADOW_SAMPLES_LEAST``, since a
+    node's light reaches the bake averaged over the many rays that hit around it."""
+    return replace(settings, world_samples=max(NODE_SAMPLES_LEAST, settings.world_samples // 4),
+                   shadow_samples=max(NODE_SHADOW_SAMPLES_LEAST, settings.shadow_samples // 4))
 
 
-def _node_light(settings, nodes, lights, world, engines, shader, emitters, kept_terms=None):
-    """The light (n, 3) float32 at ``nodes`` (a source): the lights', the world's (through
-    ``kept_terms``, a ``KeptTerms``, when given) and the emitters', as steps."""
+def _term_shaders(scene_lights, settings):
+    """Shaders of the exact cosine, one per light and one of the world, so that each term of
+    the light where it bounces is known apart (``Gather.light_of_terms``)."""
+    kernel = build_kernel('REFERENCE')
+    return [Shader(kernel, [light], threads=settings.threads) for light in scene_lights], \
+        Shader(kernel, [], threads=settings.threads)
+
+
+def _node_terms(settings, nodes, lights, world, engines, shaders, emitters, kept_terms=None):
+    """The light at ``nodes`` (a source) term by term, each (n, 3) float32: each light's, the
+    world's and the emitters' (where there are), the world through ``kept_terms`` (a
+    ``KeptTerms``) when given, as steps."""
     at_nodes = node_settings(settings)
     terms = kept_terms.terms_steps(at_nodes, lights, world, [nodes], engines) if kept_terms is not None else \
         visibility_steps(at_nodes, lights, world, [nodes], engines)
     (visible,) = yield from passed_on(terms, lambda step: ("Light where it bounces", step[1]))
-    direct = shader.shade(nodes, factors=visible.factors, world=visible.world)[:, :3].T
-    direct = direct + (yield from _emitted(settings, nodes, emitters, engines, lambda done: done))
-    return np.ascontiguousarray(direct.T, np.float32)
+    light_shaders, world_shader = shaders
+    rows = [shader.shade(nodes, factors=[factors])[:, :3] for shader, factors in zip(light_shaders, visible.factors)]
+    if visible.world is not None:
+        rows.append(world_shader.shade(nodes, world=visible.world)[:, :3])
+    if emitters is not None:
+        rows.append((yield from _emitted(settings, nodes, emitters, engines, lambda done: done)).T)
+    return [np.ascontiguousarray(row, np.float32) for row in rows] or [np.zeros((nodes.size, 3), np.float32)]
+
+
+def _node_light(*arguments):
+    """The light (n, 3) float32 at the nodes, every term of ``_node_terms`` summed, as steps."""
+    return np.sum((yield from _node_terms(*arguments)), axis=0)
 
 
 def _emitted(settings, source, emitters, engines, fraction):
