@@ -246,16 +246,23 @@ def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_
     floor, wall = floor_and_wall(scene)
     bpy.data.objects.remove(next(obj for obj in scene.objects if obj.type == 'LIGHT'))
     lamp = add_light('POINT', "Lamp", location=(-0.4, 0.2, 1.2), energy=60.0)
+    add_light('POINT', "Still", location=(0.4, 0.5, 0.8), energy=20.0, color=(1.0, 0.5, 0.2))
     options = scene.lambert_bake
     options.bounces, options.world, options.world_samples, options.shadows = 2, False, 32, True
     with live_session(wall) as live:
         bpy.context.evaluated_depsgraph_get()
         gather = next(value for key, value in live.visibility.surfaces.items() if key[0] == 'gather')
         casts = live.visibility.casts
-        lamp.location = (0.3, -0.3, 1.0)   # the light moves: its own shadow rays, at the wall and where light bounces
-        relight()
-        assert live.visibility.casts == casts + 2
+        for step, location in enumerate([(0.0, 0.0, 1.1), (0.3, -0.3, 1.0)]):
+            terms = list(gather.terms)
+            lamp.location = location   # the light moves: its own shadow rays, at the wall and where light bounces
+            relight()
+        # The lamp's shadow rays twice at the wall and at the nodes; the still light's at the
+        # nodes once (the first bake lit them as they were found, its terms not kept apart).
+        assert live.visibility.casts == casts + 5
         assert next(value for key, value in live.visibility.surfaces.items() if key[0] == 'gather') is gather
+        # The still light's bounce is kept from the re-bake before, the lamp's carried again.
+        assert len(gather.terms) == 2 and sum(any(pair is kept for kept in terms) for pair in gather.terms) == 1
         relit = read_colors(wall.data, "LambertBake")[:, :3]
     _, fresh = bake([wall], bounces=2, world_samples=32)
     # The same rays and nodes, but the lattices cut where the light first was (0.08 % here).
