@@ -3,6 +3,7 @@
 Indirect passes (no Color pass, every sample taken), as much maximum bounces.
 
     python benchmarks/bounce_bench.py [cornell] [live] [sponza] [--json FILE]
+        [--sponza-reference SAMPLES] [--sponza-rays 16,32,64]
 
 - ``cornell``: the Cornell box (``scripts/cornell_box.py``, walls of 16 x 16 faces), its
   ceiling light an area light or an emissive panel, 1 and 4 bounces: our bake at the default
@@ -14,8 +15,9 @@ Indirect passes (no Color pass, every sample taken), as much maximum bounces.
   area light (then a point light of its power) moving: live re-bakes per second, and the
   first bake's time; the area light again without bounces (its own shadows' rate).
 - ``sponza``: the joined Crytek Sponza's face corners under a sun and a uniform sky, 2
-  bounces: ours at 16, 32 and 64 rays and the world bake alone (0 bounces) at 64, Cycles
-  at 1, 4 and 16 samples against Cycles at ``SPONZA_REFERENCE``; Cycles' time at our error.
+  bounces: ours at 16, 32 and 64 rays (``--sponza-rays``) and the world bake alone (0
+  bounces) at 64, Cycles at 1, 4 and 16 samples against Cycles at 64 samples
+  (``--sponza-reference``); Cycles' time at our error (our last row's).
 """
 
 import argparse
@@ -169,7 +171,7 @@ def live_rate(kind, progress, bounces=1):
             'rebake_seconds': times}
 
 
-def sponza(progress):
+def sponza(progress, reference=SPONZA_REFERENCE, rays=OUR_SAMPLES):
     import bpy
     import world_bench
     from procedural_sky import uniform_world
@@ -183,13 +185,13 @@ def sponza(progress):
     mesh = world_bench.joined(objects)
     world_only = ours(mesh, 64, 0, 'CORNER')[0]
     baked = []
-    for samples in OUR_SAMPLES:
+    for samples in rays:
         seconds, values, _ = ours(mesh, samples, 2, 'CORNER')
         baked.append((samples, seconds, values))
         progress(f"  Sponza, 2 bounces, {samples} rays: {seconds:.2f} s")
     progress(f"  Sponza, the world and sun alone at 64 rays: {world_only:.2f} s; with 2 bounces "
              f"{baked[-1][1] / world_only:.2f}x that")
-    figures = ladder(mesh, 2, SPONZA_CYCLES, SPONZA_REFERENCE, 'CORNER', baked, progress)
+    figures = ladder(mesh, 2, SPONZA_CYCLES, reference, 'CORNER', baked, progress)
     return {**figures, 'world_only_seconds': world_only, 'cost_ratio': baked[-1][1] / world_only}
 
 
@@ -197,9 +199,15 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument('parts', nargs='*', help="cornell, live, sponza (default: all)")
     parser.add_argument('--json', type=pathlib.Path)
+    parser.add_argument('--sponza-reference', type=int, default=SPONZA_REFERENCE,
+                        help="Cycles' samples for the Sponza's reference (about 5 minutes per 64)")
+    parser.add_argument('--sponza-rays', default=','.join(map(str, OUR_SAMPLES)),
+                        help="our rays on the Sponza, comma-separated, the last one judged")
     args = parser.parse_args()
     load_lambert_bake(register=True)
-    runs = {'cornell': cornell, 'live': live, 'sponza': sponza}
+    rays = tuple(int(count) for count in args.sponza_rays.split(','))
+    runs = {'cornell': cornell, 'live': live,
+            'sponza': lambda progress: sponza(progress, args.sponza_reference, rays)}
     result = {}
     for part in args.parts or list(runs):
         if part not in runs:

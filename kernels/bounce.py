@@ -226,10 +226,11 @@ class Nodes:
     def add(self, kept, per_cell=COARSE_HITS):
         """Give nodes to the triangle sides the ``kept`` rays (KeptRays) hit that have none,
         about ``per_cell`` hits a cell; returns the new nodes' indices."""
-        found = [_sides(rays.faces[rays.faces != MISSED]) for rays in kept]
-        sides, hits = np.unique(np.concatenate(found) if found else np.zeros(0, np.int64), return_counts=True)
-        new = self.cuts[sides] == 0
-        sides, hits = sides[new], hits[new]
+        hits = np.zeros(len(self.cuts), np.int64)
+        for rays in kept:
+            hits += np.bincount(_sides(rays.faces[rays.faces != MISSED]), minlength=len(self.cuts))
+        sides = np.flatnonzero((hits > 0) & (self.cuts == 0))
+        hits = hits[sides]
         self.hits[sides] = hits
         first = self.size
         if len(sides):
@@ -301,18 +302,20 @@ class Nodes:
         """The three nodes (n, 3) of each hit's cell (kept ``faces`` (n,), barycentric ``weights``
         (n, 3)) and their weights (n, 3)."""
         sides = _sides(faces)
-        n = self.cuts[sides].astype(np.int64)
-        along = weights[:, 1:] * n[:, None]
-        a, b = (np.clip(np.floor(along[:, axis]).astype(np.int64), 0, n - 1) for axis in range(2))
-        b = np.minimum(b, n - 1 - a)
-        first, second = along[:, 0] - a, along[:, 1] - b
+        n = self.cuts[sides]
+        along = weights[:, 1:] * n[:, None].astype(np.float32)
+        a = np.clip(np.floor(along[:, 0]).astype(np.int32), 0, n - 1)
+        b = np.minimum(np.clip(np.floor(along[:, 1]).astype(np.int32), 0, n - 1), n - 1 - a)
+        first, second = along[:, 0] - a.astype(np.float32), along[:, 1] - b.astype(np.float32)
         upper = (first + second > 1.0) & (a + b < n - 1)   # on the last row only lower cells
-        rows = np.where(upper[:, None], np.stack([a + 1, a, a + 1], axis=1), np.stack([a, a + 1, a], axis=1))
-        columns = np.where(upper[:, None], np.stack([b + 1, b + 1, b], axis=1), np.stack([b, b, b + 1], axis=1))
+        slot = self.first_slot[sides] + _slot(a.astype(np.int64), b, n)
+        row = n + 1 - a   # from (a, b) to (a + 1, b); (a, b + 1) is the next slot
+        # A lower cell's nodes (a, b), (a + 1, b), (a, b + 1); an upper's (a + 1, b + 1), (a, b + 1), (a + 1, b).
+        slots = slot[:, None] + np.where(upper[:, None], np.stack([row + 1, np.ones_like(row), row], axis=1),
+                                         np.stack([np.zeros_like(row), row, np.ones_like(row)], axis=1))
         shares = np.where(upper[:, None], np.stack([first + second - 1.0, 1.0 - first, 1.0 - second], axis=1),
                           np.stack([1.0 - first - second, first, second], axis=1))
-        nodes = self.slots[self.first_slot[sides][:, None] + _slot(rows, columns, n[:, None])]
-        return nodes, shares.astype(np.float32)
+        return self.slots[slots], shares.astype(np.float32)
 
     def source(self, nodes, frame):
         """``nodes`` as a geometry source (WorldArrays) in ``frame``: a back side's normal is

@@ -8,6 +8,8 @@ import bpy
 import numpy as np
 import pytest
 
+from lambert_bake.kernels import bounce
+
 from helpers import add_grid, add_light, cycles_bake_bounced, cycles_stage, diffuse_material, read_colors, \
     select_only
 
@@ -241,8 +243,11 @@ def test_an_emissive_tube_lights_the_floor_as_in_cycles_without_bounces(scene, r
     assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.04, (total, median, error)
 
 
-def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_the_bounces_again(scene):
+@pytest.mark.parametrize('carried_most', [bounce.CARRIED_MOST, 0])   # rays kept as they carry light, or not
+def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_the_bounces_again(
+        scene, monkeypatch, carried_most):
     from helpers import live_session, relight
+    monkeypatch.setattr(bounce, 'CARRIED_MOST', carried_most)
     floor, wall = floor_and_wall(scene)
     bpy.data.objects.remove(next(obj for obj in scene.objects if obj.type == 'LIGHT'))
     lamp = add_light('POINT', "Lamp", location=(-0.4, 0.2, 1.2), energy=60.0)
@@ -263,6 +268,7 @@ def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_
         assert next(value for key, value in live.visibility.surfaces.items() if key[0] == 'gather') is gather
         # The still light's bounce is kept from the re-bake before, the lamp's carried again.
         assert len(gather.terms) == 2 and sum(any(pair is kept for kept in terms) for pair in gather.terms) == 1
+        assert (gather.carried is not None) == (carried_most > 0)
         relit = read_colors(wall.data, "LambertBake")[:, :3]
     _, fresh = bake([wall], bounces=2, world_samples=32)
     # The same rays and nodes, but the lattices cut where the light first was (0.08 % here).
