@@ -351,7 +351,8 @@ CARRIED_MOST = 1 << 29   # bytes of CarriedRays kept; beyond, live relighting ma
 @dataclass
 class CarriedRays:
     """A chunk's kept rays as what carries light to its elements: the three nodes (3, S, k)
-    int32 of each ray's cell and their shares (3, S, k) float32 (none where it missed), and
+    int32 of each ray's cell and their shares (3, S, k) float32 (node 0 at no share where it
+    missed), and
     the albedo (3, S, k) float32 at its hit: 36 bytes a ray, kept for live relighting (in
     float32: converting float16 cost a moved light more than carrying its light)."""
     start: int
@@ -379,7 +380,7 @@ class CarriedRays:
         albedo times the ``light`` at the hit (``_channels``), interpolated between its cell's
         nodes."""
         colour, channels = light
-        if colour is not None:   # one light's (or none): one look-up serves the three channels
+        if colour is not None:   # one colour (a light's own term): one look-up serves the three channels
             sums = colour[:, None] * np.einsum('csk,sk->ck', self.albedo, self._interpolated(channels[0]))
         else:
             sums = np.stack([np.einsum('sk,sk->k', self.albedo[channel], self._interpolated(channels[channel]))
@@ -394,21 +395,24 @@ class CarriedRays:
 def _channels(light):
     """``light`` (n, 3) as CarriedRays carry it: (colour (3,), [scalar (n,)]) float32 whose
     product it is, or (None, its three channels) where they are not in one proportion (a
-    light's own term is; a sum seldom)."""
-    peak = light.max(axis=0) if len(light) else np.zeros(3, np.float32)
-    channel = int(np.argmax(peak))
-    if peak[channel] <= 0.0:
+    light's own term is, of any sign; a sum, or light once bounced off colours, seldom)."""
+    strongest = np.unravel_index(np.argmax(np.abs(light)), light.shape)
+    reference = light[strongest]
+    if reference == 0.0:
         return np.zeros(3, np.float32), [np.zeros(len(light), np.float32)]
-    scalar = np.ascontiguousarray(light[:, channel] / peak[channel], np.float32)
-    if not np.allclose(light, scalar[:, None] * peak, rtol=1e-5, atol=1e-6 * peak[channel]):
+    colour = light[strongest[0]]
+    scalar = np.ascontiguousarray(light[:, strongest[1]] / reference, np.float32)
+    if not np.allclose(light, scalar[:, None] * colour, rtol=1e-5, atol=1e-6 * abs(reference)):
         return None, [np.ascontiguousarray(light[:, channel], np.float32) for channel in range(3)]
-    return peak.astype(np.float32), [scalar]
+    return colour.astype(np.float32), [scalar]
 
 
 def bounced(carried, light, size):
     """Per element of a source (``size``), the light (3, N) float32 its rays (CarriedRays, by
     chunk) bring back from ``light`` (n, 3) at the nodes (a missed ray brings none)."""
     out = np.zeros((3, size), np.float32)
+    if not len(light):   # no ray hit a caster: no nodes
+        return out
     light = _channels(light)
     for chunk in carried:
         chunk.carry(light, out)
@@ -438,7 +442,8 @@ class Gather:
     def nbytes(self):
         rays = sum(kept.nbytes for kept in sum(self.elements, []) + self.node_rays)
         carried = sum(chunk.nbytes for chunk in sum(self.carried or [], []))
-        return rays + carried + self.surfaces.nbytes + self.nodes.nbytes + self.direct.nbytes
+        terms = sum(term.nbytes + sum(part.nbytes for part in light) for term, light in self.terms)
+        return rays + carried + terms + self.surfaces.nbytes + self.nodes.nbytes + self.direct.nbytes
 
     def light(self, direct, keep=False):
         """Per source, its elements' bounced light (3, N) float32 from each node's ``direct``
@@ -446,8 +451,7 @@ class Gather:
         what its rays bring back, iterated ``bounces - 1`` times over every gathering node at
         once: a node reached at bounce ``d`` gathers when ``d < bounces``, so each path stops
         at ``bounces``.  ``keep``: keep the rays as CarriedRays for the next call."""
-        rays = sum(kept.faces.size for kept in sum(self.elements, []) + self.node_rays)
-        if keep and self.carried is None and rays * CARRIED_BYTES <= CARRIED_MOST:
+        if keep and self.carried is None and self._fits():
             self.carried = [list(self._carried(number)) for number in range(len(self.elements) + 1)]
             self.elements, self.node_rays = [[] for _ in self.elements], []   # the carried rays say it all
         light = direct
@@ -459,14 +463,22 @@ class Gather:
 
     def light_of_terms(self, terms):
         """What ``light`` gives for the sum of ``terms`` (each (n, 3): a light's, the world's...),
-        each term's own bounced light kept while it comes again: a moved light carries only
-        its own."""
+        each term's own bounced light kept while it comes again (at its place first): a moved
+        light carries only its own.  Where the rays cannot be kept, the sum at once."""
+        if self.carried is None and not self._fits():
+            return self.light(np.sum(terms, axis=0))
         known = []
-        for term in terms:
-            known.append(next((pair for pair in self.terms if np.array_equal(pair[0], term)), None) or
+        for place, term in enumerate(terms):
+            looked = self.terms[place:place + 1] + self.terms[:place] + self.terms[place + 1:]
+            known.append(next((pair for pair in looked if np.array_equal(pair[0], term)), None) or
                          (term, self.light(term, keep=True)))
         self.terms = known
         return [np.sum(parts, axis=0) for parts in zip(*(light for _, light in known))]
+
+    def _fits(self):
+        """Whether the rays, carried, stay within ``CARRIED_MOST`` bytes."""
+        rays = sum(kept.faces.size for kept in sum(self.elements, []) + self.node_rays)
+        return rays * CARRIED_BYTES <= CARRIED_MOST
 
     def node_source(self, frame):
         """Every node as a geometry source in ``frame`` (``Nodes.source``), made once a frame."""

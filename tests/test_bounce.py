@@ -243,6 +243,16 @@ def test_an_emissive_tube_lights_the_floor_as_in_cycles_without_bounces(scene, r
     assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.04, (total, median, error)
 
 
+def test_a_lone_floor_bounces_nothing_and_bakes_as_in_cycles(scene):
+    """Its rays meet no caster: no nodes, no bounced light, its direct light as Cycles'."""
+    floor, _ = floor_and_wall(scene)
+    bpy.data.objects.remove(bpy.data.objects["Wall"])
+    result, ours = bake([floor], bounces=2)
+    total, median, error = lit_share(ours["Floor"], cycles_bake_bounced(floor, 16, 2))
+    assert abs(total - 1.0) < 0.01 and abs(median - 1.0) < 0.01 and error < 0.01, (total, median, error)
+    assert not result.warnings
+
+
 @pytest.mark.parametrize('carried_most', [bounce.CARRIED_MOST, 0])   # rays kept as they carry light, or not
 def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_the_bounces_again(
         scene, monkeypatch, carried_most):
@@ -266,9 +276,11 @@ def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_
         # nodes once (the first bake lit them as they were found, its terms not kept apart).
         assert live.visibility.casts == casts + 5
         assert next(value for key, value in live.visibility.surfaces.items() if key[0] == 'gather') is gather
-        # The still light's bounce is kept from the re-bake before, the lamp's carried again.
-        assert len(gather.terms) == 2 and sum(any(pair is kept for kept in terms) for pair in gather.terms) == 1
+        # The still light's bounce is kept from the re-bake before, the lamp's carried again;
+        # rays that cannot be kept carry the lights' sum each time.
         assert (gather.carried is not None) == (carried_most > 0)
+        kept_again = sum(any(pair is kept for kept in terms) for pair in gather.terms)
+        assert (len(gather.terms), kept_again) == ((2, 1) if carried_most else (0, 0))
         relit = read_colors(wall.data, "LambertBake")[:, :3]
     _, fresh = bake([wall], bounces=2, world_samples=32)
     # The same rays and nodes, but the lattices cut where the light first was (0.08 % here).

@@ -92,3 +92,17 @@ def test_carried_rays_bring_the_mean_of_albedo_times_the_interpolated_light_what
                 at = np.array([1.0 - second - third, second, third]) @ square.corners[face].astype(np.float64)
                 expected[:, element] += square.albedo[face, 0] * light_at(at) / samples
         assert np.allclose(bounce.bounced(carried, light, elements), expected, rtol=2e-3, atol=1e-5)
+        # A light of negative power bounces its negative light, one colour still.
+        assert (bounce._channels(-light)[0] is not None) == one
+        assert np.allclose(bounce.bounced(carried, -light, elements), -expected, rtol=2e-3, atol=1e-5)
+
+
+def test_rays_that_hit_nothing_bring_no_light():
+    square = surfaces([[[0, 0, 0], [1, 0, 0], [1, 1, 0]]])
+    rays = bounce.KeptRays(0, 2, np.full((8, 2), bounce.MISSED, np.int32), np.zeros((2, 8, 2), np.float16),
+                           slice(None))
+    nodes = bounce.Nodes(square)
+    assert not len(nodes.add([rays]))
+    gather = bounce.Gather(square, 1, [[rays]], [2], nodes, np.zeros(0, np.int64), [], np.zeros((0, 3), np.float32))
+    (light,) = gather.light(gather.direct, keep=True)
+    assert light.shape == (3, 2) and not light.any()

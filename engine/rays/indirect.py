@@ -70,10 +70,13 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
 
 def node_settings(settings):
     """The settings of the rays where light bounces: a quarter of the World Samples and of the
-    Shadow Samples, at least ``NODE_SAMPLES_LEAST`` and ``NODE_SHADOW_SAMPLES_LEAST``, since a
-    node's light reaches the bake averaged over the many rays that hit around it."""
-    return replace(settings, world_samples=max(NODE_SAMPLES_LEAST, settings.world_samples // 4),
-                   shadow_samples=max(NODE_SHADOW_SAMPLES_LEAST, settings.shadow_samples // 4))
+    Shadow Samples, at least ``NODE_SAMPLES_LEAST`` and ``NODE_SHADOW_SAMPLES_LEAST`` (never
+    more than the settings'), since a node's light reaches the bake averaged over the many
+    rays that hit around it."""
+    def quarter(samples, least):
+        return min(samples, max(least, samples // 4))
+    return replace(settings, world_samples=quarter(settings.world_samples, NODE_SAMPLES_LEAST),
+                   shadow_samples=quarter(settings.shadow_samples, NODE_SHADOW_SAMPLES_LEAST))
 
 
 def _term_shaders(scene_lights, settings):
