@@ -17,7 +17,8 @@ Indirect passes (no Color pass, every sample taken), as much maximum bounces.
 - ``sponza``: the joined Crytek Sponza's face corners under a sun and a uniform sky, 2
   bounces: ours at 16, 32 and 64 rays (``--sponza-rays``) and the world bake alone (0
   bounces) at 64, Cycles at 1, 4 and 16 samples against Cycles at 64 samples
-  (``--sponza-reference``); Cycles' time at our error (our last row's).
+  (``--sponza-reference``); Cycles' time at our error (our last row's); our direct light
+  and our bounced part apart against Cycles' (its direct bake, its bake less that).
 """
 
 import argparse
@@ -76,13 +77,20 @@ def ours(objects, samples, bounces, domain='POINT'):
     return time.perf_counter() - start, read_rgb(objects, settings.attribute_name), result.warnings
 
 
-def ladder(objects, bounces, counts, reference_samples, domain, baked, progress):
-    """Cycles' reference, selector and ladder on ``objects``, and ``baked`` (samples, seconds,
-    values) rows of ours against the reference."""
-    from shadow_bench import at_equal_error
-    reference_seconds, reference = cycles_bounced(objects, reference_samples, bounces, domain)
+def cycles_reference(objects, samples, bounces, domain):
+    """Cycles' reference at ``samples`` (seconds, values) and which elements are judged: above
+    1 % of the brightest in a bake of another seed."""
+    reference_seconds, reference = cycles_bounced(objects, samples, bounces, domain)
     selector = cycles_bounced(objects, 64, bounces, domain, seed=10_064)[1]
-    judged = selector > 0.01 * selector.max()
+    return reference_seconds, reference, selector > 0.01 * selector.max()
+
+
+def ladder(objects, bounces, counts, reference_samples, domain, baked, progress, reference_bake=None):
+    """Cycles' reference (``cycles_reference``'s, or made here), selector and ladder on
+    ``objects``, and ``baked`` (samples, seconds, values) rows of ours against the reference."""
+    from shadow_bench import at_equal_error
+    reference_seconds, reference, judged = reference_bake or cycles_reference(objects, reference_samples, bounces,
+                                                                              domain)
     cycles = []
     for samples in counts:
         seconds, values = cycles_bounced(objects, samples, bounces, domain)
@@ -183,7 +191,7 @@ def sponza(progress, reference=SPONZA_REFERENCE, rays=OUR_SAMPLES):
     sun.rotation_euler = (math.radians(30), math.radians(10), math.radians(40))
     scene.collection.objects.link(sun)
     mesh = world_bench.joined(objects)
-    world_only = ours(mesh, 64, 0, 'CORNER')[0]
+    world_only, direct, _ = ours(mesh, 64, 0, 'CORNER')
     baked = []
     for samples in rays:
         seconds, values, _ = ours(mesh, samples, 2, 'CORNER')
@@ -191,8 +199,25 @@ def sponza(progress, reference=SPONZA_REFERENCE, rays=OUR_SAMPLES):
         progress(f"  Sponza, 2 bounces, {samples} rays: {seconds:.2f} s")
     progress(f"  Sponza, the world and sun alone at 64 rays: {world_only:.2f} s; with 2 bounces "
              f"{baked[-1][1] / world_only:.2f}x that")
-    figures = ladder(mesh, 2, SPONZA_CYCLES, reference, 'CORNER', baked, progress)
-    return {**figures, 'world_only_seconds': world_only, 'cost_ratio': baked[-1][1] / world_only}
+    cycles = cycles_reference(mesh, reference, 2, 'CORNER')
+    figures = ladder(mesh, 2, SPONZA_CYCLES, reference, 'CORNER', baked, progress, cycles)
+    return {**figures, 'world_only_seconds': world_only, 'cost_ratio': baked[-1][1] / world_only,
+            **direct_and_bounced(mesh, reference, cycles, direct, baked[-1][2], progress)}
+
+
+def direct_and_bounced(mesh, samples, cycles, direct, values, progress):
+    """Our direct bake and our bounced part (``values`` less ``direct``) against Cycles' direct
+    light at ``samples`` and its bounced part (its ``cycles_reference`` less its direct), where
+    it is above 2 % of its brightest."""
+    _, total, judged = cycles
+    cycles_direct = cycles_bounced(mesh, samples, 0, 'CORNER')[1]
+    bounced = total - cycles_direct
+    figures = {'direct': accuracy(direct, cycles_direct, judged),
+               'bounced': accuracy(values - direct, bounced, judged & (bounced > 0.02 * bounced.max()))}
+    for part, row in figures.items():
+        progress(f"    ours, the {part} light alone: median {row['median_ratio']:.3f}, sum {row['sum_ratio']:.3f}, "
+                 f"error {row['error']:.2%}")
+    return figures
 
 
 def main():
