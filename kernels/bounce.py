@@ -344,7 +344,7 @@ def _sides(faces):
     return np.where(back, -faces - 2, faces).astype(np.int64) * 2 + back
 
 
-CARRIED_BYTES = 36
+CARRIED_BYTES = 36   # a ray's three int32 nodes, three float32 shares and three float32 albedo
 CARRIED_MOST = 1 << 29   # bytes of CarriedRays kept; beyond, live relighting makes them again each time
 
 
@@ -352,9 +352,9 @@ CARRIED_MOST = 1 << 29   # bytes of CarriedRays kept; beyond, live relighting ma
 class CarriedRays:
     """A chunk's kept rays as what carries light to its elements: the three nodes (3, S, k)
     int32 of each ray's cell and their shares (3, S, k) float32 (node 0 at no share where it
-    missed), and
-    the albedo (3, S, k) float32 at its hit: 36 bytes a ray, kept for live relighting (in
-    float32: converting float16 cost a moved light more than carrying its light)."""
+    missed), and the albedo (3, S, k) float32 at its hit: ``CARRIED_BYTES`` a ray, kept for
+    live relighting (in float32: converting float16 cost a moved light more than carrying
+    its light)."""
     start: int
     stop: int
     columns: object
