@@ -17,11 +17,11 @@ from .emitters import Emitters
 from .geometry import INWARD_STEP, WorldArrays
 from .rays import _origins, distinct_elements, passed_on, ray_chunks
 from .sky import bilinear
-from .world import cosine_directions
+from .world import cosine_directions, escaped_means
 
 MISSED = -1   # a kept ray's face where it hit nothing; a back side's is -(face + 2)
 MAX_BOUNCES = 8
-BOUNCE_SEED = 7   # the gather's rays are not the world's rays (their seed is 0)
+BOUNCE_SEED = 7   # the gather's rays are not the world's own (their seed is 0)
 
 
 @dataclass(frozen=True)
@@ -149,11 +149,13 @@ class KeptRays:
         return sample, element, faces, weights, albedo
 
 
-def gather_steps(source, caster, surfaces, samples):
+def gather_steps(source, caster, surfaces, samples, sky=None):
     """Cast ``samples`` cosine-weighted rays from every element of ``source`` and keep what
-    they hit (a ``KeptRays`` per chunk), as steps yielding ``(done, total)`` elements."""
+    they hit (a ``KeptRays`` per chunk), as steps yielding ``(done, total)`` elements; into
+    ``sky`` (1, N) float32, when given, the share of a uniform world the rays see
+    (``world.escaped_means``): the world's rays are then these."""
     kept = []
-    for start, stop, positions, normals, offsets, _, columns in ray_chunks(source, samples):
+    for start, stop, positions, normals, offsets, leaning, columns in ray_chunks(source, samples, sky is not None):
         directions, facing = cosine_directions(positions, normals, samples, BOUNCE_SEED)
         origins = _origins(positions[:, None, :], normals[:, None, :], offsets[:, None, :], directions)
         margins = np.sqrt(np.einsum('ij,ij->j', offsets, offsets))
@@ -161,7 +163,11 @@ def gather_steps(source, caster, surfaces, samples):
         rays = np.ascontiguousarray(directions.reshape(3, -1).T)
         faces, weights = caster.cast(np.ascontiguousarray(origins.reshape(3, -1).T, np.float32), rays,
                                      np.ascontiguousarray(lengths.reshape(-1), np.float32))
-        faces = np.where(np.broadcast_to(facing, directions.shape[1:]).reshape(-1), faces, MISSED)
+        facing = np.broadcast_to(facing, directions.shape[1:]).reshape(-1)
+        if sky is not None:
+            escaped = ((faces == MISSED) & facing).astype(np.float32).reshape(directions.shape[1:])
+            sky[:, start:stop] = escaped_means(escaped, directions, leaning, columns)
+        faces = np.where(facing, faces, MISSED)
         rays_kept = KeptRays(start, stop, kept_faces(faces.astype(np.int32), rays, surfaces).reshape(
             directions.shape[1:]), weights.T.astype(np.float16).reshape((2,) + directions.shape[1:]), columns)
         if surfaces.textured:   # looked up once: a moved light looks up nothing
@@ -437,13 +443,15 @@ class Gather:
     carried: list = None
     terms: list = ()
     every_node: WorldArrays = None
+    sky: list = None   # per source, its elements' share (1, N) of a uniform world (``gather_steps``)
 
     @property
     def nbytes(self):
         rays = sum(kept.nbytes for kept in sum(self.elements, []) + self.node_rays)
         carried = sum(chunk.nbytes for chunk in sum(self.carried or [], []))
         terms = sum(term.nbytes + sum(part.nbytes for part in light) for term, light in self.terms)
-        return rays + carried + terms + self.surfaces.nbytes + self.nodes.nbytes + self.direct.nbytes
+        sky = sum(share.nbytes for share in self.sky or ())
+        return rays + carried + terms + sky + self.surfaces.nbytes + self.nodes.nbytes + self.direct.nbytes
 
     def light(self, direct, keep=False):
         """Per source, its elements' bounced light (3, N) float32 from each node's ``direct``
@@ -493,15 +501,17 @@ class Gather:
         return (CarriedRays.of(rays, self.nodes) for rays in ([self.node_rays] + self.elements)[number])
 
 
-def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, direct_steps):
-    """A ``Gather`` of the ``sources``' elements to ``bounces`` bounces, ``samples`` rays each,
+def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, direct_steps, sky=False):
+    """A ``Gather`` of the ``sources``' elements to ``bounces`` bounces, ``samples`` rays each
+    (with ``sky``, each element's share of a uniform world from them: ``Gather.sky``),
     as steps yielding ``(done, total)`` elements of each pass in turn: each source's rays,
     then ``node_samples`` of each node each bounce finds (one first found at the last bounce
     casts none).  ``direct_steps(source)``: steps giving the light (n, 3) at nodes as a source;
     a bounce's new nodes are lit, their lattices ``refine``d by it, and the new ones lit."""
-    elements = []
-    for source in sources:
-        elements.append((yield from gather_steps(source, caster, surfaces, samples)))
+    elements, shares = [], [np.zeros((1, source.size), np.float32) for source in sources] if sky else None
+    for number, source in enumerate(sources):
+        share = shares[number] if sky else None
+        elements.append((yield from gather_steps(source, caster, surfaces, samples, share)))
     nodes = Nodes(surfaces)
     frame = sources[0].frame
     direct = np.zeros((0, 3), np.float32)
@@ -523,7 +533,7 @@ def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, 
         node_rays += kept
         found = nodes.add(kept)
     return Gather(surfaces, bounces, elements, [source.size for source in sources], nodes,
-                  np.concatenate(gathering) if gathering else np.zeros(0, np.int64), node_rays, direct)
+                  np.concatenate(gathering) if gathering else np.zeros(0, np.int64), node_rays, direct, sky=shares)
 
 
 def _lit(direct_steps, source):

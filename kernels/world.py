@@ -141,6 +141,15 @@ def _means(source, samples, channels, estimate, adaptive):
     return means
 
 
+def escaped_means(escaped, directions, leaning, columns):
+    """A chunk's elements' share (1, k) float32 of a uniform world from their cosine-weighted
+    rays (3, S, d) and where those escape (S, d) float32, as ``_visible_means`` gives it: a
+    corner that leans from its face takes the rays that leave above it."""
+    means = np.ascontiguousarray(escaped.mean(axis=0)[None][:, columns])
+    _lean(means, leaning, columns, slice(None), (directions, escaped / np.float32(escaped.shape[0])))
+    return means
+
+
 def _lean(means, leaning, columns, members, kept):
     """Write into a chunk's ``means`` (C, k) the light of its corners that lean from their
     faces (``rays._leaning``), from the rays they share with their vertex (``_leaned``)."""

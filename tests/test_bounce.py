@@ -182,12 +182,63 @@ def test_a_colour_not_read_exactly_is_the_viewport_colour_with_a_warning_naming_
     assert ours["Wall"][:, 1].mean() > 0.01 and np.abs(ours["Wall"][:, [0, 2]]).max() < 1e-6
 
 
+def test_a_uniform_sky_lights_the_elements_through_the_rays_that_gather_their_bounces_as_in_cycles(
+        scene, monkeypatch):
+    """With bounces, a uniform world's light at the baked elements comes from the rays that
+    gather the bounces (the world casts rays of its own only where light bounces), and the
+    sky with its bounces is Cycles'."""
+    from lambert_bake.engine.rays import visibility
+    from procedural_sky import uniform_world
+    floor, wall = floor_and_wall(scene)
+    uniform_world(scene, (0.2, 0.3, 0.5), 1.0)
+    lit = []
+    world_steps = visibility.world_term_steps
+    monkeypatch.setattr(visibility, 'world_term_steps',
+                        lambda source, *arguments: lit.append(type(source).__name__) or world_steps(source, *arguments))
+    result, ours = bake([floor, wall], world=True, bounces=1)
+    assert lit and set(lit) == {'WorldArrays'}   # the nodes where light bounces, never the baked meshes
+    for obj in (floor, wall):
+        total, median, error = lit_share(ours[obj.name], cycles_bake_bounced(obj, RAYS, 1))
+        assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.03, (obj.name, total, median,
+                                                                                       error)
+    assert not result.warnings
+
+
 def test_bounced_light_is_the_same_every_bake(scene):
     floor, wall = floor_and_wall(scene)
     _, first = bake([floor, wall], bounces=2, world_samples=16)
     select_only(floor)
     _, second = bake([floor, wall], bounces=2, world_samples=16)
     assert all(np.array_equal(first[name], second[name]) for name in first)
+
+
+def test_bounced_light_is_the_same_with_the_casters_in_several_ray_trees(scene, monkeypatch):
+    """A bake of short steps cuts the casters into ray trees of at most ``TREE_TRIANGLES``:
+    each ray's hit is then the nearest over the trees, as one tree's.  The floor's rays up
+    meet a small plane and, through it, a wide one above, each in trees of its own."""
+    from lambert_bake.engine import BakeSettings, bake_steps
+    from lambert_bake.engine.rays import raycast
+    from lambert_bake.kernels.rays import finished
+    cycles_stage(scene)
+    white = diffuse_material("White", (0.8, 0.8, 0.8))[0]
+    floor = add_grid("Floor", 2.0, 16, material=white)
+    add_grid("Near", 1.0, 16, (0.0, 0.0, 0.5), material=white)
+    add_grid("Far", 2.0, 16, (0.0, 0.0, 1.0), material=white)
+    add_light('POINT', location=(0.0, 0.0, 0.25), energy=20.0)   # lights the planes' undersides
+    _, one_tree = bake([floor], bounces=1, world_samples=16)
+    _, direct = bake([floor], world_samples=16)
+    monkeypatch.setattr(raycast, 'TREE_TRIANGLES', 300)   # each plane's 512 triangles in slabs
+    made = []
+    slab_tree = raycast._slab_tree
+    monkeypatch.setattr(raycast, '_slab_tree', lambda *arguments: made.append(1) or slab_tree(*arguments))
+    select_only(floor)
+    finished(bake_steps(bpy.context, BakeSettings(world=False, world_samples=16, shadows=True, bounces=1,
+                                                  attribute_name="Trees"), short_steps=True))
+    assert len(made) >= 6
+    trees = read_colors(floor.data, "Trees")[:, :3].astype(np.float64)
+    bounced = one_tree["Floor"] - direct["Floor"]
+    assert bounced.max() > 0.05 * direct["Floor"].max()
+    assert np.abs(trees - one_tree["Floor"]).max() <= 1e-3 * bounced.max()
 
 
 @pytest.mark.parametrize('light', ['AREA', 'EMISSIVE'])

@@ -111,16 +111,17 @@ def smooth_tent(slope=np.radians(30.0), rows=5, custom_normals=False):
     return tent, ridge & (face_x < 0.0), ridge & (face_x > 0.0)
 
 
-@pytest.mark.parametrize('custom_normals', [False, True])
-def test_light_from_below_a_smooth_corners_face_reaches_nothing_as_in_cycles(scene, custom_normals):
+@pytest.mark.parametrize('custom_normals, bounces', [(False, 0), (True, 0), (False, 1)])
+def test_light_from_below_a_smooth_corners_face_reaches_nothing_as_in_cycles(scene, custom_normals, bounces):
     """A smooth corner is lit by its normal, but Cycles takes no light from below its face:
     at a ridge whose faces slope 30 degrees, an open sky gives each corner the sky above its
     face, (1 + cos 30) / 2 of it, and a low sun that lights one face lights none of the other
-    face's corners, whose normals still face it."""
+    face's corners, whose normals still face it.  With bounces (none here: the tent sees
+    nothing of itself) the sky comes through the rays that gather them, the same."""
     cycles_stage(scene, scene.world)
     uniform_world(scene, (1.0, 1.0, 1.0), 1.0)
     tent, away, facing = smooth_tent(custom_normals=custom_normals)
-    got = ours(tent, domain='CORNER', world_samples=256)[:, 0]
+    got = ours(tent, domain='CORNER', world_samples=256, bounces=bounces)[:, 0]
     expected = cycles_bake_world(tent, CONVERGED, domain='CORNER')[:, 0]
     above_face = (1.0 + np.cos(np.radians(30.0))) / 2.0
     for ridge in (away, facing):
@@ -129,7 +130,7 @@ def test_light_from_below_a_smooth_corners_face_reaches_nothing_as_in_cycles(sce
     assert np.all(got[~(away | facing)] == 1.0)   # a corner whose normal is its face's sees all of the sky
     uniform_world(scene, (1.0, 1.0, 1.0), 0.0)
     sun = add_light('SUN', location=(5.0, 0.0, 2.0), target=(0.0, 0.0, 1.0), energy=3.0)
-    got = ours(tent, "Sun", domain='CORNER')[:, 0]
+    got = ours(tent, "Sun", domain='CORNER', bounces=bounces)[:, 0]
     expected = cycles_bake(tent, [sun], 16, domain='CORNER')[:, 0]
     assert np.all(got[away] == 0.0) and np.all(expected[away] == 0.0)
     np.testing.assert_allclose(got[facing], expected[facing], rtol=0.01)
@@ -284,28 +285,41 @@ def test_a_byte_image_is_read_in_linear_light():
     bpy.data.images.remove(image)
 
 
-@pytest.fixture
-def live_world(stage):
+@pytest.fixture(params=[0, 1], ids=["direct", "bounced"])
+def live_world(stage, request):
+    """The stage under a uniform sky, live, with no bounce or with one (the sky then through
+    the rays that gather it)."""
     floor, cube = stage
     uniform_world(bpy.context.scene, SKY, STRENGTH)
+    bpy.context.scene.lambert_bake.bounces = request.param
     with live_session(floor):
         yield floor, cube
 
 
 def test_live_relighting_keeps_the_worlds_rays_until_a_caster_moves(live_world):
+    """A brighter sky casts nothing (with bounces, the nodes where light bounces are lit again
+    once, their terms then kept apart); a moved caster casts again: the floor's world, or,
+    with bounces, the rays that gather them and the floor's sky with them."""
     floor, cube = live_world
+    bounced = bpy.context.scene.lambert_bake.bounces > 0
     bpy.context.evaluated_depsgraph_get()
     casts = LIVE.visibility.casts
+    gather = LIVE.visibility.surfaces.copy()
     before = read_colors(floor.data, "LambertBake")[:, :3].copy()
     background = bpy.context.scene.world.node_tree.nodes['Background']
     background.inputs['Strength'].default_value = 2.0 * STRENGTH   # brighter: no ray
     bpy.context.scene.world.update_tag()
     relight()
-    assert LIVE.visibility.casts == casts
-    assert np.allclose(read_colors(floor.data, "LambertBake")[:, :3], 2.0 * before, rtol=1e-6)
+    assert LIVE.visibility.casts == casts + bounced
+    # The nodes' sky at its own samples, spread again over all of them at once (0.7 % here).
+    np.testing.assert_allclose(read_colors(floor.data, "LambertBake")[:, :3], 2.0 * before, rtol=1e-6,
+                               atol=0.01 * 2.0 * before.max() if bounced else 0.0)
+    assert all(LIVE.visibility.surfaces[key] is value for key, value in gather.items())
     cube.location.x += 1.0                                           # a caster moves: cast again
     relight()
     assert LIVE.visibility.casts == casts + 1
+    assert bounced == bool(gather) and not any(LIVE.visibility.surfaces.get(key) is value
+                                               for key, value in gather.items())
     moved = read_colors(floor.data, "LambertBake")[:, :3]
     assert not np.allclose(moved, 2.0 * before, atol=0.01)
     bpy.context.evaluated_depsgraph_get()

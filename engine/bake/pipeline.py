@@ -25,7 +25,7 @@ from ..scene.rendered import read_as_rendered
 from ..scene.objects import evaluated_mesh, read_topology, scene_lights
 from ..scene.world import scene_world
 from ..rays.casters import emitting
-from ..rays.indirect import surface_light_steps
+from ..rays.indirect import shares_world_rays, surface_light_steps
 from ..rays.visibility import Engines, needed_blockers, occlusion_steps, visibility_steps
 
 # Meshes are shaded together up to this many elements, then written, then the next group.
@@ -283,8 +283,9 @@ def cast_light_steps(settings, plan, batches, shader, engines, kept=None):
     ``shader`` prepares them."""
     sources = [geometry.source for geometry in batches]
     lights = shader.prepared(sources[0].frame) if sources else []
-    direct = (kept.terms_steps(settings, lights, plan.world, sources) if kept
-              else visibility_steps(settings, lights, plan.world, sources, engines))
+    world = None if shares_world_rays(settings, plan.world, engines) else plan.world   # then surface_light_steps'
+    direct = (kept.terms_steps(settings, lights, world, sources) if kept
+              else visibility_steps(settings, lights, world, sources, engines))
     terms = yield from scaled(direct, 0.0, 0.5 if plan.surfaces_light else 1.0)
     surfaces = (yield from scaled(surface_light_steps(settings, sources, lights, plan.lights, plan.world, engines,
                                                       plan.warnings, kept), 0.5, 1.0)) if sources else None

@@ -46,7 +46,8 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
             settings, source, emitters, engines, lambda done: (number + done) / len(sources) / 2))))
     if settings.bounces_light:
         _linking_warnings(lights, warnings)
-        gather_key = ('gather', settings.bounces, settings.world_samples)
+        sky = shares_world_rays(settings, world, engines)
+        gather_key = ('gather', settings.bounces, settings.world_samples, sky)
         shaders = _term_shaders(scene_lights, settings)
         if gather_key in before:   # a re-bake: the light at every node again, what is kept kept
             gather = after[gather_key] = before[gather_key]
@@ -59,13 +60,24 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
             gather = after[gather_key] = yield from passed_on(gather_steps_all(
                 sources, HitCaster(engine.cast_faces, occlusion(engine, receivers_box(sources)).reach),
                 engine.surfaces, settings.bounces, settings.world_samples, node_settings(settings).world_samples,
-                lambda nodes: _node_light(settings, nodes, lights, world, engines, shaders, emitters)),
+                lambda nodes: _node_light(settings, nodes, lights, world, engines, shaders, emitters), sky),
                 lambda step: ("Bounced light", 0.5 + 0.5 * step[0] / max(step[1], 1)))
             brought = gather.light(gather.direct, keep=kept is not None)
         light = [own + bounced for own, bounced in zip(light, brought)]
+        if sky:   # the world's light at the elements, from the same rays
+            light = [own + np.asarray(world.rgb, np.float32).reshape(3, 1) * share
+                     for own, share in zip(light, gather.sky)]
     if kept is not None:
         kept.surfaces = after
     return light
+
+
+def shares_world_rays(settings, world, engines):
+    """Whether the world's light at the baked elements comes from the rays that gather the
+    bounced light (``gather_steps``), not rays of its own: a uniform world, shadowed, when
+    light bounces."""
+    return bool(settings.bounces_light and settings.shadows and world is not None and world.uniform
+                and engines.surface_engine() is not None)
 
 
 def node_settings(settings):

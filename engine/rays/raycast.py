@@ -15,7 +15,7 @@ PREFIX = ".LambertBake Rays"
 DIRECTION, LENGTH, HIT = "ray_direction", "ray_length", "ray_hit"
 # A caster corner's face number + 1 (as two floats of 12 bits, exact when interpolated) and
 # its barycentric weights of the face's second and third corners; what a ray found there.
-FACE, FOUND, DISTANCE = "ray_face", "ray_found", "ray_distance"
+FACE, FOUND = "ray_face", "ray_found"
 FACE_DIGITS = 4096
 # A ray tree's triangles at most: one step, about 0.45 s to build on 2 cores; more trees
 # cost each ray more (each tree finds its own nearest hit).
@@ -177,7 +177,8 @@ class RayEngine:
             stop = min(start + RAY_BATCH, len(origins))
             _write(self.face_rays.data, origins[start:stop], directions[start:stop], lengths[start:stop])
             attributes = self.face_rays.evaluated_get(self._evaluate()).data.attributes
-            faces[start:stop], weights[start:stop] = _nearest_faces(attributes, self._target_count, stop - start)
+            faces[start:stop], weights[start:stop] = _nearest_faces(attributes, self._target_count,
+                                                                     origins[start:stop], self.surfaces.corners)
         return faces, weights
 
     def _evaluate(self):
@@ -245,21 +246,33 @@ def _surface_mesh(positions, triangles, first_face):
     return mesh
 
 
-def _nearest_faces(attributes, targets, count):
+def _nearest_faces(attributes, targets, origins, corners):
     """(faces (n,) int32, -1 where none, weights (n, 2)) of the nearest hit over the targets'
-    ``FOUND`` and ``DISTANCE`` attributes (``_face_tree``)."""
+    ``FOUND`` attributes (``_face_tree``) of rays from ``origins`` (n, 3), a hit's distance
+    found from its triangle's ``corners`` (T, 3, 3) where several targets are hit."""
+    count = len(origins)
     faces, weights = np.full(count, -1, np.int32), np.zeros((count, 2), np.float32)
     nearest = np.full(count, np.inf, np.float32)
-    found, distance = np.empty((count, 4), np.float32), np.empty(count, np.float32)
+    found = np.empty((count, 4), np.float32)
     for target in range(targets):
         attributes[f"{FOUND}{target}"].data.foreach_get('color', found.reshape(-1))
-        attributes[f"{DISTANCE}{target}"].data.foreach_get('value', distance)
         number = np.rint(found[:, 0]).astype(np.int64) + FACE_DIGITS * np.rint(found[:, 1]).astype(np.int64)
-        nearer = (number > 0) & (distance < nearest)
-        nearest[nearer] = distance[nearer]
-        faces[nearer] = number[nearer] - 1
-        weights[nearer] = found[nearer, 2:]
+        hit = np.flatnonzero(number > 0)
+        if targets > 1:
+            distance = _distances(origins[hit], corners[number[hit] - 1], found[hit, 2:])
+            nearer = distance < nearest[hit]
+            hit = hit[nearer]
+            nearest[hit] = distance[nearer]
+        faces[hit] = number[hit] - 1
+        weights[hit] = found[hit, 2:]
     return faces, weights
+
+
+def _distances(origins, corners, weights):
+    """Distances (n,) from ``origins`` (n, 3) to the points of triangles ``corners`` (n, 3, 3)
+    at the barycentric ``weights`` (n, 2) of their second and third corners."""
+    points = corners[:, 0] + np.einsum('nc,nci->ni', weights, corners[:, 1:] - corners[:, :1])
+    return np.sqrt(np.einsum('ni,ni->n', points - origins, points - origins))
 
 
 def _geometry_tree(name):
@@ -357,7 +370,8 @@ def _raycast_tree(targets):
 
 def _face_tree(targets):
     """Points -> Raycast(position, ray_direction, ray_length) against each of ``targets``: its
-    ``FACE`` at the hit -> ``FOUND{i}`` (0 where none) and the hit's distance -> ``DISTANCE{i}``."""
+    ``FACE`` at the hit -> ``FOUND{i}`` (0 where none).  One store a target: each store
+    evaluates its Raycast node again."""
     tree, group_in, group_out = _geometry_tree(PREFIX + " Faces")
     nodes, links = tree.nodes, tree.links
     position = nodes.new('GeometryNodeInputPosition').outputs["Position"]
@@ -376,13 +390,12 @@ def _face_tree(targets):
         links.new(position, _socket(cast.inputs, "Source Position"))
         links.new(inputs[DIRECTION], _socket(cast.inputs, "Ray Direction"))
         links.new(inputs[LENGTH], _socket(cast.inputs, "Ray Length"))
-        for name, data_type, output in ((FOUND, 'FLOAT_COLOR', "Attribute"), (DISTANCE, 'FLOAT', "Hit Distance")):
-            store = nodes.new('GeometryNodeStoreNamedAttribute')
-            store.data_type, store.domain = data_type, 'POINT'
-            store.inputs["Name"].default_value = f"{name}{number}"
-            links.new(geometry, store.inputs["Geometry"])
-            links.new(_socket(cast.outputs, output), _socket(store.inputs, "Value"))
-            geometry = store.outputs["Geometry"]
+        store = nodes.new('GeometryNodeStoreNamedAttribute')
+        store.data_type, store.domain = 'FLOAT_COLOR', 'POINT'
+        store.inputs["Name"].default_value = f"{FOUND}{number}"
+        links.new(geometry, store.inputs["Geometry"])
+        links.new(_socket(cast.outputs, "Attribute"), _socket(store.inputs, "Value"))
+        geometry = store.outputs["Geometry"]
     links.new(geometry, _socket(group_out.inputs, "Geometry"))
     return tree
 
