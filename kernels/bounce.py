@@ -80,6 +80,7 @@ class CasterSurfaces:
         _, _, columns = distinct_elements(np.ascontiguousarray(self.corners.reshape(-1, 3).T, np.float32),
                                           np.ascontiguousarray(self.normals.reshape(-1, 3).T, np.float32))
         self.corner_points = columns.reshape(-1, 3).astype(np.int32)
+        self.varied = np.any(self.albedo != self.albedo[:, :1], axis=(1, 2))   # (T,): its corners' albedo differ
         self.points = int(columns.max()) + 1 if len(columns) else 0
         self.emitters = Emitters.of(self.corners, self.emission, self.closed)
 
@@ -93,7 +94,10 @@ class CasterSurfaces:
 
     def albedo_at(self, faces, weights):
         """The albedo (n, 3) float32 at hits on ``faces`` (n,) with barycentric ``weights`` (n, 3)."""
-        albedo = np.einsum('nc,nci->ni', weights, self.albedo[faces])
+        albedo = self.albedo[faces, 0]   # interpolated only on triangles whose corners differ
+        if self.varied.any():
+            hit = np.flatnonzero(self.varied[faces])
+            albedo[hit] = np.einsum('nc,nci->ni', weights[hit], self.albedo[faces[hit]])
         textures = self.textures[faces]
         for number, pixels in enumerate(self.images):
             hit = np.flatnonzero(textures == number)
@@ -107,7 +111,8 @@ class CasterSurfaces:
     def nbytes(self):
         return sum(array.nbytes for array in (self.corners, self.normals, self.albedo, self.textures, self.uvs,
                                               self.emission, self.closed,
-                                              self.face_normals, self.edge_lengths, self.corner_points))
+                                              self.face_normals, self.edge_lengths, self.corner_points,
+                                              self.varied))
 
 
 def kept_faces(faces, directions, surfaces):

@@ -97,6 +97,19 @@ def test_carried_rays_bring_the_mean_of_albedo_times_the_interpolated_light_what
         assert np.allclose(bounce.bounced(carried, -light, elements), -expected, rtol=2e-3, atol=1e-5)
 
 
+def test_the_albedo_at_a_hit_is_its_corners_colours_interpolated():
+    triangle = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+    albedo = np.array([[[0.2, 0.4, 0.6]] * 3, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.5]]], np.float32)
+    plain = surfaces([triangle, triangle])
+    painted = bounce.CasterSurfaces(plain.corners, plain.normals, albedo, plain.textures, plain.uvs, plain.emission,
+                                    plain.closed)
+    rng = np.random.default_rng(5)
+    faces = rng.integers(0, 2, 50)
+    weights = rng.dirichlet([1.0, 1.0, 1.0], 50).astype(np.float32)
+    expected = np.einsum('nc,nci->ni', weights.astype(np.float64), albedo[faces].astype(np.float64))
+    assert np.allclose(painted.albedo_at(faces, weights), expected, atol=1e-6)
+
+
 def test_rays_that_hit_nothing_bring_no_light():
     square = surfaces([[[0, 0, 0], [1, 0, 0], [1, 1, 0]]])
     rays = bounce.KeptRays(0, 2, np.full((8, 2), bounce.MISSED, np.int32), np.zeros((2, 8, 2), np.float16),
