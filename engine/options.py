@@ -116,7 +116,8 @@ OPTIONS = (   # in the order the panels draw them
            minimum=1, maximum=SHADOW_SAMPLES_MAX, soft_maximum=1024, section='WORLD'),
     _option('adaptive_sampling', 'BOOL', True, "Adaptive Sampling", "Spend the world's samples where its light is "
            "uncertain: a few rays at every element first, then each gets a quarter to four times the samples by "
-           "how much its and its neighbours' rays disagree; off, every element gets the same rays",
+           "how much its and its neighbours' rays disagree; off, every element gets the same rays. Not with "
+           "Bounces under a uniform world with shadows: the world's rays are then the bounces', evenly spread",
            bake_types=LIGHTING_ONLY, section='WORLD'),
     _option('bounces', 'INT', 0, "Bounces", "Times light bounces off the meshes before it reaches an element, as "
            "Cycles' Diffuse bake with its Indirect pass: 0 bakes direct light only; each bounce takes the surfaces' "

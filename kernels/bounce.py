@@ -21,7 +21,7 @@ from .world import cosine_directions, escaped_means
 
 MISSED = -1   # a kept ray's face where it hit nothing; a back side's is -(face + 2)
 MAX_BOUNCES = 8
-BOUNCE_SEED = 7   # the gather's rays are not the world's own (their seed is 0)
+BOUNCE_SEED = 7   # not the world's own rays' seed (0); under a uniform sky these are its rays at the elements
 
 
 @dataclass(frozen=True)
@@ -506,16 +506,15 @@ class Gather:
         return (CarriedRays.of(rays, self.nodes) for rays in ([self.node_rays] + self.elements)[number])
 
 
-def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, direct_steps, sky=False):
+def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, direct_steps):
     """A ``Gather`` of the ``sources``' elements to ``bounces`` bounces, ``samples`` rays each
-    (with ``sky``, each element's share of a uniform world from them: ``Gather.sky``),
+    (and each element's share of a uniform world from them: ``Gather.sky``),
     as steps yielding ``(done, total)`` elements of each pass in turn: each source's rays,
     then ``node_samples`` of each node each bounce finds (one first found at the last bounce
     casts none).  ``direct_steps(source)``: steps giving the light (n, 3) at nodes as a source;
     a bounce's new nodes are lit, their lattices ``refine``d by it, and the new ones lit."""
-    elements, shares = [], [np.zeros((1, source.size), np.float32) for source in sources] if sky else None
-    for number, source in enumerate(sources):
-        share = shares[number] if sky else None
+    elements, shares = [], [np.zeros((1, source.size), np.float32) for source in sources]
+    for source, share in zip(sources, shares):
         elements.append((yield from gather_steps(source, caster, surfaces, samples, share)))
     nodes = Nodes(surfaces)
     frame = sources[0].frame

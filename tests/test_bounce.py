@@ -215,7 +215,8 @@ def test_bounced_light_is_the_same_every_bake(scene):
 def test_bounced_light_is_the_same_with_the_casters_in_several_ray_trees(scene, monkeypatch):
     """A bake of short steps cuts the casters into ray trees of at most ``TREE_TRIANGLES``:
     each ray's hit is then the nearest over the trees, as one tree's.  The floor's rays up
-    meet a small plane and, through it, a wide one above, each in trees of its own."""
+    meet a small plane and, through it, a wide one above, the casters cut across into slabs
+    of a tree each."""
     from lambert_bake.engine import BakeSettings, bake_steps
     from lambert_bake.engine.rays import raycast
     from lambert_bake.kernels.rays import finished
@@ -337,6 +338,33 @@ def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_
     # The same rays and nodes, but the lattices cut where the light first was (0.08 % here).
     assert np.allclose(relit, fresh["Wall"], rtol=0.0, atol=0.005 * relit.max()) and relit.max() > 0.05
     assert relit.sum() == pytest.approx(fresh["Wall"].sum(), rel=1e-3)
+
+
+def test_a_live_session_keeps_its_bounce_rays_when_the_sky_goes_dark_and_lights_again(scene):
+    """The sky's share is made with every gather, whether the world takes it or not: a sky of
+    strength 0 (no world to the bake) and then 1 again casts no bounce ray and gives the first
+    bake back."""
+    from helpers import live_session, relight
+    from procedural_sky import uniform_world
+    floor, wall = floor_and_wall(scene)
+    world = uniform_world(scene, (0.2, 0.3, 0.5), 1.0)
+    options = scene.lambert_bake
+    options.bounces, options.world, options.world_samples, options.shadows = 1, True, 32, True
+    with live_session(floor) as live:
+        bpy.context.evaluated_depsgraph_get()
+        gathers = lambda: [value for key, value in live.visibility.surfaces.items() if key[0] == 'gather']
+        (gather,) = gathers()
+        lit = read_colors(floor.data, "LambertBake")[:, :3].copy()
+        for strength in (0.0, 1.0):
+            world.node_tree.nodes['Background'].inputs['Strength'].default_value = strength
+            world.update_tag()
+            relight()
+            assert len(gathers()) == 1 and gathers()[0] is gather
+            if not strength:
+                dark = read_colors(floor.data, "LambertBake")[:, :3].copy()
+        again = read_colors(floor.data, "LambertBake")[:, :3]
+    assert dark.max() < 0.9 * lit.max()
+    assert np.allclose(again, lit, rtol=0.0, atol=0.01 * lit.max())
 
 
 @pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'),

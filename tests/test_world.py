@@ -299,7 +299,8 @@ def live_world(stage, request):
 def test_live_relighting_keeps_the_worlds_rays_until_a_caster_moves(live_world):
     """A brighter sky casts nothing (with bounces, the nodes where light bounces are lit again
     once, their terms then kept apart); a moved caster casts again: the floor's world, or,
-    with bounces, the rays that gather them and the floor's sky with them."""
+    with bounces, the rays that gather them and the floor's sky with them (the nodes' light
+    of a first bake is not counted among the casts)."""
     floor, cube = live_world
     bounced = bpy.context.scene.lambert_bake.bounces > 0
     bpy.context.evaluated_depsgraph_get()
@@ -310,14 +311,15 @@ def test_live_relighting_keeps_the_worlds_rays_until_a_caster_moves(live_world):
     background.inputs['Strength'].default_value = 2.0 * STRENGTH   # brighter: no ray
     bpy.context.scene.world.update_tag()
     relight()
-    assert LIVE.visibility.casts == casts + bounced
+    brighter = LIVE.visibility.casts
+    assert brighter == casts + bounced
     # The nodes' sky at its own samples, spread again over all of them at once (0.7 % here).
     np.testing.assert_allclose(read_colors(floor.data, "LambertBake")[:, :3], 2.0 * before, rtol=1e-6,
                                atol=0.01 * 2.0 * before.max() if bounced else 0.0)
     assert all(LIVE.visibility.surfaces[key] is value for key, value in gather.items())
     cube.location.x += 1.0                                           # a caster moves: cast again
     relight()
-    assert LIVE.visibility.casts == casts + 1
+    assert LIVE.visibility.casts == brighter + (not bounced)   # with bounces, no world ray at the floor
     assert bounced == bool(gather) and not any(LIVE.visibility.surfaces.get(key) is value
                                                for key, value in gather.items())
     moved = read_colors(floor.data, "LambertBake")[:, :3]

@@ -280,10 +280,11 @@ def cast_light_steps(settings, plan, batches, shader, engines, kept=None):
     """The light stage, as steps yielding ``(what, fraction of its rays done)``: a
     ``Visibility`` per batch (each light's fractions, the world's light), cast by ``engines``
     or taken from ``kept`` (live relighting's ``KeptVisibility``), for the lights as
-    ``shader`` prepares them."""
+    ``shader`` prepares them.  Where the world's light at the elements comes from the rays
+    that gather the bounces (``shares_world_rays``), it comes with the casters' surfaces'."""
     sources = [geometry.source for geometry in batches]
     lights = shader.prepared(sources[0].frame) if sources else []
-    world = None if shares_world_rays(settings, plan.world, engines) else plan.world   # then surface_light_steps'
+    world = None if shares_world_rays(settings, plan.world, engines) else plan.world
     direct = (kept.terms_steps(settings, lights, world, sources) if kept
               else visibility_steps(settings, lights, world, sources, engines))
     terms = yield from scaled(direct, 0.0, 0.5 if plan.surfaces_light else 1.0)

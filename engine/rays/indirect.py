@@ -22,7 +22,8 @@ NODE_SHADOW_SAMPLES_LEAST = 4   # rays to a soft light at a node
 
 def surface_light_steps(settings, sources, lights, scene_lights, world, engines, warnings, kept=None):
     """Per source, the light (3, N) float32 its elements receive from the casters' surfaces
-    (emitted, and with ``settings.bounces`` bounced; None when there is neither), as steps
+    (emitted, and with ``settings.bounces`` bounced, then with a uniform world's light from the
+    same rays where ``shares_world_rays``; None when there is neither), as steps
     yielding ``(what, fraction done)``.  ``lights`` as prepared for the bake, ``scene_lights``
     as read; the bounces' light is the exact cosine's, whatever the bake's method.  ``kept``
     (live relighting's ``KeptVisibility``) keeps the rays' hits, the emitters' light and each
@@ -46,8 +47,7 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
             settings, source, emitters, engines, lambda done: (number + done) / len(sources) / 2))))
     if settings.bounces_light:
         _linking_warnings(lights, warnings)
-        sky = shares_world_rays(settings, world, engines)
-        gather_key = ('gather', settings.bounces, settings.world_samples, sky)
+        gather_key = ('gather', settings.bounces, settings.world_samples)
         shaders = _term_shaders(scene_lights, settings)
         if gather_key in before:   # a re-bake: the light at every node again, what is kept kept
             gather = after[gather_key] = before[gather_key]
@@ -60,11 +60,11 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
             gather = after[gather_key] = yield from passed_on(gather_steps_all(
                 sources, HitCaster(engine.cast_faces, occlusion(engine, receivers_box(sources)).reach),
                 engine.surfaces, settings.bounces, settings.world_samples, node_settings(settings).world_samples,
-                lambda nodes: _node_light(settings, nodes, lights, world, engines, shaders, emitters), sky),
+                lambda nodes: _node_light(settings, nodes, lights, world, engines, shaders, emitters)),
                 lambda step: ("Bounced light", 0.5 + 0.5 * step[0] / max(step[1], 1)))
             brought = gather.light(gather.direct, keep=kept is not None)
         light = [own + bounced for own, bounced in zip(light, brought)]
-        if sky:   # the world's light at the elements, from the same rays
+        if shares_world_rays(settings, world, engines):   # the world's light at the elements, from the same rays
             light = [own + np.asarray(world.rgb, np.float32).reshape(3, 1) * share
                      for own, share in zip(light, gather.sky)]
     if kept is not None:
