@@ -305,7 +305,7 @@ def test_live_relighting_keeps_the_worlds_rays_until_a_caster_moves(live_world):
     bounced = bpy.context.scene.lambert_bake.bounces > 0
     bpy.context.evaluated_depsgraph_get()
     casts = LIVE.visibility.casts
-    gather = LIVE.visibility.surfaces.copy()
+    kept_surfaces = LIVE.visibility.surfaces.copy()   # with bounces, the gather
     before = read_colors(floor.data, "LambertBake")[:, :3].copy()
     background = bpy.context.scene.world.node_tree.nodes['Background']
     background.inputs['Strength'].default_value = 2.0 * STRENGTH   # brighter: no ray
@@ -316,12 +316,12 @@ def test_live_relighting_keeps_the_worlds_rays_until_a_caster_moves(live_world):
     # The nodes' sky at its own samples, spread again over all of them at once (0.7 % here).
     np.testing.assert_allclose(read_colors(floor.data, "LambertBake")[:, :3], 2.0 * before, rtol=1e-6,
                                atol=0.01 * 2.0 * before.max() if bounced else 0.0)
-    assert all(LIVE.visibility.surfaces[key] is value for key, value in gather.items())
+    assert all(LIVE.visibility.surfaces[key] is value for key, value in kept_surfaces.items())
     cube.location.x += 1.0                                           # a caster moves: cast again
     relight()
     assert LIVE.visibility.casts == brighter + (not bounced)   # with bounces, no world ray at the floor
-    assert bounced == bool(gather) and not any(LIVE.visibility.surfaces.get(key) is value
-                                               for key, value in gather.items())
+    assert bounced == bool(kept_surfaces) and not any(LIVE.visibility.surfaces.get(key) is value
+                                                      for key, value in kept_surfaces.items())
     moved = read_colors(floor.data, "LambertBake")[:, :3]
     assert not np.allclose(moved, 2.0 * before, atol=0.01)
     bpy.context.evaluated_depsgraph_get()
