@@ -17,8 +17,10 @@ Indirect passes (no Color pass, every sample taken), as much maximum bounces.
 - ``sponza``: the joined Crytek Sponza's face corners under a sun and a uniform sky, 2
   bounces: ours at 16, 32 and 64 rays (``--sponza-rays``) and the world bake alone (0
   bounces) at 64, Cycles at 1, 4 and 16 samples against Cycles at 64 samples
-  (``--sponza-reference``); Cycles' time at our error (our last row's); our direct light
-  and our bounced part apart against Cycles' (its direct bake, its bake less that).
+  (``--sponza-reference``) twice, of two seeds, averaged (half their difference: the
+  reference's own error); Cycles' time at our error (our last row's); our error per element
+  (``element_means``); our direct light and our bounced part apart against Cycles' (its
+  direct bake, its bake less that).
 """
 
 import argparse
@@ -37,6 +39,7 @@ CYCLES_SAMPLES = (16, 64, 256)
 SPONZA_REFERENCE = 64
 SPONZA_CYCLES = (1, 4, 16)
 OUR_SAMPLES = (16, 32, 64)
+SPONZA_SEEDS = (256, 777)   # the Sponza's reference: the mean of two bakes, whose difference says its noise
 
 
 def cycles_bounced(objects, samples, bounces, domain='POINT', seed=None):
@@ -77,20 +80,28 @@ def ours(objects, samples, bounces, domain='POINT'):
     return time.perf_counter() - start, read_rgb(objects, settings.attribute_name), result.warnings
 
 
-def cycles_reference(objects, samples, bounces, domain):
-    """Cycles' reference at ``samples`` (seconds, values) and which elements are judged: above
-    1 % of the brightest in a bake of another seed."""
-    reference_seconds, reference = cycles_bounced(objects, samples, bounces, domain)
+def cycles_reference(objects, samples, bounces, domain, seeds=None):
+    """Cycles' reference at ``samples``: seconds, the mean of a bake per seed of ``seeds``
+    (default one, seeded by ``samples``), which elements are judged (above 1 % of the brightest
+    in a bake of another seed), and the mean's own error: half the error between two seeds'
+    bakes (noise of two bakes adds as their squares; None from one seed)."""
+    bakes = [cycles_bounced(objects, samples, bounces, domain, seed) for seed in seeds or [samples]]
     selector = cycles_bounced(objects, 64, bounces, domain, seed=10_064)[1]
-    return reference_seconds, reference, selector > 0.01 * selector.max()
+    judged = selector > 0.01 * selector.max()
+    own = accuracy(bakes[0][1], bakes[1][1], judged)['error'] / 2 if len(bakes) == 2 else None
+    return sum(seconds for seconds, _ in bakes), sum(values for _, values in bakes) / len(bakes), judged, own
 
 
 def ladder(objects, bounces, counts, reference_samples, domain, baked, progress, reference_bake=None):
     """Cycles' reference (``cycles_reference``'s, or made here), selector and ladder on
-    ``objects``, and ``baked`` (samples, seconds, values) rows of ours against the reference."""
+    ``objects``, and ``baked`` (samples, seconds, values) rows of ours against the reference;
+    with the reference's own error, each of our rows' error less it (errors as noise, adding
+    as squares)."""
     from shadow_bench import at_equal_error
-    reference_seconds, reference, judged = reference_bake or cycles_reference(objects, reference_samples, bounces,
-                                                                              domain)
+    reference_seconds, reference, judged, own = reference_bake or cycles_reference(
+        objects, reference_samples, bounces, domain)
+    if own is not None:
+        progress(f"    the reference's own error (half that between its two seeds' bakes): {own:.2%}")
     cycles = []
     for samples in counts:
         seconds, values = cycles_bounced(objects, samples, bounces, domain)
@@ -100,13 +111,17 @@ def ladder(objects, bounces, counts, reference_samples, domain, baked, progress,
     rows = [{'samples': samples, 'seconds': seconds, **accuracy(values, reference, judged)}
             for samples, seconds, values in baked]
     for row in rows:
+        if own is not None:
+            row['error_less_reference'] = math.sqrt(max(row['error'] ** 2 - own ** 2, 0.0))
         progress(f"    ours   {row['samples']:>4}: {row['seconds']:7.2f} s, median {row['median_ratio']:.3f}, "
-                 f"sum {row['sum_ratio']:.3f}, error {row['error']:.2%}")
+                 f"sum {row['sum_ratio']:.3f}, error {row['error']:.2%}"
+                 + (f" ({row['error_less_reference']:.2%} less the reference's)" if own is not None else ""))
     mine = rows[-1]
     samples, seconds, extrapolated = at_equal_error(mine['error'], cycles)
     progress(f"    at our error ({mine['error']:.2%}): Cycles {samples:.0f} samples, {seconds:.2f} s"
              f"{' (extrapolated)' if extrapolated else ''}: {seconds / mine['seconds']:.1f}x ours")
-    return {'reference_samples': reference_samples, 'reference_seconds': reference_seconds, 'cycles': cycles,
+    return {'reference_samples': reference_samples, 'reference_seconds': reference_seconds,
+            'reference_error': own, 'cycles': cycles,
             'ours': rows, 'equal_error_samples': samples, 'equal_error_seconds': seconds,
             'equal_error_extrapolated': extrapolated, 'speedup': seconds / mine['seconds']}
 
@@ -199,17 +214,41 @@ def sponza(progress, reference=SPONZA_REFERENCE, rays=OUR_SAMPLES):
         progress(f"  Sponza, 2 bounces, {samples} rays: {seconds:.2f} s")
     progress(f"  Sponza, the world and sun alone at 64 rays: {world_only:.2f} s; with 2 bounces "
              f"{baked[-1][1] / world_only:.2f}x that")
-    cycles = cycles_reference(mesh, reference, 2, 'CORNER')
+    cycles = cycles_reference(mesh, reference, 2, 'CORNER', seeds=SPONZA_SEEDS)
     figures = ladder(mesh, 2, SPONZA_CYCLES, reference, 'CORNER', baked, progress, cycles)
+    by_element = accuracy(baked[-1][2], element_means(mesh, cycles[1]), cycles[2])
+    progress(f"    ours per element (Cycles' corners of one vertex and normal averaged): median "
+             f"{by_element['median_ratio']:.3f}, error {by_element['error']:.2%}")
     return {**figures, 'world_only_seconds': world_only, 'cost_ratio': baked[-1][1] / world_only,
-            **direct_and_bounced(mesh, reference, cycles, direct, baked[-1][2], progress)}
+            'per_element': by_element, **direct_and_bounced(mesh, reference, cycles, direct, baked[-1][2], progress)}
+
+
+def element_means(objects, values):
+    """Face-corner ``values`` (n, 3) averaged over the corners of one vertex and one normal, the
+    element we bake once: Cycles bakes each corner at a point nudged into its own triangle, so
+    at a vertex on a shadow's edge corners of one normal can be dark and fully lit."""
+    import numpy as np
+    keys = []
+    for number, obj in enumerate(objects):
+        mesh = obj.data
+        vertices = np.empty(len(mesh.loops), np.int64)
+        mesh.loops.foreach_get('vertex_index', vertices)
+        normals = np.empty(len(mesh.loops) * 3, np.float32)
+        mesh.corner_normals.foreach_get('vector', normals)
+        keys.append(np.column_stack([np.full(len(vertices), number), vertices,
+                                     np.round(normals.reshape(-1, 3) * 1e4).astype(np.int64)]))
+    _, group, counts = np.unique(np.concatenate(keys), axis=0, return_inverse=True, return_counts=True)
+    group = group.reshape(-1)
+    sums = np.zeros((len(counts), 3))
+    np.add.at(sums, group, values)
+    return (sums / counts[:, None])[group]
 
 
 def direct_and_bounced(mesh, samples, cycles, direct, values, progress):
     """Our direct bake and our bounced part (``values`` less ``direct``) against Cycles' direct
     light at ``samples`` and its bounced part (its ``cycles_reference`` less its direct), where
     it is above 2 % of its brightest."""
-    _, total, judged = cycles
+    _, total, judged, _ = cycles
     cycles_direct = cycles_bounced(mesh, samples, 0, 'CORNER')[1]
     bounced = total - cycles_direct
     figures = {'direct': accuracy(direct, cycles_direct, judged),

@@ -449,6 +449,7 @@ class Gather:
     terms: list = ()
     every_node: WorldArrays = None
     sky: list = None   # per source, its elements' share (1, N) of a uniform world (``gather_steps``)
+    own_sky: np.ndarray = None   # (len(gathering),): each gathering node's share of a uniform world, from its rays
 
     @property
     def nbytes(self):
@@ -506,13 +507,17 @@ class Gather:
         return (CarriedRays.of(rays, self.nodes) for rays in ([self.node_rays] + self.elements)[number])
 
 
-def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, direct_steps):
+def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, direct_steps, world_colour=None):
     """A ``Gather`` of the ``sources``' elements to ``bounces`` bounces, ``samples`` rays each
     (and each element's share of a uniform world from them: ``Gather.sky``),
     as steps yielding ``(done, total)`` elements of each pass in turn: each source's rays,
     then ``node_samples`` of each node each bounce finds (one first found at the last bounce
-    casts none).  ``direct_steps(source)``: steps giving the light (n, 3) at nodes as a source;
-    a bounce's new nodes are lit, their lattices ``refine``d by it, and the new ones lit."""
+    casts none).  ``direct_steps(source, world)``: steps giving the light (n, 3) at nodes as a
+    source, the world's with ``world``; a bounce's new nodes are lit, their lattices
+    ``refine``d by it, and the new ones lit.  ``world_colour`` (3,): a uniform world whose light
+    at the nodes that gather comes from their own rays (``Gather.own_sky``), not the world's:
+    they then gather before their lattices are refined (by the light with it), and a node whose
+    lattice was cut again keeps its rays as missed."""
     elements, shares = [], [np.zeros((1, source.size), np.float32) for source in sources]
     for source, share in zip(sources, shares):
         elements.append((yield from gather_steps(source, caster, surfaces, samples, share)))
@@ -520,28 +525,64 @@ def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, 
     frame = sources[0].frame
     direct = np.zeros((0, 3), np.float32)
     found = nodes.add(sum(elements, []))
-    gathering, node_rays = [], []
-    for bounce in range(bounces):
-        direct = np.concatenate([direct, (yield from _lit(direct_steps, nodes.source(found, frame)))])
-        finer = nodes.refine(direct)
-        direct = np.concatenate([direct, (yield from _lit(direct_steps, nodes.source(finer, frame)))])
-        new = np.concatenate([found, finer])
-        new = new[nodes.in_use(new)]
-        if bounce == bounces - 1 or not len(new):
-            break
+    gathering, node_rays, own_sky = [], [], []
+
+    def gathered(batch):
+        """The rays of the nodes ``batch``, numbered among every gathering node, and their sky."""
         offset = sum(len(part) for part in gathering)
-        kept = yield from gather_steps(nodes.source(new, frame), caster, surfaces, node_samples)
-        for rays in kept:   # the nodes' rays, numbered among every gathering node
+        share = np.zeros((1, len(batch)), np.float32)
+        kept = (yield from gather_steps(nodes.source(batch, frame), caster, surfaces, node_samples, share)) \
+            if len(batch) else []
+        for rays in kept:
             rays.start, rays.stop = rays.start + offset, rays.stop + offset
-        gathering.append(new)
-        node_rays += kept
+        gathering.append(batch)
+        node_rays.extend(kept)
+        own_sky.append(share[0])
+        return kept, share[0]
+
+    for bounce in range(bounces):
+        last = bounce == bounces - 1
+        if world_colour is None or last:
+            direct = np.concatenate([direct, (yield from _lit(direct_steps, nodes.source(found, frame), True))])
+            finer = nodes.refine(direct)
+            direct = np.concatenate([direct, (yield from _lit(direct_steps, nodes.source(finer, frame), True))])
+            new = np.concatenate([found, finer])
+            new = new[nodes.in_use(new)]
+            if last or not len(new):
+                break
+            kept, _ = yield from gathered(new)
+        else:   # the nodes gather first, their sky from their rays, then their lattices are cut again
+            batches = []
+            for batch in (found, None):
+                batch = nodes.refine(direct) if batch is None else batch
+                light = yield from _lit(direct_steps, nodes.source(batch, frame), False)
+                rays, sky = yield from gathered(batch)
+                direct = np.concatenate([direct, light + sky[:, None] * np.asarray(world_colour, np.float32)])
+                batches.append((batch, rays))
+            kept = [rays for batch, rays in batches for rays in _forget(rays, ~nodes.in_use(batch))]
         found = nodes.add(kept)
     return Gather(surfaces, bounces, elements, [source.size for source in sources], nodes,
-                  np.concatenate(gathering) if gathering else np.zeros(0, np.int64), node_rays, direct, sky=shares)
+                  np.concatenate(gathering) if gathering else np.zeros(0, np.int64), node_rays, direct, sky=shares,
+                  own_sky=np.concatenate(own_sky) if own_sky else np.zeros(0, np.float32))
 
 
-def _lit(direct_steps, source):
-    """``direct_steps(source)``'s light (n, 3) float32, its steps passed on as this pass's."""
+def _forget(kept, dropped):
+    """The ``kept`` rays (KeptRays of a source), those of its elements ``dropped`` (bool per
+    element) marked missed where no other element shares them."""
+    for rays in kept:
+        width = rays.faces.shape[1]
+        used = np.zeros(width, bool)
+        used[np.arange(width)[rays.columns][~dropped[rays.start - kept[0].start:rays.stop - kept[0].start]]] = True
+        hit = rays.faces != MISSED
+        rays.faces[:, ~used] = MISSED
+        if rays.albedo is not None:
+            rays.albedo = rays.albedo[(rays.faces != MISSED)[hit]]
+    return kept
+
+
+def _lit(direct_steps, source, world):
+    """``direct_steps(source, world)``'s light (n, 3) float32, its steps passed on as this pass's."""
     if not source.size:
         return np.zeros((0, 3), np.float32)
-    return np.asarray((yield from passed_on(direct_steps(source), lambda step: (0, source.size))), np.float32)
+    return np.asarray((yield from passed_on(direct_steps(source, world), lambda step: (0, source.size))),
+                      np.float32)

@@ -182,23 +182,33 @@ def test_a_colour_not_read_exactly_is_the_viewport_colour_with_a_warning_naming_
     assert ours["Wall"][:, 1].mean() > 0.01 and np.abs(ours["Wall"][:, [0, 2]]).max() < 1e-6
 
 
+@pytest.mark.parametrize('bounces', [1, 2])
 def test_a_uniform_sky_lights_the_elements_through_the_rays_that_gather_their_bounces_as_in_cycles(
-        scene, monkeypatch):
-    """With bounces, a uniform world's light at the baked elements comes from the rays that
-    gather the bounces (the world casts rays of its own only where light bounces), and the
-    sky with its bounces is Cycles'."""
-    from lambert_bake.engine.rays import visibility
+        scene, monkeypatch, bounces):
+    """With bounces, a uniform world's light at the baked elements, and at the nodes that gather
+    light bounced again, comes from the rays that gather (the world casts rays of its own only
+    at the nodes of the last bounce), and the sky with its bounces is Cycles'."""
+    from lambert_bake.engine.rays import indirect, visibility
     from procedural_sky import uniform_world
     floor, wall = floor_and_wall(scene)
     uniform_world(scene, (0.2, 0.3, 0.5), 1.0)
-    lit = []
-    world_steps = visibility.world_term_steps
+    lit, gathers = [], []
+    world_steps, gather_steps_all = visibility.world_term_steps, indirect.gather_steps_all
     monkeypatch.setattr(visibility, 'world_term_steps',
-                        lambda source, *arguments: lit.append(type(source).__name__) or world_steps(source, *arguments))
-    result, ours = bake([floor, wall], world=True, bounces=1)
-    assert lit and set(lit) == {'WorldArrays'}   # the nodes where light bounces, never the baked meshes
+                        lambda source, *arguments: lit.append(source) or world_steps(source, *arguments))
+
+    def gather_kept(*arguments):
+        gathers.append((yield from gather_steps_all(*arguments)))
+        return gathers[-1]
+    monkeypatch.setattr(indirect, 'gather_steps_all', gather_kept)
+    result, ours = bake([floor, wall], world=True, bounces=bounces)
+    assert {type(source).__name__ for source in lit} <= {'WorldArrays'}   # never the baked meshes
+    (gather,) = gathers
+    assert len(gather.gathering) == len(gather.own_sky) and (len(gather.gathering) > 0) == (bounces > 1)
+    # The world's rays at the nodes of the last bounce alone (here the rays of 2 bounces find no new node).
+    assert sum(source.size for source in lit) == gather.nodes.size - len(np.unique(gather.gathering))
     for obj in (floor, wall):
-        total, median, error = lit_share(ours[obj.name], cycles_bake_bounced(obj, RAYS, 1))
+        total, median, error = lit_share(ours[obj.name], cycles_bake_bounced(obj, RAYS, bounces))
         assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.03, (obj.name, total, median,
                                                                                        error)
     assert not result.warnings
@@ -340,16 +350,17 @@ def test_live_relighting_moves_the_bounced_light_with_the_light_without_casting_
     assert relit.sum() == pytest.approx(fresh["Wall"].sum(), rel=1e-3)
 
 
-def test_a_live_session_keeps_its_bounce_rays_when_the_sky_goes_dark_and_lights_again(scene):
+@pytest.mark.parametrize('bounces', [1, 2])
+def test_a_live_session_keeps_its_bounce_rays_when_the_sky_goes_dark_and_lights_again(scene, bounces):
     """The sky's share is made with every gather, whether the world takes it or not: a sky of
     strength 0 (no world to the bake) and then 1 again casts no bounce ray and gives the first
-    bake back."""
+    bake back, the nodes that gather lit by the sky their own rays see, as in the first bake."""
     from helpers import live_session, relight
     from procedural_sky import uniform_world
     floor, wall = floor_and_wall(scene)
     world = uniform_world(scene, (0.2, 0.3, 0.5), 1.0)
     options = scene.lambert_bake
-    options.bounces, options.world, options.world_samples, options.shadows = 1, True, 32, True
+    options.bounces, options.world, options.world_samples, options.shadows = bounces, True, 32, True
     with live_session(floor) as live:
         bpy.context.evaluated_depsgraph_get()
         gathers = lambda: [value for key, value in live.visibility.surfaces.items() if key[0] == 'gather']
@@ -364,7 +375,8 @@ def test_a_live_session_keeps_its_bounce_rays_when_the_sky_goes_dark_and_lights_
                 dark = read_colors(floor.data, "LambertBake")[:, :3].copy()
         again = read_colors(floor.data, "LambertBake")[:, :3]
     assert dark.max() < 0.9 * lit.max()
-    assert np.allclose(again, lit, rtol=0.0, atol=0.01 * lit.max())
+    # The same rays: the same light (a node's sky from the world's rays instead was 0.3 % off).
+    assert np.allclose(again, lit, rtol=0.0, atol=1e-5 * lit.max())
 
 
 @pytest.mark.skipif(not hasattr(bpy.utils, 'expose_bundled_modules'),

@@ -119,3 +119,21 @@ def test_rays_that_hit_nothing_bring_no_light():
     gather = bounce.Gather(square, 1, [[rays]], [2], nodes, np.zeros(0, np.int64), [], np.zeros((0, 3), np.float32))
     (light,) = gather.light(gather.direct, keep=True)
     assert light.shape == (3, 2) and not light.any()
+
+
+def test_forgotten_rays_miss_and_the_albedo_at_the_others_hits_stays_theirs():
+    """A node whose lattice was cut again keeps its rays as missed; the albedo kept at the
+    other rays' hits (where images colour the casters) stays in their order."""
+    rng = np.random.default_rng(3)
+    faces = rng.integers(-1, 4, (6, 4)).astype(np.int32)   # some missed (-1)
+    albedo = rng.random(((faces != bounce.MISSED).sum(), 3)).astype(np.float16)
+    columns = np.array([0, 1, 1, 2, 3])   # elements 1 and 2 share a column
+    rays = bounce.KeptRays(10, 15, faces.copy(), np.zeros((2, 6, 4), np.float16), columns, albedo.copy())
+    by_hit = {(sample, column): albedo[number] for number, (sample, column) in enumerate(zip(*np.nonzero(
+        faces != bounce.MISSED)))}
+    (forgotten,) = bounce._forget([rays], np.array([True, True, False, False, True]))
+    expected = faces.copy()
+    expected[:, [0, 3]] = bounce.MISSED   # column 1 stays: element 2 shares it
+    assert np.array_equal(forgotten.faces, expected)
+    kept_hits = list(zip(*np.nonzero(expected != bounce.MISSED)))
+    assert np.array_equal(forgotten.albedo, np.array([by_hit[hit] for hit in kept_hits]))

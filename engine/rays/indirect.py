@@ -48,11 +48,12 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
     if settings.bounces_light:
         _linking_warnings(lights, warnings)
         gather_key = ('gather', settings.bounces, settings.world_samples)
+        sharing = shares_world_rays(settings, world, engines)
         shaders = _term_shaders(scene_lights, settings)
         if gather_key in before:   # a re-bake: the light at every node again, what is kept kept
             gather = after[gather_key] = before[gather_key]
             terms = yield from _node_terms(settings, gather.node_source(sources[0].frame), lights, world, engines,
-                                           shaders, emitters, kept.nodes)
+                                           shaders, emitters, kept.nodes, gather if sharing else None)
             brought = gather.light_of_terms(terms)
         else:
             if kept is not None:
@@ -60,11 +61,13 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
             gather = after[gather_key] = yield from passed_on(gather_steps_all(
                 sources, HitCaster(engine.cast_faces, occlusion(engine, receivers_box(sources)).reach),
                 engine.surfaces, settings.bounces, settings.world_samples, node_settings(settings).world_samples,
-                lambda nodes: _node_light(settings, nodes, lights, world, engines, shaders, emitters)),
+                lambda nodes, with_world: _node_light(settings, nodes, lights, world if with_world else None, engines,
+                                                      shaders, emitters),
+                np.asarray(world.rgb, np.float32) if sharing else None),
                 lambda step: ("Bounced light", 0.5 + 0.5 * step[0] / max(step[1], 1)))
             brought = gather.light(gather.direct, keep=kept is not None)
         light = [own + bounced for own, bounced in zip(light, brought)]
-        if shares_world_rays(settings, world, engines):   # the world's light at the elements, from the same rays
+        if sharing:   # the world's light at the elements, from the same rays
             light = [own + np.asarray(world.rgb, np.float32).reshape(3, 1) * share
                      for own, share in zip(light, gather.sky)]
     if kept is not None:
@@ -99,10 +102,11 @@ def _term_shaders(scene_lights, settings):
         Shader(kernel, [], threads=settings.threads)
 
 
-def _node_terms(settings, nodes, lights, world, engines, shaders, emitters, kept_terms=None):
+def _node_terms(settings, nodes, lights, world, engines, shaders, emitters, kept_terms=None, gather=None):
     """The light at ``nodes`` (a source) term by term, each (n, 3) float32: each light's, the
     world's and the emitters' (where there are), the world through ``kept_terms`` (a
-    ``KeptTerms``) when given, as steps."""
+    ``KeptTerms``) when given, and at the nodes that gather from their own rays (``gather``'s
+    ``own_sky``) when given, as steps."""
     at_nodes = node_settings(settings)
     terms = kept_terms.terms_steps(at_nodes, lights, world, [nodes], engines) if kept_terms is not None else \
         visibility_steps(at_nodes, lights, world, [nodes], engines)
@@ -111,6 +115,8 @@ def _node_terms(settings, nodes, lights, world, engines, shaders, emitters, kept
     rows = [shader.shade(nodes, factors=[factors])[:, :3] for shader, factors in zip(light_shaders, visible.factors)]
     if visible.world is not None:
         rows.append(world_shader.shade(nodes, world=visible.world)[:, :3])
+        if gather is not None:   # as the first bake lit them
+            rows[-1][gather.gathering] = gather.own_sky[:, None] * np.asarray(world.rgb, np.float32)
     if emitters is not None:
         rows.append((yield from _emitted(settings, nodes, emitters, engines, lambda done: done)).T)
     return [np.ascontiguousarray(row, np.float32) for row in rows] or [np.zeros((nodes.size, 3), np.float32)]
