@@ -434,8 +434,10 @@ def bounced(carried, light, size):
 class Gather:
     """What bounced light needs kept: each source's elements' rays (a list of KeptRays per
     source), the nodes they and the nodes' own rays hit, and the rays of the nodes that
-    gather (``gathering``: those found before the last bounce), for ``bounces`` bounces;
-    ``direct``: the nodes' own light when they were found (the lattices were cut by it).
+    gather (``gathering``: those found before the last bounce, with ``world_colour`` also
+    those whose lattice was cut again, their rays forgotten), for ``bounces`` bounces;
+    ``direct``: the nodes' own light when they were found (the lattices were cut by it; with
+    ``world_colour``, a gathering node's sky from its own rays included).
     Live relighting keeps the rays as CarriedRays, and what each term of the light brought."""
     surfaces: CasterSurfaces
     bounces: int
@@ -457,7 +459,8 @@ class Gather:
         carried = sum(chunk.nbytes for chunk in sum(self.carried or [], []))
         terms = sum(term.nbytes + sum(part.nbytes for part in light) for term, light in self.terms)
         sky = sum(share.nbytes for share in self.sky or ())
-        return rays + carried + terms + sky + self.surfaces.nbytes + self.nodes.nbytes + self.direct.nbytes
+        own_sky = 0 if self.own_sky is None else self.own_sky.nbytes
+        return rays + carried + terms + sky + own_sky + self.surfaces.nbytes + self.nodes.nbytes + self.direct.nbytes
 
     def light(self, direct, keep=False):
         """Per source, its elements' bounced light (3, N) float32 from each node's ``direct``
@@ -552,6 +555,7 @@ def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, 
                 break
             kept, _ = yield from gathered(new)
         else:   # the nodes gather first, their sky from their rays, then their lattices are cut again
+            # (a corner node of a lattice cut again starts its rays at the coarser cell's spacing)
             batches = []
             for batch in (found, None):
                 batch = nodes.refine(direct) if batch is None else batch

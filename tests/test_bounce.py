@@ -207,11 +207,19 @@ def test_a_uniform_sky_lights_the_elements_through_the_rays_that_gather_their_bo
     assert len(gather.gathering) == len(gather.own_sky) and (len(gather.gathering) > 0) == (bounces > 1)
     # The world's rays at the nodes of the last bounce alone (here the rays of 2 bounces find no new node).
     assert sum(source.size for source in lit) == gather.nodes.size - len(np.unique(gather.gathering))
+    cycles = {obj.name: cycles_bake_bounced(obj, RAYS, bounces) for obj in (floor, wall)}
     for obj in (floor, wall):
-        total, median, error = lit_share(ours[obj.name], cycles_bake_bounced(obj, RAYS, bounces))
+        total, median, error = lit_share(ours[obj.name], cycles[obj.name])
         assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.03, (obj.name, total, median,
                                                                                        error)
     assert not result.warnings
+    if bounces > 1:   # the floor alone: the wall's nodes find the floor, whose nodes (the last bounce's) take the world's rays
+        lit.clear(), gathers.clear()
+        _, ours = bake([floor], world=True, bounces=bounces)
+        (gather,) = gathers
+        assert sum(source.size for source in lit) == gather.nodes.size - len(np.unique(gather.gathering)) > 0
+        total, median, error = lit_share(ours[floor.name], cycles[floor.name])
+        assert abs(total - 1.0) < 0.02 and abs(median - 1.0) < 0.02 and error < 0.03, (total, median, error)
 
 
 def test_bounced_light_is_the_same_every_bake(scene):

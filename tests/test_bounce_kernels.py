@@ -131,9 +131,11 @@ def test_forgotten_rays_miss_and_the_albedo_at_the_others_hits_stays_theirs():
     rays = bounce.KeptRays(10, 15, faces.copy(), np.zeros((2, 6, 4), np.float16), columns, albedo.copy())
     by_hit = {(sample, column): albedo[number] for number, (sample, column) in enumerate(zip(*np.nonzero(
         faces != bounce.MISSED)))}
-    (forgotten,) = bounce._forget([rays], np.array([True, True, False, False, True]))
+    second = bounce.KeptRays(15, 17, faces[:, :2].copy(), np.zeros((2, 6, 2), np.float16), slice(None))
+    first, after = bounce._forget([rays, second], np.array([True, True, False, False, True, False, True]))
     expected = faces.copy()
     expected[:, [0, 3]] = bounce.MISSED   # column 1 stays: element 2 shares it
-    assert np.array_equal(forgotten.faces, expected)
+    assert np.array_equal(first.faces, expected)
     kept_hits = list(zip(*np.nonzero(expected != bounce.MISSED)))
-    assert np.array_equal(forgotten.albedo, np.array([by_hit[hit] for hit in kept_hits]))
+    assert np.array_equal(first.albedo, np.array([by_hit[hit] for hit in kept_hits]))
+    assert np.array_equal(after.faces[:, 0], faces[:, 0]) and (after.faces[:, 1] == bounce.MISSED).all()
