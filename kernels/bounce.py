@@ -573,10 +573,11 @@ def gather_steps_all(sources, caster, surfaces, bounces, samples, node_samples, 
 def _forget(kept, dropped):
     """The ``kept`` rays (KeptRays of a source), those of its elements ``dropped`` (bool per
     element) marked missed where no other element shares them."""
+    first = kept[0].start if kept else 0
     for rays in kept:
         width = rays.faces.shape[1]
         used = np.zeros(width, bool)
-        used[np.arange(width)[rays.columns][~dropped[rays.start - kept[0].start:rays.stop - kept[0].start]]] = True
+        used[np.arange(width)[rays.columns][~dropped[rays.start - first:rays.stop - first]]] = True
         hit = rays.faces != MISSED
         rays.faces[:, ~used] = MISSED
         if rays.albedo is not None:

@@ -48,12 +48,12 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
     if settings.bounces_light:
         _linking_warnings(lights, warnings)
         gather_key = ('gather', settings.bounces, settings.world_samples)
-        sharing = shares_world_rays(settings, world, engines)
+        sky_colour = np.asarray(world.rgb, np.float32) if shares_world_rays(settings, world, engines) else None
         shaders = _term_shaders(scene_lights, settings)
         if gather_key in before:   # a re-bake: the light at every node again, what is kept kept
             gather = after[gather_key] = before[gather_key]
             terms = yield from _node_terms(settings, gather.node_source(sources[0].frame), lights, world, engines,
-                                           shaders, emitters, kept.nodes, gather if sharing else None)
+                                           shaders, emitters, kept.nodes, gather if sky_colour is not None else None)
             brought = gather.light_of_terms(terms)
         else:
             if kept is not None:
@@ -63,13 +63,12 @@ def surface_light_steps(settings, sources, lights, scene_lights, world, engines,
                 engine.surfaces, settings.bounces, settings.world_samples, node_settings(settings).world_samples,
                 lambda nodes, with_world: _node_light(settings, nodes, lights, world if with_world else None, engines,
                                                       shaders, emitters),
-                np.asarray(world.rgb, np.float32) if sharing else None),
+                sky_colour),
                 lambda step: ("Bounced light", 0.5 + 0.5 * step[0] / max(step[1], 1)))
             brought = gather.light(gather.direct, keep=kept is not None)
         light = [own + bounced for own, bounced in zip(light, brought)]
-        if sharing:   # the world's light at the elements, from the same rays
-            light = [own + np.asarray(world.rgb, np.float32).reshape(3, 1) * share
-                     for own, share in zip(light, gather.sky)]
+        if sky_colour is not None:   # the world's light at the elements, from the same rays
+            light = [own + sky_colour.reshape(3, 1) * share for own, share in zip(light, gather.sky)]
     if kept is not None:
         kept.surfaces = after
     return light
